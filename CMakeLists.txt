@@ -1,0 +1,61 @@
+cmake_minimum_required(VERSION 3.18)
+project(metarl VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(METARL_BUILD_TESTS "Build the test suite" ON)
+option(METARL_BUILD_BENCH "Build the benchmarks" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Torch REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
+
+# Layer 0: config, RNG, files, errors (no Eigen, no LibTorch).
+add_library(metarl_core STATIC src/core/config.cpp src/core/files.cpp src/core/system.cpp)
+target_include_directories(metarl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(metarl_core PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog)
+
+# Layer 1: tasks, belief filters, Bayes solvers (Eigen only; never LibTorch).
+file(GLOB_RECURSE METARL_ENV_SOURCES CONFIGURE_DEPENDS envs/*.cpp)
+add_library(metarl_envs STATIC ${METARL_ENV_SOURCES})
+target_include_directories(metarl_envs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/envs)
+target_link_libraries(metarl_envs PUBLIC metarl_core Eigen3::Eigen)
+
+# Layer 2a: comparisons and statistics over evaluations (no LibTorch yet).
+file(GLOB_RECURSE METARL_ANALYSIS_SOURCES CONFIGURE_DEPENDS analysis/*.cpp)
+add_library(metarl_analysis STATIC ${METARL_ANALYSIS_SOURCES})
+target_include_directories(metarl_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/analysis)
+target_link_libraries(metarl_analysis PUBLIC metarl_envs)
+
+# Layer 2b: networks, A2C, trainer (LibTorch). Precompiled torch header: each torch TU
+# otherwise spends ~20-40 s parsing it.
+file(GLOB_RECURSE METARL_AGENT_SOURCES CONFIGURE_DEPENDS agents/*.cpp)
+add_library(metarl_agents STATIC ${METARL_AGENT_SOURCES})
+target_include_directories(metarl_agents PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/agents)
+target_link_libraries(metarl_agents PUBLIC metarl_analysis ${TORCH_LIBRARIES})
+target_compile_options(metarl_agents PUBLIC ${TORCH_CXX_FLAGS_LIST})
+target_precompile_headers(metarl_agents PRIVATE <torch/torch.h>)
+
+# The CLI: argument parsing and printing only.
+file(GLOB METARL_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
+add_executable(metarl ${METARL_CLI_SOURCES})
+target_link_libraries(metarl PRIVATE metarl_agents CLI11::CLI11)
+target_precompile_headers(metarl REUSE_FROM metarl_agents)
+
+if(METARL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(METARL_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

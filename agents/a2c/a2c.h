@@ -1,0 +1,29 @@
+#pragma once
+// A2C (SPEC §3.4): whole-episode n-step returns and the loss
+//   -log pi(a_t) delta_t + 1/2 beta_V delta_t^2 - beta_e H(pi),  delta_t = R_t - V_t,
+// each term averaged over the valid (unmasked) steps, delta constant in the policy term.
+#include <torch/torch.h>
+
+#include <cstdint>
+
+namespace metarl {
+
+// rewards: [T, N] (row-major, time first), already scaled; values: [T + 1, N], detached;
+// lengths[i]: steps in env i's episode; truncated[i]: it ended by the horizon, not the task.
+// R_t = r_t + gamma R_{t+1}, with R_len = V_len if (bootstrap && truncated) else 0.
+// Writes returns [T, N]; entries at t >= lengths[i] are 0.
+void episode_returns(const float* rewards, const float* values, const int* lengths, const uint8_t* truncated,
+                     int T, int N, double gamma, bool bootstrap_truncation, float* returns);
+
+struct A2CLoss {
+  torch::Tensor total;
+  torch::Tensor policy;   // -mean log pi(a) * delta
+  torch::Tensor value;    // mean 1/2 delta^2 (before beta_V)
+  torch::Tensor entropy;  // mean H(pi)
+};
+
+// logits [T, N, A], values [T, N], actions [T, N] (int64), returns and mask [T, N].
+A2CLoss a2c_loss(const torch::Tensor& logits, const torch::Tensor& values, const torch::Tensor& actions,
+                 const torch::Tensor& returns, const torch::Tensor& mask, double value_coef, double entropy_coef);
+
+}  // namespace metarl

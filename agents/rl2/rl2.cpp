@@ -1,0 +1,34 @@
+#include "rl2/rl2.h"
+
+namespace metarl {
+
+RL2NetImpl::RL2NetImpl(const RL2Options& options) : options_(options) {
+  if (options.gru) {
+    gru_ = register_module("rnn", torch::nn::GRU(torch::nn::GRUOptions(options.input_dim, options.hidden_size)));
+  } else {
+    rnn_ = register_module("rnn", torch::nn::RNN(torch::nn::RNNOptions(options.input_dim, options.hidden_size)
+                                                     .nonlinearity(torch::kTanh)));
+  }
+  bottleneck_ = register_module("bottleneck", torch::nn::Linear(options.hidden_size, options.bottleneck));
+  hidden_ = register_module("hidden", torch::nn::Linear(options.bottleneck, options.mlp_hidden));
+  actor_ = register_module("actor", torch::nn::Linear(options.mlp_hidden, options.num_actions));
+  critic_ = register_module("critic", torch::nn::Linear(options.mlp_hidden, 1));
+}
+
+torch::Tensor RL2NetImpl::initial_state(int64_t batch) const {
+  return torch::zeros({1, batch, options_.hidden_size});
+}
+
+RL2Output RL2NetImpl::forward(const torch::Tensor& inputs, const torch::Tensor& h0) {
+  RL2Output out;
+  auto [seq, h_last] = options_.gru ? gru_->forward(inputs, h0) : rnn_->forward(inputs, h0);
+  out.recurrent = seq;
+  out.h_last = h_last;
+  out.bottleneck = torch::tanh(bottleneck_->forward(seq));
+  const torch::Tensor z = torch::tanh(hidden_->forward(out.bottleneck));
+  out.logits = actor_->forward(z);
+  out.values = critic_->forward(z).squeeze(-1);
+  return out;
+}
+
+}  // namespace metarl

@@ -1,0 +1,41 @@
+#pragma once
+// RL² (SPEC §3.2): RNN (tanh, or GRU) -> bottleneck (tanh) -> hidden (tanh) -> actor and
+// critic heads. One forward over a whole [T, N, input] sequence serves both acting (T = 1,
+// carrying the hidden state) and the update (whole stored episodes through the fused RNN).
+#include <torch/torch.h>
+
+namespace metarl {
+
+struct RL2Options {
+  int input_dim = 0;
+  int num_actions = 0;
+  int hidden_size = 64;
+  int bottleneck = 4;
+  int mlp_hidden = 32;
+  bool gru = false;
+};
+
+struct RL2Output {
+  torch::Tensor logits;      // [T, N, A]
+  torch::Tensor values;      // [T, N]
+  torch::Tensor bottleneck;  // [T, N, B] after tanh
+  torch::Tensor recurrent;   // [T, N, H]
+  torch::Tensor h_last;      // [1, N, H]
+};
+
+class RL2NetImpl : public torch::nn::Module {
+ public:
+  explicit RL2NetImpl(const RL2Options& options);
+  RL2Output forward(const torch::Tensor& inputs, const torch::Tensor& h0);
+  torch::Tensor initial_state(int64_t batch) const;
+  const RL2Options& options() const { return options_; }
+
+ private:
+  RL2Options options_;
+  torch::nn::RNN rnn_{nullptr};
+  torch::nn::GRU gru_{nullptr};
+  torch::nn::Linear bottleneck_{nullptr}, hidden_{nullptr}, actor_{nullptr}, critic_{nullptr};
+};
+TORCH_MODULE(RL2Net);
+
+}  // namespace metarl

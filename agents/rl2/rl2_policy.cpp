@@ -1,0 +1,31 @@
+#include "rl2/rl2_policy.h"
+
+namespace metarl {
+
+void RL2Policy::begin(const VecEnv& vec) { h_ = net_->initial_state(vec.size()); }
+
+void RL2Policy::act(const VecEnv& vec, bool greedy, int* actions) {
+  torch::NoGradGuard no_grad;
+  const int n = vec.size();
+  // from_blob does not copy; the forward only reads the buffer.
+  const torch::Tensor x = torch::from_blob(const_cast<float*>(vec.inputs()), {1, n, vec.input_dim()});
+  RL2Output out = net_->forward(x, h_);
+  h_ = out.h_last;
+  const torch::Tensor probs = torch::softmax(out.logits[0], -1).contiguous();
+  const float* p = probs.data_ptr<float>();
+  const int a_dim = static_cast<int>(probs.size(1));
+  for (int i = 0; i < n; ++i) {
+    if (!vec.active()[i]) continue;
+    const float* row = p + static_cast<size_t>(i) * a_dim;
+    if (greedy) {
+      int best = 0;
+      for (int a = 1; a < a_dim; ++a)
+        if (row[a] > row[best]) best = a;
+      actions[i] = best;
+    } else {
+      actions[i] = rng_.categorical(row, a_dim);
+    }
+  }
+}
+
+}  // namespace metarl

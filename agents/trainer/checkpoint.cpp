@@ -1,0 +1,84 @@
+#include "trainer/checkpoint.h"
+
+#include "metarl/core/error.h"
+#include "metarl/core/files.h"
+
+namespace metarl {
+namespace {
+constexpr int64_t kFormatVersion = 1;
+
+torch::Tensor pack_states(const std::vector<Rng::State>& states) {
+  torch::Tensor t = torch::empty({static_cast<int64_t>(states.size()), 4}, torch::kInt64);
+  auto* p = t.data_ptr<int64_t>();
+  for (size_t i = 0; i < states.size(); ++i)
+    for (int k = 0; k < 4; ++k) p[i * 4 + k] = static_cast<int64_t>(states[i][k]);
+  return t;
+}
+
+std::vector<Rng::State> unpack_states(const torch::Tensor& t) {
+  std::vector<Rng::State> out(static_cast<size_t>(t.size(0)));
+  const torch::Tensor c = t.contiguous();
+  const auto* p = c.data_ptr<int64_t>();
+  for (size_t i = 0; i < out.size(); ++i)
+    for (int k = 0; k < 4; ++k) out[i][k] = static_cast<uint64_t>(p[i * 4 + k]);
+  return out;
+}
+}  // namespace
+
+void save_checkpoint(const std::filesystem::path& path, torch::nn::Module& model, torch::optim::Optimizer* optimizer,
+                     const TrainingState& state) {
+  torch::serialize::OutputArchive archive;
+  archive.write("format_version", torch::tensor(kFormatVersion));
+  torch::serialize::OutputArchive model_archive;
+  model.save(model_archive);
+  archive.write("model", model_archive);
+  if (optimizer) {
+    torch::serialize::OutputArchive opt_archive;
+    optimizer->save(opt_archive);
+    archive.write("optimizer", opt_archive);
+  }
+  archive.write("update", torch::tensor(state.update));
+  archive.write("env_steps", torch::tensor(state.env_steps));
+  archive.write("env_rngs", pack_states(state.env_rngs));
+  archive.write("policy_rng", pack_states({state.policy_rng}));
+  write_atomic_with(path, [&](const std::filesystem::path& tmp) { archive.save_to(tmp.string()); });
+}
+
+TrainingState load_checkpoint(const std::filesystem::path& path, torch::nn::Module& model,
+                              torch::optim::Optimizer* optimizer) {
+  if (!std::filesystem::exists(path)) throw Error("checkpoint " + path.string() + ": no such file");
+  TrainingState state;
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(path.string());
+    torch::Tensor version;
+    archive.read("format_version", version);
+    if (version.item<int64_t>() != kFormatVersion)
+      throw Error("checkpoint " + path.string() + ": format version " + std::to_string(version.item<int64_t>()) +
+                  ", expected " + std::to_string(kFormatVersion));
+    torch::serialize::InputArchive model_archive;
+    archive.read("model", model_archive);
+    model.load(model_archive);
+    if (optimizer) {
+      torch::serialize::InputArchive opt_archive;
+      archive.read("optimizer", opt_archive);
+      optimizer->load(opt_archive);
+    }
+    torch::Tensor t;
+    archive.read("update", t);
+    state.update = t.item<int64_t>();
+    archive.read("env_steps", t);
+    state.env_steps = t.item<int64_t>();
+    archive.read("env_rngs", t);
+    state.env_rngs = unpack_states(t);
+    archive.read("policy_rng", t);
+    state.policy_rng = unpack_states(t).at(0);
+  } catch (const c10::Error& e) {
+    std::string what = e.what_without_backtrace();
+    throw Error("checkpoint " + path.string() + ": cannot load (corrupt, or written for another model): " +
+                what.substr(0, what.find('\n')));
+  }
+  return state;
+}
+
+}  // namespace metarl

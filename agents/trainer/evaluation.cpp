@@ -1,0 +1,100 @@
+#include "trainer/evaluation.h"
+
+#include "metarl/core/error.h"
+#include "metarl/core/files.h"
+#include "metarl/evaluate.h"
+#include "metarl/registry.h"
+#include "report/compare.h"
+#include "rl2/rl2_policy.h"
+#include "trainer/checkpoint.h"
+#include "trainer/trainer.h"
+
+namespace metarl {
+namespace fs = std::filesystem;
+
+fs::path resolve_checkpoint(const fs::path& run_dir, const std::string& which) {
+  if (which == "untrained" || which == "final") return run_dir / "checkpoints" / (which + ".pt");
+  return which;
+}
+
+namespace {
+std::string file_safe(const std::string& s) {
+  std::string out;
+  for (char c : s) out += std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' ? c : '_';
+  return out;
+}
+}  // namespace
+
+nlohmann::json run_evaluation(const EvalRequest& req, fs::path* written) {
+  nlohmann::json result;
+  std::shared_ptr<const Task> task;
+  std::unique_ptr<BatchPolicy> policy;
+  uint64_t seed = req.seed;
+  int64_t episodes = req.episodes.value_or(50000);
+  int num_envs = req.num_envs;
+  if (!req.run_dir.empty()) {
+    const fs::path config_path = req.run_dir / "config.json";
+    if (!fs::exists(config_path))
+      throw Error("run directory " + req.run_dir.string() + ": no config.json (not a metarl run)");
+    const RunConfig config = RunConfig::from_json(load_json_file(config_path.string()), config_path.string());
+    seed = config.seed;
+    episodes = req.episodes.value_or(config.eval_episodes);
+    num_envs = config.eval_num_envs;
+    task = make_task(req.task ? nlohmann::json(*req.task) : config.task);
+    const auto trained_task = make_task(config.task);
+    if (task->spec().input_dim() != trained_task->spec().input_dim() ||
+        task->spec().action.n != trained_task->spec().action.n)
+      throw Error("task " + task->spec().id + " has other input or action sizes than the run's task " +
+                  trained_task->spec().id);
+    RL2Net net = make_rl2(config, trained_task->spec());
+    const fs::path ckpt = resolve_checkpoint(req.run_dir, req.checkpoint);
+    const TrainingState state = load_checkpoint(ckpt, *net, nullptr);
+    net->eval();
+    policy = std::make_unique<RL2Policy>(net, seed, "eval_actions");
+    result["agent"] = config.agent_kind;
+    result["run"] = req.run_dir.string();
+    result["checkpoint"] = req.checkpoint;
+    result["checkpoint_path"] = ckpt.string();
+    result["checkpoint_update"] = state.update;
+  } else {
+    if (!req.task) throw Error("eval: --task is required with --agent");
+    task = make_task(*req.task);
+    if (req.reference_agent == "bayes") {
+      auto solvers = task->make_solvers();
+      std::shared_ptr<BayesSolver> solver = std::move(solvers.front());
+      solver->solve();
+      policy = std::make_unique<BayesPolicy>(solver);
+    } else if (req.reference_agent == "random") {
+      policy = std::make_unique<RandomPolicy>(seed);
+    } else {
+      throw Error("eval: unknown --agent '" + req.reference_agent + "' (expected bayes or random)");
+    }
+    result["agent"] = req.reference_agent;
+    result["checkpoint"] = nullptr;
+  }
+
+  // The agent and the references play the same evaluation stream of tasks.
+  const EvalStats sampled = evaluate(*policy, *task, episodes, num_envs, seed, "eval", false);
+  const EvalStats greedy = evaluate(*policy, *task, episodes, num_envs, seed, "eval", true);
+  const References refs = compute_references(*task, episodes, seed, num_envs);
+  const TaskVariant* variant = find_variant(*task);
+  nlohmann::json cmp = compare_with_references(sampled, &greedy, refs,
+                                               variant ? variant->solved_return : std::optional<double>());
+  result["task"] = variant ? variant->id : task->spec().id;
+  result["task_id"] = task->spec().id;
+  result["seed"] = seed;
+  result.update(cmp);
+
+  if (!req.run_dir.empty()) {
+    const bool default_eval = req.checkpoint == "final" && !req.task;
+    const std::string ckpt_tag = fs::path(req.checkpoint).stem().string();
+    const fs::path out = req.run_dir / (default_eval ? std::string("eval.json")
+                                                     : "eval_" + file_safe(ckpt_tag) +
+                                                           (req.task ? "_" + file_safe(*req.task) : "") + ".json");
+    write_file_atomic(out, result.dump(2) + "\n");
+    if (written) *written = out;
+  }
+  return result;
+}
+
+}  // namespace metarl

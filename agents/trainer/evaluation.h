@@ -1,0 +1,28 @@
+#pragma once
+// `metarl eval`: a trained run's checkpoint, or the Bayes-optimal / random agent, played on
+// fresh evaluation episodes and compared with the references (eval.json's fields).
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+namespace metarl {
+
+struct EvalRequest {
+  std::filesystem::path run_dir;            // empty for a reference agent
+  std::string checkpoint = "final";         // untrained | final | a path
+  std::optional<std::string> task;          // default: the run's task
+  std::optional<int64_t> episodes;          // default: the run's eval.episodes (50,000)
+  std::string reference_agent;              // "bayes" or "random" when run_dir is empty
+  uint64_t seed = 1;                        // reference agents only; a run uses its own seed
+  int num_envs = 1000;
+};
+
+// Returns the eval.json object; for a run it is also written (atomically) to the run dir:
+// eval.json for the final checkpoint on the training task, else eval_<checkpoint>[_<task>].json.
+nlohmann::json run_evaluation(const EvalRequest& request, std::filesystem::path* written = nullptr);
+
+// Resolves untrained | final | PATH against a run directory.
+std::filesystem::path resolve_checkpoint(const std::filesystem::path& run_dir, const std::string& which);
+
+}  // namespace metarl

@@ -1,0 +1,103 @@
+#include "trainer/run_config.h"
+
+#include "metarl/core/error.h"
+#include "metarl/registry.h"
+
+namespace metarl {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+ConfigField num(std::string path, double def, double lo, double hi, std::string help, bool lo_open = false) {
+  ConfigField f{std::move(path), FieldType::Number, def, std::move(help)};
+  f.min = lo;
+  f.max = hi;
+  f.min_exclusive = lo_open;
+  return f;
+}
+ConfigField integer(std::string path, int64_t def, double lo, double hi, std::string help) {
+  ConfigField f{std::move(path), FieldType::Int, def, std::move(help)};
+  f.min = lo;
+  f.max = hi;
+  return f;
+}
+ConfigField choice(std::string path, std::string def, std::vector<std::string> choices, std::string help) {
+  ConfigField f{std::move(path), FieldType::String, def, std::move(help)};
+  f.choices = std::move(choices);
+  return f;
+}
+}  // namespace
+
+const ConfigSchema& run_config_schema() {
+  static const ConfigSchema schema({
+      integer("seed", 1, 0, 9.0e15, "Run seed; every random stream is hashed from it (SPEC conventions)."),
+      integer("threads", 1, 1, 256, "LibTorch intra-op threads (at::set_num_threads), set once at start-up."),
+      ConfigField{"task", FieldType::Task, "tiger_s08",
+                  "Task to train on: a variant id (`tiger_s08`), a task string (`tiger(accuracy=0.7,horizon=30)`) or "
+                  "an object (`{\"name\": \"tiger\", \"accuracy\": 0.7}`)."},
+      choice("agent.kind", "rl2", {"rl2"}, "Agent kind (SPEC §3)."),
+      choice("agent.rnn", "rnn", {"rnn", "gru"}, "Recurrent cell: tanh RNN (paper) or GRU."),
+      integer("agent.hidden_size", 64, 1, 8192, "Recurrent units (paper: 256)."),
+      integer("agent.bottleneck", 4, 1, 4096, "Bottleneck layer width (paper: per task, SPEC §3.5)."),
+      integer("agent.mlp_hidden", 32, 1, 4096, "Hidden layer between bottleneck and heads (paper: 32)."),
+      integer("train.updates", 3000, 1, 1.0e12, "A2C updates; each is one full episode in every env."),
+      integer("train.num_envs", 16, 1, 1000000, "Parallel environments per update (paper: 16)."),
+      num("train.lr", 7e-4, 0, 1, "Adam learning rate (paper: 5e-5).", true),
+      num("train.adam_eps", 1e-8, 0, 1, "Adam epsilon.", true),
+      integer("train.log_interval", 20, 1, 1.0e12, "Updates per row of metrics.csv (and per progress log line)."),
+      integer("train.checkpoint_interval", 1000, 0, 1.0e12,
+              "Write checkpoints/update_<N>.pt every this many updates; 0 writes only untrained.pt and final.pt."),
+      num("a2c.entropy_coef", 0.01, 0, kInf, "Entropy bonus beta_e (paper Tiger: 0.3)."),
+      num("a2c.value_coef", 0.5, 0, kInf, "Value-loss coefficient beta_V in 1/2 beta_V delta^2 (paper Tiger: 0.1)."),
+      num("a2c.max_grad_norm", 0.5, 0, kInf, "Gradient-norm clipping threshold; 0 disables clipping."),
+      num("a2c.reward_scale", 0.01, 0, kInf,
+          "Rewards are multiplied by this in the loss targets only (the network input keeps raw rewards). "
+          "Tiger's raw -100/+10/-1 with value_coef 0.5 sticks at always-listen; 0.01 learns. Paper preset: 1.",
+          true),
+      ConfigField{"a2c.bootstrap_truncation", FieldType::Bool, true,
+                  "Bootstrap the return with V(x_T) when an episode ends by the horizon (never after termination)."},
+      integer("eval.episodes", 50000, 1, 1.0e12, "Evaluation episodes for `metarl eval` (SPEC §1.8)."),
+      integer("eval.num_envs", 1000, 1, 1000000, "Environments stepped in lockstep during evaluation."),
+  });
+  return schema;
+}
+
+RunConfig RunConfig::from_json(const json& user, const std::string& source) {
+  RunConfig c;
+  c.source = source;
+  c.resolved = run_config_schema().resolve(user, source);
+  const json& r = c.resolved;
+  try {
+    (void)make_task(r.at("task"));
+  } catch (const Error& e) {
+    throw Error(source + ": key 'task': " + e.what());
+  }
+  c.seed = r.at("seed").get<uint64_t>();
+  c.threads = r.at("threads").get<int>();
+  c.task = r.at("task");
+  const json& a = r.at("agent");
+  c.agent_kind = a.at("kind").get<std::string>();
+  c.gru = a.at("rnn").get<std::string>() == "gru";
+  c.hidden_size = a.at("hidden_size").get<int>();
+  c.bottleneck = a.at("bottleneck").get<int>();
+  c.mlp_hidden = a.at("mlp_hidden").get<int>();
+  const json& t = r.at("train");
+  c.updates = t.at("updates").get<int64_t>();
+  c.num_envs = t.at("num_envs").get<int>();
+  c.lr = t.at("lr").get<double>();
+  c.adam_eps = t.at("adam_eps").get<double>();
+  c.log_interval = t.at("log_interval").get<int64_t>();
+  c.checkpoint_interval = t.at("checkpoint_interval").get<int64_t>();
+  const json& g = r.at("a2c");
+  c.entropy_coef = g.at("entropy_coef").get<double>();
+  c.value_coef = g.at("value_coef").get<double>();
+  c.max_grad_norm = g.at("max_grad_norm").get<double>();
+  c.reward_scale = g.at("reward_scale").get<double>();
+  c.bootstrap_truncation = g.at("bootstrap_truncation").get<bool>();
+  const json& e = r.at("eval");
+  c.eval_episodes = e.at("episodes").get<int64_t>();
+  c.eval_num_envs = e.at("num_envs").get<int>();
+  return c;
+}
+
+}  // namespace metarl

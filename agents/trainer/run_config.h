@@ -1,0 +1,39 @@
+#pragma once
+// The schema of a run config (every key, its default and meaning; docs/config.md is this
+// schema printed) and the typed view the trainer reads.
+#include <string>
+
+#include "metarl/core/config.h"
+
+namespace metarl {
+
+const ConfigSchema& run_config_schema();
+
+struct RunConfig {
+  json resolved;  // the whole resolved config, as saved in the run directory
+  std::string source;
+  uint64_t seed = 1;
+  int threads = 1;
+  json task;
+  // agent
+  std::string agent_kind;
+  bool gru = false;
+  int hidden_size = 0, bottleneck = 0, mlp_hidden = 0;
+  // train
+  int64_t updates = 0;
+  int num_envs = 0;
+  double lr = 0, adam_eps = 0;
+  int64_t log_interval = 0, checkpoint_interval = 0;
+  // a2c
+  double entropy_coef = 0, value_coef = 0, max_grad_norm = 0, reward_scale = 1;
+  bool bootstrap_truncation = true;
+  // eval
+  int64_t eval_episodes = 0;
+  int eval_num_envs = 0;
+
+  // Validates `user` (from `source`) against the schema and reads the typed fields. The
+  // task is built once here so a bad task name names the key path.
+  static RunConfig from_json(const json& user, const std::string& source);
+};
+
+}  // namespace metarl

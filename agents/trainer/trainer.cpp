@@ -1,0 +1,202 @@
+#include "trainer/trainer.h"
+
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+
+#include "a2c/a2c.h"
+#include "metarl/core/error.h"
+#include "metarl/core/files.h"
+#include "metarl/core/stats.h"
+#include "metarl/registry.h"
+#include "rl2/rl2_policy.h"
+#include "trainer/checkpoint.h"
+#include "trainer/metrics.h"
+
+namespace metarl {
+namespace fs = std::filesystem;
+
+RL2Net make_rl2(const RunConfig& config, const TaskSpec& spec) {
+  RL2Options o;
+  o.input_dim = spec.input_dim();
+  o.num_actions = spec.action.n;
+  o.hidden_size = config.hidden_size;
+  o.bottleneck = config.bottleneck;
+  o.mlp_hidden = config.mlp_hidden;
+  o.gru = config.gru;
+  // Initial weights come from the run seed's "init" stream, nothing else.
+  torch::manual_seed(stream_seed(config.seed, "init", 0));
+  return RL2Net(o);
+}
+
+namespace {
+
+std::string format_duration(double seconds) {
+  if (!(seconds >= 0) || seconds > 1e7) return "?";
+  const int s = static_cast<int>(seconds + 0.5);
+  char buf[32];
+  if (s >= 3600) std::snprintf(buf, sizeof buf, "%dh%02dm", s / 3600, (s / 60) % 60);
+  else std::snprintf(buf, sizeof buf, "%dm%02ds", s / 60, s % 60);
+  return buf;
+}
+
+std::shared_ptr<spdlog::logger> make_train_logger(const fs::path& log_path, bool terminal) {
+  auto file_sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>(log_path.string(), false);
+  std::vector<spdlog::sink_ptr> sinks{file_sink};
+  // On a terminal the live progress line replaces per-interval log lines on stderr.
+  if (!terminal) sinks.push_back(std::make_shared<spdlog::sinks::stderr_sink_mt>());
+  auto logger = std::make_shared<spdlog::logger>("train", sinks.begin(), sinks.end());
+  logger->set_pattern("[%Y-%m-%d %H:%M:%S.%e] %v");
+  logger->flush_on(spdlog::level::info);
+  return logger;
+}
+
+}  // namespace
+
+TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
+  if (fs::exists(run_dir / "config.json"))
+    throw Error("run directory " + run_dir.string() + " already holds a run (config.json exists); choose another --out");
+  fs::create_directories(run_dir / "checkpoints");
+  write_file_atomic(run_dir / "config.json", config.resolved.dump(2) + "\n");
+
+  const bool terminal = ::isatty(STDERR_FILENO) == 1;
+  auto log = make_train_logger(run_dir / "train.log", terminal);
+
+  const auto task = make_task(config.task);
+  const TaskSpec& spec = task->spec();
+  RL2Net net = make_rl2(config, spec);
+  torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(config.lr).eps(config.adam_eps));
+
+  const int N = config.num_envs;
+  const int T = spec.horizon;
+  const int D = spec.input_dim();
+  VecEnv vec(*task, N, config.seed, "train");
+  RL2Policy policy(net, config.seed, "train_actions");
+
+  log->info("task {} | agent {} | hidden {} ({}) bottleneck {} | {} envs x {} updates | seed {}", spec.id,
+            config.agent_kind, config.hidden_size, config.gru ? "gru" : "rnn", config.bottleneck, N, config.updates,
+            config.seed);
+
+  TrainingState state;
+  auto checkpoint = [&](const std::string& name) {
+    state.env_rngs = vec.rng_states();
+    state.policy_rng = policy.rng().state();
+    save_checkpoint(run_dir / "checkpoints" / name, *net, &optimizer, state);
+  };
+  checkpoint("untrained.pt");
+
+  MetricsWriter metrics(run_dir / "metrics.csv",
+                        {"update", "env_steps", "wall_s", "charts/episode_return", "charts/discounted_return",
+                         "charts/episode_length", "charts/sps", "losses/policy", "losses/value", "losses/entropy",
+                         "losses/total", "losses/grad_norm"});
+
+  // Rollout storage, time-major. One more input row than steps: x_T for the bootstrap.
+  torch::Tensor inputs = torch::zeros({T + 1, N, D});
+  torch::Tensor actions = torch::zeros({T, N}, torch::kInt64);
+  torch::Tensor rewards = torch::zeros({T, N});
+  torch::Tensor mask = torch::zeros({T, N});
+  torch::Tensor returns = torch::zeros({T, N});
+  std::vector<int> step_actions(N, 0), lengths(N, 0);
+  std::vector<uint8_t> truncated(N, 0), was_active(N, 0);
+  const double gamma = spec.discount;
+
+  RunningStats ep_return, ep_discounted, ep_length, l_policy, l_value, l_entropy, l_total, l_grad;
+  const auto start = std::chrono::steady_clock::now();
+  auto last_row_time = start;
+  int64_t last_row_steps = 0;
+  TrainSummary summary;
+
+  for (int64_t update = 1; update <= config.updates; ++update) {
+    // ---- rollout: one episode per env, no autograd ----
+    vec.reset_all();
+    policy.begin(vec);
+    mask.zero_();
+    rewards.zero_();
+    actions.zero_();
+    int t = 0;
+    float* in_ptr = inputs.data_ptr<float>();
+    int64_t* act_ptr = actions.data_ptr<int64_t>();
+    float* rew_ptr = rewards.data_ptr<float>();
+    float* mask_ptr = mask.data_ptr<float>();
+    while (vec.num_active() > 0) {
+      std::memcpy(in_ptr + static_cast<size_t>(t) * N * D, vec.inputs(), sizeof(float) * N * D);
+      policy.act(vec, false, step_actions.data());
+      std::memcpy(was_active.data(), vec.active(), N);
+      vec.step(step_actions.data());
+      for (int i = 0; i < N; ++i) {
+        if (!was_active[i]) continue;
+        const size_t k = static_cast<size_t>(t) * N + i;
+        act_ptr[k] = step_actions[i];
+        rew_ptr[k] = static_cast<float>(vec.rewards()[i] * config.reward_scale);
+        mask_ptr[k] = 1.0F;
+      }
+      ++t;
+    }
+    std::memcpy(in_ptr + static_cast<size_t>(t) * N * D, vec.inputs(), sizeof(float) * N * D);
+    for (int i = 0; i < N; ++i) {
+      lengths[i] = vec.episode_length(i);
+      truncated[i] = vec.truncated()[i];
+      state.env_steps += lengths[i];
+      ep_return.add(vec.episode_return(i));
+      ep_discounted.add(vec.discounted_return(i));
+      ep_length.add(lengths[i]);
+    }
+
+    // ---- update: replay the stored episodes through the fused RNN ----
+    RL2Output out = net->forward(inputs.narrow(0, 0, t + 1), net->initial_state(N));
+    const torch::Tensor values_detached = out.values.detach().contiguous();
+    episode_returns(rew_ptr, values_detached.data_ptr<float>(), lengths.data(), truncated.data(), t, N, gamma,
+                    config.bootstrap_truncation, returns.data_ptr<float>());
+    A2CLoss loss = a2c_loss(out.logits.narrow(0, 0, t), out.values.narrow(0, 0, t), actions.narrow(0, 0, t),
+                            returns.narrow(0, 0, t), mask.narrow(0, 0, t), config.value_coef, config.entropy_coef);
+    optimizer.zero_grad();
+    loss.total.backward();
+    const double max_norm = config.max_grad_norm > 0 ? config.max_grad_norm : std::numeric_limits<double>::infinity();
+    const double grad_norm = torch::nn::utils::clip_grad_norm_(net->parameters(), max_norm);
+    optimizer.step();
+    state.update = update;
+
+    l_policy.add(loss.policy.item<double>());
+    l_value.add(loss.value.item<double>());
+    l_entropy.add(loss.entropy.item<double>());
+    l_total.add(loss.total.item<double>());
+    l_grad.add(grad_norm);
+
+    if (update % config.log_interval == 0 || update == config.updates) {
+      const auto now = std::chrono::steady_clock::now();
+      const double wall = std::chrono::duration<double>(now - start).count();
+      const double interval = std::chrono::duration<double>(now - last_row_time).count();
+      const double sps = interval > 0 ? static_cast<double>(state.env_steps - last_row_steps) / interval : 0.0;
+      metrics.add_row({static_cast<double>(update), static_cast<double>(state.env_steps), wall, ep_return.mean(),
+                       ep_discounted.mean(), ep_length.mean(), sps, l_policy.mean(), l_value.mean(),
+                       l_entropy.mean(), l_total.mean(), l_grad.mean()});
+      const double eta = wall / static_cast<double>(update) * static_cast<double>(config.updates - update);
+      const std::string line =
+          fmt::format("update {}/{} | env steps {} | SPS {:.0f} | return {:.2f} | entropy {:.3f} | ETA {}", update,
+                      config.updates, state.env_steps, sps, ep_return.mean(), l_entropy.mean(), format_duration(eta));
+      log->info(line);
+      if (terminal) std::fprintf(stderr, "\r\033[K%s", line.c_str());
+      summary.final_return = ep_return.mean();
+      last_row_time = now;
+      last_row_steps = state.env_steps;
+      ep_return = ep_discounted = ep_length = l_policy = l_value = l_entropy = l_total = l_grad = RunningStats();
+    }
+    if (config.checkpoint_interval > 0 && update % config.checkpoint_interval == 0 && update != config.updates)
+      checkpoint("update_" + std::to_string(update) + ".pt");
+  }
+  if (terminal) std::fprintf(stderr, "\n");
+  checkpoint("final.pt");
+  summary.updates = state.update;
+  summary.env_steps = state.env_steps;
+  summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  log->info("done: {} updates, {} env steps in {:.1f} s; final checkpoint {}", summary.updates, summary.env_steps,
+            summary.wall_seconds, (run_dir / "checkpoints" / "final.pt").string());
+  spdlog::drop("train");
+  return summary;
+}
+
+}  // namespace metarl

@@ -1,0 +1,25 @@
+#pragma once
+// The RL² A2C training loop: roll out one full episode in every env without autograd,
+// then replay the stored episodes through the fused RNN for the update.
+#include <filesystem>
+
+#include "metarl/env.h"
+#include "rl2/rl2.h"
+#include "trainer/run_config.h"
+
+namespace metarl {
+
+RL2Net make_rl2(const RunConfig& config, const TaskSpec& spec);
+
+struct TrainSummary {
+  int64_t updates = 0, env_steps = 0;
+  double wall_seconds = 0;
+  double final_return = 0;  // mean episode return of the last logging interval
+};
+
+// Trains into `run_dir` (which must not hold a run already): config.json, metrics.csv,
+// train.log, checkpoints/{untrained,update_<N>,final}.pt. `show_progress` draws a live
+// line on a terminal.
+TrainSummary train(const RunConfig& config, const std::filesystem::path& run_dir);
+
+}  // namespace metarl

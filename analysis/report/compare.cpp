@@ -1,0 +1,69 @@
+#include "report/compare.h"
+
+#include <chrono>
+#include <cmath>
+
+namespace metarl {
+
+References compute_references(const Task& task, int64_t episodes, uint64_t seed, int num_envs) {
+  References refs;
+  auto solvers = task.make_solvers();
+  std::shared_ptr<BayesSolver> reference = std::move(solvers.front());
+  const auto start = std::chrono::steady_clock::now();
+  reference->solve();
+  refs.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  refs.solver = reference->name();
+  refs.bayes_value = reference->initial_value();
+  BayesPolicy bayes(reference);
+  refs.bayes = evaluate(bayes, task, episodes, num_envs, seed, "eval", true);
+  RandomPolicy random(seed);
+  refs.random = evaluate(random, task, episodes, num_envs, seed, "eval", false);
+  return refs;
+}
+
+double normalized_score(double agent_return, double bayes_return, double random_return) {
+  return (agent_return - random_return) / (bayes_return - random_return);
+}
+
+nlohmann::json compare_with_references(const EvalStats& sampled, const EvalStats* greedy, const References& refs,
+                                       std::optional<double> solved_threshold) {
+  const double r = sampled.episode_return.mean();
+  const double rb = refs.bayes.episode_return.mean();
+  const double rr = refs.random.episode_return.mean();
+  const double gap = rb - r;
+  const double gap_sem = std::hypot(sampled.episode_return.sem(), refs.bayes.episode_return.sem());
+  nlohmann::json out = {
+      {"episodes", sampled.episode_return.count()},
+      {"return_mean", r},
+      {"return_sem", sampled.episode_return.sem()},
+      {"discounted_return_mean", sampled.discounted_return.mean()},
+      {"discounted_return_sem", sampled.discounted_return.sem()},
+      {"episode_length_mean", sampled.episode_length.mean()},
+      {"bayes_solver", refs.solver},
+      {"bayes_return", rb},
+      {"bayes_return_sem", refs.bayes.episode_return.sem()},
+      {"bayes_value", refs.bayes_value},
+      {"bayes_discounted_return_mean", refs.bayes.discounted_return.mean()},
+      {"random_return", rr},
+      {"random_return_sem", refs.random.episode_return.sem()},
+      {"normalized_score", normalized_score(r, rb, rr)},
+      {"normalized_score_sem", sampled.episode_return.sem() / std::abs(rb - rr)},
+      {"gap_to_bayes", gap},
+      {"gap_to_bayes_ci95", {gap - 1.96 * gap_sem, gap + 1.96 * gap_sem}},
+  };
+  if (greedy) {
+    out["greedy_return_mean"] = greedy->episode_return.mean();
+    out["greedy_return_sem"] = greedy->episode_return.sem();
+    out["greedy_discounted_return_mean"] = greedy->discounted_return.mean();
+  }
+  if (solved_threshold) {
+    out["solved_threshold"] = *solved_threshold;
+    out["solved"] = r >= *solved_threshold;
+  } else {
+    out["solved_threshold"] = nullptr;
+    out["solved"] = nullptr;
+  }
+  return out;
+}
+
+}  // namespace metarl

@@ -1,0 +1,183 @@
+#include "metarl/registry.h"
+
+#include <cmath>
+#include <mutex>
+#include <sstream>
+
+#include "metarl/core/error.h"
+#include "tiger/tiger.h"
+
+namespace metarl {
+namespace {
+
+struct Registry {
+  std::vector<TaskFamily> families;
+  std::vector<TaskVariant> variants;
+};
+
+Registry& registry_storage() {
+  static Registry r;
+  return r;
+}
+
+// Each task folder exposes one registration function; calling them here (rather than
+// from static initialisers) keeps them from being dropped by the static linker.
+void ensure_builtin() {
+  static std::once_flag once;
+  std::call_once(once, [] { register_tiger_tasks(); });
+}
+
+std::string param_expectation(const TaskParam& p) {
+  std::ostringstream ss;
+  if (p.type == TaskParam::Type::Bool) return "true or false";
+  ss << (p.type == TaskParam::Type::Int ? "an integer" : "a number");
+  auto b = [](double x) {
+    std::ostringstream s;
+    if (std::isinf(x)) s << (x > 0 ? "inf" : "-inf");
+    else s << x;
+    return s.str();
+  };
+  ss << " in " << (p.min_exclusive ? "(" : "[") << b(p.min) << ", " << b(p.max) << (p.max_exclusive ? ")" : "]");
+  return ss.str();
+}
+
+const TaskFamily& find_family(const std::string& name) {
+  ensure_builtin();
+  for (const auto& f : registry_storage().families)
+    if (f.name == name) return f;
+  std::string list;
+  for (const auto& f : registry_storage().families) list += (list.empty() ? "" : ", ") + f.name;
+  for (const auto& v : registry_storage().variants) list += ", " + v.id;
+  throw Error("unknown task '" + name + "' (known tasks: " + list + ")");
+}
+
+nlohmann::json complete_params(const TaskFamily& family, const nlohmann::json& given) {
+  nlohmann::json out = {{"name", family.name}};
+  for (auto it = given.begin(); it != given.end(); ++it) {
+    if (it.key() == "name") continue;
+    bool known = false;
+    for (const auto& p : family.params) known = known || p.name == it.key();
+    if (!known) {
+      std::string list;
+      for (const auto& p : family.params) list += (list.empty() ? "" : ", ") + p.name;
+      throw Error("task '" + family.name + "': unknown parameter '" + it.key() + "' (parameters: " + list + ")");
+    }
+  }
+  for (const auto& p : family.params) {
+    nlohmann::json v = given.contains(p.name) ? given.at(p.name) : p.default_value;
+    const std::string where = "task '" + family.name + "': parameter '" + p.name + "' must be " + param_expectation(p);
+    if (p.type == TaskParam::Type::Bool) {
+      if (!v.is_boolean()) throw Error(where + ", got " + v.dump());
+    } else {
+      if (!v.is_number()) throw Error(where + ", got " + v.dump());
+      const double d = v.get<double>();
+      if (p.type == TaskParam::Type::Int && d != std::floor(d)) throw Error(where + ", got " + v.dump());
+      const bool below = p.min_exclusive ? !(d > p.min) : !(d >= p.min);
+      const bool above = p.max_exclusive ? !(d < p.max) : !(d <= p.max);
+      if (below || above) throw Error(where + ", got " + v.dump());
+      if (p.type == TaskParam::Type::Int) v = static_cast<int64_t>(d);
+    }
+    out[p.name] = v;
+  }
+  return out;
+}
+
+}  // namespace
+
+void register_task_family(TaskFamily family) { registry_storage().families.push_back(std::move(family)); }
+void register_task_variant(TaskVariant variant) { registry_storage().variants.push_back(std::move(variant)); }
+
+const std::vector<TaskFamily>& task_families() {
+  ensure_builtin();
+  return registry_storage().families;
+}
+const std::vector<TaskVariant>& task_variants() {
+  ensure_builtin();
+  return registry_storage().variants;
+}
+
+nlohmann::json parse_task_string(const std::string& text_in) {
+  std::string text;
+  for (char c : text_in)
+    if (!std::isspace(static_cast<unsigned char>(c))) text += c;
+  const auto open = text.find('(');
+  nlohmann::json out;
+  if (open == std::string::npos) {
+    out["name"] = text;
+    return out;
+  }
+  if (text.back() != ')') throw Error("task string '" + text_in + "': expected name(key=value,...)");
+  out["name"] = text.substr(0, open);
+  const std::string body = text.substr(open + 1, text.size() - open - 2);
+  // Split on commas outside brackets (list values like targets=[1,2,3]).
+  std::vector<std::string> items;
+  int depth = 0;
+  std::string cur;
+  for (char c : body) {
+    if (c == '[') ++depth;
+    if (c == ']') --depth;
+    if (c == ',' && depth == 0) {
+      items.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  if (!cur.empty()) items.push_back(cur);
+  for (const auto& item : items) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw Error("task string '" + text_in + "': expected key=value, got '" + item + "'");
+    const std::string key = item.substr(0, eq);
+    const std::string val = item.substr(eq + 1);
+    try {
+      out[key] = nlohmann::json::parse(val);
+    } catch (const nlohmann::json::parse_error&) {
+      out[key] = val;  // a bare word; the family's parameter check reports the type
+    }
+  }
+  return out;
+}
+
+std::shared_ptr<const Task> make_task(const std::string& text) {
+  ensure_builtin();
+  for (const auto& v : registry_storage().variants)
+    if (v.id == text) return make_task(parse_task_string(v.task_string));
+  return make_task(parse_task_string(text));
+}
+
+std::shared_ptr<const Task> make_task(const nlohmann::json& value) {
+  if (value.is_string()) return make_task(value.get<std::string>());
+  if (!value.is_object() || !value.contains("name") || !value.at("name").is_string())
+    throw Error("a task object needs a string \"name\", got " + value.dump());
+  const std::string name = value.at("name").get<std::string>();
+  ensure_builtin();
+  for (const auto& v : registry_storage().variants) {
+    if (v.id != name) continue;
+    nlohmann::json merged = parse_task_string(v.task_string);
+    for (auto it = value.begin(); it != value.end(); ++it)
+      if (it.key() != "name") merged[it.key()] = it.value();
+    return make_task(merged);
+  }
+  const TaskFamily& family = find_family(name);
+  return family.make(complete_params(family, value));
+}
+
+std::string task_string(const nlohmann::json& params) {
+  std::string out = params.at("name").get<std::string>() + "(";
+  bool first = true;
+  for (auto it = params.begin(); it != params.end(); ++it) {
+    if (it.key() == "name") continue;
+    out += (first ? "" : ",") + it.key() + "=" + it.value().dump();
+    first = false;
+  }
+  return out + ")";
+}
+
+const TaskVariant* find_variant(const Task& task) {
+  for (const auto& v : task_variants())
+    if (make_task(v.task_string)->spec().id == task.spec().id) return &v;
+  return nullptr;
+}
+
+}  // namespace metarl

@@ -1,0 +1,81 @@
+#include "metarl/vec_env.h"
+
+#include <algorithm>
+
+#include "metarl/core/error.h"
+
+namespace metarl {
+
+VecEnv::VecEnv(const Task& task, int num_envs, uint64_t run_seed, const std::string& stream)
+    : spec_(task.spec()), input_dim_(task.spec().input_dim()) {
+  if (num_envs < 1) throw Error("VecEnv: num_envs must be >= 1");
+  if (!spec_.action.discrete) throw Error("VecEnv: box actions are not supported yet");
+  for (int i = 0; i < num_envs; ++i) {
+    envs_.push_back(task.make_env());
+    rngs_.emplace_back(run_seed, stream, static_cast<uint64_t>(i));
+  }
+  const size_t n = static_cast<size_t>(num_envs);
+  inputs_.assign(n * input_dim_, 0.0F);
+  rewards_.assign(n, 0.0F);
+  active_.assign(n, 0);
+  terminated_.assign(n, 0);
+  truncated_.assign(n, 0);
+  returns_.assign(n, 0.0);
+  discounted_.assign(n, 0.0);
+  lengths_.assign(n, 0);
+}
+
+void VecEnv::reset_all() {
+  std::fill(inputs_.begin(), inputs_.end(), 0.0F);
+  for (int i = 0; i < size(); ++i) envs_[i]->reset(rngs_[i], inputs_.data() + static_cast<size_t>(i) * input_dim_);
+  std::fill(rewards_.begin(), rewards_.end(), 0.0F);
+  std::fill(active_.begin(), active_.end(), 1);
+  std::fill(terminated_.begin(), terminated_.end(), 0);
+  std::fill(truncated_.begin(), truncated_.end(), 0);
+  std::fill(returns_.begin(), returns_.end(), 0.0);
+  std::fill(discounted_.begin(), discounted_.end(), 0.0);
+  std::fill(lengths_.begin(), lengths_.end(), 0);
+  num_active_ = size();
+  t_ = 0;
+}
+
+void VecEnv::step(const int* actions) {
+  const int n_actions = spec_.action.n;
+  double discount = 1.0;
+  for (int k = 0; k < t_; ++k) discount *= spec_.discount;
+  for (int i = 0; i < size(); ++i) {
+    if (!active_[i]) continue;
+    const int a = actions[i];
+    if (a < 0 || a >= n_actions) throw Error("VecEnv: action " + std::to_string(a) + " out of range");
+    float* row = inputs_.data() + static_cast<size_t>(i) * input_dim_;
+    const StepResult r = envs_[i]->step(Action{a, nullptr}, rngs_[i], row);
+    float* onehot = row + spec_.obs_dim;
+    std::fill(onehot, onehot + n_actions, 0.0F);
+    onehot[a] = 1.0F;
+    onehot[n_actions] = static_cast<float>(r.reward);
+    rewards_[i] = static_cast<float>(r.reward);
+    returns_[i] += r.reward;
+    discounted_[i] += discount * r.reward;
+    lengths_[i] += 1;
+    terminated_[i] = r.terminated ? 1 : 0;
+    truncated_[i] = r.truncated ? 1 : 0;
+    if (r.terminated || r.truncated) {
+      active_[i] = 0;
+      --num_active_;
+    }
+  }
+  ++t_;
+}
+
+std::vector<Rng::State> VecEnv::rng_states() const {
+  std::vector<Rng::State> out;
+  for (const auto& r : rngs_) out.push_back(r.state());
+  return out;
+}
+
+void VecEnv::set_rng_states(const std::vector<Rng::State>& states) {
+  if (states.size() != rngs_.size()) throw Error("VecEnv: wrong number of RNG states");
+  for (size_t i = 0; i < states.size(); ++i) rngs_[i].set_state(states[i]);
+}
+
+}  // namespace metarl

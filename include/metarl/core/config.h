@@ -1,0 +1,58 @@
+#pragma once
+// Configs are JSON, validated against a schema: every key path has a type, a default, a
+// documented meaning and (for numbers) an allowed range. Defaults live only in the schema;
+// `resolve` merges a user's file over them and names the file and key path in every error.
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace metarl {
+
+using json = nlohmann::json;
+
+enum class FieldType { Bool, Int, Number, String, Task };
+
+struct ConfigField {
+  std::string path;  // dotted key path, e.g. "a2c.entropy_coef"
+  FieldType type;
+  json default_value;
+  std::string help;
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+  bool min_exclusive = false;
+  bool max_exclusive = false;
+  std::vector<std::string> choices;  // for strings; empty means any
+
+  // "an integer in [1, inf)", "a number in (0, 1]", "one of \"rnn\", \"gru\"", ...
+  std::string expectation() const;
+};
+
+class ConfigSchema {
+ public:
+  explicit ConfigSchema(std::vector<ConfigField> fields);
+
+  json defaults() const;
+  // Merges `user` over the defaults. `source` names where `user` came from (a file path)
+  // for error messages. Throws metarl::Error on unknown keys, wrong types, bad values.
+  json resolve(const json& user, const std::string& source) const;
+  // Applies "key.path=value" (value parsed as JSON, else taken as a string) to `user`.
+  void apply_override(json& user, const std::string& assignment) const;
+  const std::vector<ConfigField>& fields() const { return fields_; }
+  const ConfigField* find(const std::string& path) const;
+  // A Markdown table of every key: path, type, default, meaning.
+  std::string markdown() const;
+
+ private:
+  void validate_value(const ConfigField& f, const json& v, const std::string& source) const;
+  void check_keys(const json& obj, const std::string& prefix, const std::string& source) const;
+  std::vector<ConfigField> fields_;
+};
+
+// Reads and parses a JSON file; errors name the file (and the line of a syntax error).
+json load_json_file(const std::string& path);
+
+// json_at(j, "a.b.c"): the value at a dotted path (throws metarl::Error if absent).
+const json& json_at(const json& j, const std::string& path);
+
+}  // namespace metarl

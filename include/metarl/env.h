@@ -1,0 +1,80 @@
+#pragma once
+// The common env interface (pure C++/Eigen; no LibTorch). OpenSpiel-style split: a `Task`
+// is the immutable description of a task family (spec, parameters, solvers); an `Env` is
+// one mutable instance that samples a new hidden task parameter at every reset.
+#include <Eigen/Dense>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "metarl/core/rng.h"
+
+namespace metarl {
+
+struct ActionSpace {
+  bool discrete = true;
+  int n = 0;                 // number of actions (discrete)
+  std::vector<double> low;   // bounds per dimension (box)
+  std::vector<double> high;
+  int dim() const { return discrete ? 1 : static_cast<int>(low.size()); }
+  // Width of the action part of the network input: one-hot (discrete) or raw values (box).
+  int input_width() const { return discrete ? n : static_cast<int>(low.size()); }
+};
+
+// Plain data describing a task: shapes, bounds, horizon.
+struct TaskSpec {
+  std::string name;  // family name, e.g. "tiger"
+  std::string id;    // canonical task string with every parameter, e.g. "tiger(accuracy=0.8,...)"
+  int obs_dim = 0;
+  double obs_low = 0.0, obs_high = 1.0;
+  ActionSpace action;
+  int horizon = 1;
+  double reward_min = 0.0, reward_max = 0.0;
+  double discount = 0.95;
+  std::vector<std::string> action_names;
+  // Network input x_t = concat(o_t, action encoding of a_{t-1}, r_{t-1}) (SPEC §3.1).
+  int input_dim() const { return obs_dim + action.input_width() + 1; }
+};
+
+struct Action {
+  int index = 0;                   // discrete action
+  const float* values = nullptr;   // box action, spec.action.dim() values
+};
+
+struct StepResult {
+  double reward = 0.0;
+  bool terminated = false;  // the task ended (e.g. a door was opened)
+  bool truncated = false;   // the horizon was reached without termination
+};
+
+class Env {
+ public:
+  virtual ~Env() = default;
+  virtual const TaskSpec& spec() const = 0;
+  // Samples a new task instance; writes o_0 (obs_dim floats) into `obs`.
+  virtual void reset(Rng& rng, float* obs) = 0;
+  // Advances one step; writes the next observation into `obs`.
+  virtual StepResult step(const Action& action, Rng& rng, float* obs) = 0;
+  virtual int t() const = 0;  // steps taken in this episode
+  virtual std::unique_ptr<Env> clone() const = 0;
+  // For analysis only (the agent never sees these): the hidden task state, and
+  // E[r | hidden state, a] for every discrete action.
+  virtual Eigen::VectorXd hidden_state() const = 0;
+  virtual Eigen::VectorXd expected_rewards() const = 0;
+};
+
+class BayesSolver;
+
+class Task {
+ public:
+  virtual ~Task() = default;
+  virtual const TaskSpec& spec() const = 0;
+  virtual std::unique_ptr<Env> make_env() const = 0;
+  // Bayes-optimal solvers, the reference (finite-horizon, SPEC §2) first. Unsolved.
+  virtual std::vector<std::unique_ptr<BayesSolver>> make_solvers() const = 0;
+  // The task's parameters as JSON ({"name": ..., "param": value, ...}).
+  virtual nlohmann::json to_json() const = 0;
+};
+
+}  // namespace metarl

@@ -1,0 +1,214 @@
+#include "metarl/core/config.h"
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "metarl/core/error.h"
+#include "metarl/core/files.h"
+
+namespace metarl {
+namespace {
+
+std::vector<std::string> split_path(const std::string& path) {
+  std::vector<std::string> parts;
+  std::string part;
+  std::istringstream ss(path);
+  while (std::getline(ss, part, '.')) parts.push_back(part);
+  return parts;
+}
+
+std::string type_name(FieldType t) {
+  switch (t) {
+    case FieldType::Bool: return "bool";
+    case FieldType::Int: return "integer";
+    case FieldType::Number: return "number";
+    case FieldType::String: return "string";
+    case FieldType::Task: return "task (string or object)";
+  }
+  return "?";
+}
+
+std::string fmt_bound(double x) {
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  std::ostringstream ss;
+  ss << x;
+  return ss.str();
+}
+
+}  // namespace
+
+std::string ConfigField::expectation() const {
+  std::ostringstream ss;
+  switch (type) {
+    case FieldType::Bool: ss << "true or false"; break;
+    case FieldType::Int:
+    case FieldType::Number:
+      ss << (type == FieldType::Int ? "an integer" : "a number");
+      if (!std::isinf(min) || !std::isinf(max))
+        ss << " in " << (min_exclusive ? "(" : "[") << fmt_bound(min) << ", " << fmt_bound(max)
+           << (max_exclusive ? ")" : "]");
+      break;
+    case FieldType::String:
+      if (choices.empty()) {
+        ss << "a string";
+      } else {
+        ss << "one of";
+        for (size_t i = 0; i < choices.size(); ++i) ss << (i ? ", \"" : " \"") << choices[i] << "\"";
+      }
+      break;
+    case FieldType::Task: ss << "a task name such as \"tiger_s08\" or \"tiger(accuracy=0.7)\", or a task object"; break;
+  }
+  return ss.str();
+}
+
+ConfigSchema::ConfigSchema(std::vector<ConfigField> fields) : fields_(std::move(fields)) {}
+
+const ConfigField* ConfigSchema::find(const std::string& path) const {
+  for (const auto& f : fields_)
+    if (f.path == path) return &f;
+  return nullptr;
+}
+
+json ConfigSchema::defaults() const {
+  json out = json::object();
+  for (const auto& f : fields_) out[json::json_pointer("/" + [&] {
+    std::string p = f.path;
+    for (auto& c : p)
+      if (c == '.') c = '/';
+    return p;
+  }())] = f.default_value;
+  return out;
+}
+
+void ConfigSchema::validate_value(const ConfigField& f, const json& v, const std::string& source) const {
+  auto fail = [&](const std::string& why) {
+    throw Error(source + ": key '" + f.path + "' must be " + f.expectation() + ", " + why);
+  };
+  const std::string got = "got " + v.dump();
+  switch (f.type) {
+    case FieldType::Bool:
+      if (!v.is_boolean()) fail(got);
+      break;
+    case FieldType::Int:
+    case FieldType::Number: {
+      if (!v.is_number()) fail(got);
+      if (f.type == FieldType::Int && !v.is_number_integer()) {
+        const double d = v.get<double>();
+        if (d != std::floor(d)) fail(got);
+      }
+      const double d = v.get<double>();
+      const bool below = f.min_exclusive ? !(d > f.min) : !(d >= f.min);
+      const bool above = f.max_exclusive ? !(d < f.max) : !(d <= f.max);
+      if (below || above) fail(got);
+      break;
+    }
+    case FieldType::String:
+      if (!v.is_string()) fail(got);
+      if (!f.choices.empty()) {
+        bool ok = false;
+        for (const auto& c : f.choices) ok = ok || c == v.get<std::string>();
+        if (!ok) fail(got);
+      }
+      break;
+    case FieldType::Task:
+      if (!v.is_string() && !v.is_object()) fail(got);
+      break;
+  }
+}
+
+void ConfigSchema::check_keys(const json& obj, const std::string& prefix, const std::string& source) const {
+  for (auto it = obj.begin(); it != obj.end(); ++it) {
+    const std::string path = prefix.empty() ? it.key() : prefix + "." + it.key();
+    if (const ConfigField* f = find(path)) {
+      validate_value(*f, it.value(), source);
+      continue;
+    }
+    // Not a leaf: it must be a section that holds known keys.
+    std::set<std::string> known;
+    bool is_section = false;
+    for (const auto& f : fields_) {
+      if (f.path.rfind(path + ".", 0) == 0) is_section = true;
+      if (prefix.empty() ? true : f.path.rfind(prefix + ".", 0) == 0) {
+        const std::string rest = prefix.empty() ? f.path : f.path.substr(prefix.size() + 1);
+        known.insert(rest.substr(0, rest.find('.')));
+      }
+    }
+    if (!is_section) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw Error(source + ": unknown key '" + path + "'" +
+                  (prefix.empty() ? " (known top-level keys: " : " (known keys in '" + prefix + "': ") + list + ")");
+    }
+    if (!it.value().is_object())
+      throw Error(source + ": key '" + path + "' must be an object (a section of keys), got " + it.value().dump());
+    check_keys(it.value(), path, source);
+  }
+}
+
+json ConfigSchema::resolve(const json& user, const std::string& source) const {
+  if (!user.is_object()) throw Error(source + ": a config must be a JSON object, got " + user.dump());
+  check_keys(user, "", source);
+  json out = defaults();
+  out.merge_patch(user);
+  return out;
+}
+
+void ConfigSchema::apply_override(json& user, const std::string& assignment) const {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw Error("--set " + assignment + ": expected key.path=value");
+  const std::string path = assignment.substr(0, eq);
+  const std::string text = assignment.substr(eq + 1);
+  if (!find(path)) {
+    std::string list;
+    for (const auto& f : fields_) list += (list.empty() ? "" : ", ") + f.path;
+    throw Error("--set: unknown key '" + path + "' (known keys: " + list + ")");
+  }
+  json value;
+  try {
+    value = json::parse(text);
+  } catch (const json::parse_error&) {
+    value = text;
+  }
+  json* node = &user;
+  const auto parts = split_path(path);
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    json& next = (*node)[parts[i]];
+    if (!next.is_object()) next = json::object();
+    node = &next;
+  }
+  (*node)[parts.back()] = value;
+}
+
+std::string ConfigSchema::markdown() const {
+  std::ostringstream ss;
+  ss << "| key | type | default | meaning |\n|---|---|---|---|\n";
+  for (const auto& f : fields_) {
+    std::string allowed = f.expectation();
+    ss << "| `" << f.path << "` | " << type_name(f.type) << " | `" << f.default_value.dump() << "` | " << f.help;
+    if (f.type != FieldType::Bool) ss << " Allowed: " << allowed << ".";
+    ss << " |\n";
+  }
+  return ss.str();
+}
+
+json load_json_file(const std::string& path) {
+  const std::string text = read_file(path, "config");
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw Error(path + ": invalid JSON: " + e.what());
+  }
+}
+
+const json& json_at(const json& j, const std::string& path) {
+  const json* node = &j;
+  for (const auto& part : split_path(path)) {
+    if (!node->is_object() || !node->contains(part)) throw Error("missing config key '" + path + "'");
+    node = &(*node)[part];
+  }
+  return *node;
+}
+
+}  // namespace metarl
