@@ -1,1 +1,4 @@
-
+# Benchmarks print figures; they are not tests and assert nothing about time.
+add_executable(bench_train bench_train.cpp)
+target_link_libraries(bench_train PRIVATE metarl_agents CLI11::CLI11)
+target_precompile_headers(bench_train REUSE_FROM metarl_agents)

@@ -1,1 +1,26 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# Env and core tests never touch LibTorch: they build in seconds.
+add_executable(test_core core/test_config.cpp core/test_rng.cpp)
+target_link_libraries(test_core PRIVATE metarl_envs GTest::gtest_main)
+gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)
+
+add_executable(test_envs envs/test_tiger.cpp envs/test_registry.cpp envs/test_vec_env.cpp
+                         conformance/test_conformance.cpp)
+target_link_libraries(test_envs PRIVATE metarl_analysis GTest::gtest_main)
+gtest_discover_tests(test_envs DISCOVERY_TIMEOUT 60)
+
+add_executable(test_agents agents/test_a2c.cpp agents/test_checkpoint.cpp agents/test_training.cpp)
+target_link_libraries(test_agents PRIVATE metarl_agents GTest::gtest_main)
+target_precompile_headers(test_agents REUSE_FROM metarl_agents)
+target_compile_definitions(test_agents PRIVATE METARL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_agents DISCOVERY_TIMEOUT 120)
+
+# The CLI's error cases and the docs that must match the code, run against the built binary.
+add_test(NAME cli.errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_errors.sh $<TARGET_FILE:metarl>
+                                      ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.train_eval COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_train_eval.sh
+                                          $<TARGET_FILE:metarl> ${PROJECT_SOURCE_DIR})
+add_test(NAME docs.config_table COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_config_docs.sh
+                                           $<TARGET_FILE:metarl> ${PROJECT_SOURCE_DIR})

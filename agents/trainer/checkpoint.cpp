@@ -58,7 +58,17 @@ TrainingState load_checkpoint(const std::filesystem::path& path, torch::nn::Modu
                   ", expected " + std::to_string(kFormatVersion));
     torch::serialize::InputArchive model_archive;
     archive.read("model", model_archive);
+    // InputArchive::read resizes tensors to what the file holds, so a checkpoint of another
+    // architecture would load "successfully": compare every shape explicitly.
+    std::vector<std::pair<std::string, std::vector<int64_t>>> shapes;
+    for (const auto& p : model.named_parameters()) shapes.emplace_back(p.key(), p.value().sizes().vec());
     model.load(model_archive);
+    const auto loaded = model.named_parameters();
+    for (const auto& [name, shape] : shapes) {
+      if (!loaded.contains(name) || loaded[name].sizes().vec() != shape)
+        throw Error("checkpoint " + path.string() + ": parameter '" + name +
+                    "' has another shape than this run's model (written for another architecture?)");
+    }
     if (optimizer) {
       torch::serialize::InputArchive opt_archive;
       archive.read("optimizer", opt_archive);

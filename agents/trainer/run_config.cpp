@@ -43,11 +43,15 @@ const ConfigSchema& run_config_schema() {
       integer("train.updates", 3000, 1, 1.0e12, "A2C updates; each is one full episode in every env."),
       integer("train.num_envs", 16, 1, 1000000, "Parallel environments per update (paper: 16)."),
       num("train.lr", 7e-4, 0, 1, "Adam learning rate (paper: 5e-5).", true),
+      num("train.lr_final", -1, -1, 1,
+          "Learning rate reached by linear annealing at the last update; -1 keeps train.lr constant."),
       num("train.adam_eps", 1e-8, 0, 1, "Adam epsilon.", true),
       integer("train.log_interval", 20, 1, 1.0e12, "Updates per row of metrics.csv (and per progress log line)."),
       integer("train.checkpoint_interval", 1000, 0, 1.0e12,
               "Write checkpoints/update_<N>.pt every this many updates; 0 writes only untrained.pt and final.pt."),
       num("a2c.entropy_coef", 0.01, 0, kInf, "Entropy bonus beta_e (paper Tiger: 0.3)."),
+      num("a2c.entropy_coef_final", -1, -1, kInf,
+          "Entropy coefficient reached by linear annealing at the last update; -1 keeps a2c.entropy_coef constant."),
       num("a2c.value_coef", 0.5, 0, kInf, "Value-loss coefficient beta_V in 1/2 beta_V delta^2 (paper Tiger: 0.1)."),
       num("a2c.max_grad_norm", 0.5, 0, kInf, "Gradient-norm clipping threshold; 0 disables clipping."),
       num("a2c.reward_scale", 0.01, 0, kInf,
@@ -86,11 +90,15 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   c.num_envs = t.at("num_envs").get<int>();
   c.lr = t.at("lr").get<double>();
   c.adam_eps = t.at("adam_eps").get<double>();
+  c.lr_final = t.at("lr_final").get<double>();
+  if (c.lr_final < 0) c.lr_final = c.lr;
   c.log_interval = t.at("log_interval").get<int64_t>();
   c.checkpoint_interval = t.at("checkpoint_interval").get<int64_t>();
   const json& g = r.at("a2c");
   c.entropy_coef = g.at("entropy_coef").get<double>();
   c.value_coef = g.at("value_coef").get<double>();
+  c.entropy_coef_final = g.at("entropy_coef_final").get<double>();
+  if (c.entropy_coef_final < 0) c.entropy_coef_final = c.entropy_coef;
   c.max_grad_norm = g.at("max_grad_norm").get<double>();
   c.reward_scale = g.at("reward_scale").get<double>();
   c.bootstrap_truncation = g.at("bootstrap_truncation").get<bool>();

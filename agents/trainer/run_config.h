@@ -22,10 +22,10 @@ struct RunConfig {
   // train
   int64_t updates = 0;
   int num_envs = 0;
-  double lr = 0, adam_eps = 0;
+  double lr = 0, lr_final = 0, adam_eps = 0;  // lr_final: resolved (= lr when not annealed)
   int64_t log_interval = 0, checkpoint_interval = 0;
   // a2c
-  double entropy_coef = 0, value_coef = 0, max_grad_norm = 0, reward_scale = 1;
+  double entropy_coef = 0, entropy_coef_final = 0, value_coef = 0, max_grad_norm = 0, reward_scale = 1;
   bool bootstrap_truncation = true;
   // eval
   int64_t eval_episodes = 0;

@@ -151,8 +151,13 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
     const torch::Tensor values_detached = out.values.detach().contiguous();
     episode_returns(rew_ptr, values_detached.data_ptr<float>(), lengths.data(), truncated.data(), t, N, gamma,
                     config.bootstrap_truncation, returns.data_ptr<float>());
+    // Linear schedules from the first to the last update.
+    const double progress = config.updates > 1 ? static_cast<double>(update - 1) / (config.updates - 1) : 1.0;
+    const double lr = config.lr + progress * (config.lr_final - config.lr);
+    const double entropy_coef = config.entropy_coef + progress * (config.entropy_coef_final - config.entropy_coef);
+    for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
     A2CLoss loss = a2c_loss(out.logits.narrow(0, 0, t), out.values.narrow(0, 0, t), actions.narrow(0, 0, t),
-                            returns.narrow(0, 0, t), mask.narrow(0, 0, t), config.value_coef, config.entropy_coef);
+                            returns.narrow(0, 0, t), mask.narrow(0, 0, t), config.value_coef, entropy_coef);
     optimizer.zero_grad();
     loss.total.backward();
     const double max_norm = config.max_grad_norm > 0 ? config.max_grad_norm : std::numeric_limits<double>::infinity();

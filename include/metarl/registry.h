@@ -51,6 +51,7 @@ nlohmann::json parse_task_string(const std::string& text);
 // Builds a task from an id, a task string or a JSON object. Errors list what exists.
 std::shared_ptr<const Task> make_task(const std::string& text);
 std::shared_ptr<const Task> make_task(const nlohmann::json& value);
+inline std::shared_ptr<const Task> make_task(const char* text) { return make_task(std::string(text)); }
 // The canonical string of a task's parameters: "tiger(accuracy=0.8,horizon=20,stay_prob=1)".
 std::string task_string(const nlohmann::json& params);
 // The variant whose task equals `task` (same canonical parameters), if any.

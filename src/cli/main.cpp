@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S] %v");
 
   CLI::App app{"metarl: meta-reinforcement learning under partial observability"};
-  app.require_subcommand(1);
+  app.require_subcommand(0, 1);
 
   auto* train = app.add_subcommand("train", "Train an agent from a JSON config into a run directory");
   std::string config_path, out_dir;
@@ -107,6 +107,10 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
 
+  if (app.get_subcommands().empty()) {
+    std::fprintf(stderr, "%s\nerror: a subcommand is required (train, eval, bayes, tasks, config)\n", app.help().c_str());
+    return 2;
+  }
   try {
     if (*train) {
       json user = metarl::load_json_file(config_path);

@@ -1,0 +1,110 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "metarl/core/error.h"
+#include "metarl/evaluate.h"
+#include "metarl/registry.h"
+#include "rl2/rl2_policy.h"
+#include "trainer/checkpoint.h"
+
+namespace metarl {
+namespace fs = std::filesystem;
+
+namespace {
+RL2Net make_net(uint64_t seed, bool gru = false) {
+  torch::manual_seed(seed);
+  RL2Options o;
+  o.input_dim = 6;
+  o.num_actions = 3;
+  o.hidden_size = 16;
+  o.bottleneck = 4;
+  o.gru = gru;
+  return RL2Net(o);
+}
+fs::path temp_path(const std::string& name) {
+  return fs::temp_directory_path() / ("metarl_test_" + std::to_string(::getpid()) + "_" + name);
+}
+}  // namespace
+
+TEST(Checkpoint, RoundTripGivesSameOutputsAndOptimizerState) {
+  for (bool gru : {false, true}) {
+    RL2Net a = make_net(1, gru);
+    torch::optim::Adam opt_a(a->parameters(), torch::optim::AdamOptions(1e-3));
+    const torch::Tensor x = torch::randn({5, 3, 6});
+    // One step so that Adam has moment estimates to save.
+    a->forward(x, a->initial_state(3)).values.sum().backward();
+    opt_a.step();
+    TrainingState st;
+    st.update = 42;
+    st.env_steps = 1234;
+    st.env_rngs = {Rng(1).state(), Rng(2).state()};
+    st.policy_rng = Rng(3).state();
+    const fs::path p = temp_path("ckpt.pt");
+    save_checkpoint(p, *a, &opt_a, st);
+
+    RL2Net b = make_net(99, gru);
+    torch::optim::Adam opt_b(b->parameters(), torch::optim::AdamOptions(1e-3));
+    const TrainingState loaded = load_checkpoint(p, *b, &opt_b);
+    EXPECT_EQ(loaded.update, 42);
+    EXPECT_EQ(loaded.env_steps, 1234);
+    EXPECT_EQ(loaded.env_rngs, st.env_rngs);
+    EXPECT_EQ(loaded.policy_rng, st.policy_rng);
+    const auto ya = a->forward(x, a->initial_state(3));
+    const auto yb = b->forward(x, b->initial_state(3));
+    EXPECT_TRUE(torch::equal(ya.logits, yb.logits));
+    EXPECT_TRUE(torch::equal(ya.values, yb.values));
+    // The same gradient step from the loaded optimizer gives the same parameters.
+    opt_a.zero_grad();
+    opt_b.zero_grad();
+    ya.values.sum().backward();
+    yb.values.sum().backward();
+    opt_a.step();
+    opt_b.step();
+    for (size_t i = 0; i < a->parameters().size(); ++i)
+      EXPECT_TRUE(torch::equal(a->parameters()[i], b->parameters()[i]));
+    fs::remove(p);
+  }
+}
+
+TEST(Checkpoint, LoadedPolicyActsIdentically) {
+  RL2Net a = make_net(4);
+  const fs::path p = temp_path("policy.pt");
+  save_checkpoint(p, *a, nullptr, TrainingState{});
+  RL2Net b = make_net(5);
+  load_checkpoint(p, *b, nullptr);
+  const auto task = make_task("tiger_s08");
+  RL2Policy pa(a, 7, "eval_actions"), pb(b, 7, "eval_actions");
+  const EvalStats sa = evaluate(pa, *task, 200, 50, 3, "eval", false);
+  const EvalStats sb = evaluate(pb, *task, 200, 50, 3, "eval", false);
+  EXPECT_EQ(sa.episode_return.mean(), sb.episode_return.mean());
+  EXPECT_EQ(sa.episode_length.mean(), sb.episode_length.mean());
+  fs::remove(p);
+}
+
+TEST(Checkpoint, MissingCorruptOrMismatchedFilesAreClearErrors) {
+  RL2Net a = make_net(1);
+  EXPECT_THROW(load_checkpoint(temp_path("absent.pt"), *a, nullptr), Error);
+  const fs::path bad = temp_path("corrupt.pt");
+  std::ofstream(bad) << "not a checkpoint";
+  try {
+    load_checkpoint(bad, *a, nullptr);
+    FAIL() << "corrupt checkpoint loaded";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(bad.string()), std::string::npos);
+  }
+  // A checkpoint of another architecture.
+  torch::manual_seed(0);
+  RL2Options o;
+  o.input_dim = 6;
+  o.num_actions = 3;
+  o.hidden_size = 32;
+  RL2Net other(o);
+  const fs::path p = temp_path("other.pt");
+  save_checkpoint(p, *other, nullptr, TrainingState{});
+  EXPECT_THROW(load_checkpoint(p, *a, nullptr), Error);
+  fs::remove(bad);
+  fs::remove(p);
+}
+
+}  // namespace metarl

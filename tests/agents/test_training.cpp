@@ -1,0 +1,132 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "metarl/core/config.h"
+#include "metarl/core/error.h"
+#include "rl2/rl2.h"
+#include "trainer/evaluation.h"
+#include "trainer/trainer.h"
+
+namespace metarl {
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("metarl_test_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+RunConfig small_config(uint64_t seed) {
+  json user = json::parse(R"({"task": "tiger_s08", "agent": {"hidden_size": 16},
+                              "train": {"updates": 60, "num_envs": 8, "log_interval": 10, "checkpoint_interval": 30},
+                              "eval": {"episodes": 500, "num_envs": 100}})");
+  user["seed"] = seed;
+  return RunConfig::from_json(user, "test");
+}
+
+// metrics.csv with the timing columns (wall_s, charts/sps) blanked out.
+std::string metrics_without_timing(const fs::path& run) {
+  std::ifstream in(run / "metrics.csv");
+  std::string header, line, out;
+  std::getline(in, header);
+  std::vector<std::string> cols;
+  std::stringstream hs(header);
+  for (std::string c; std::getline(hs, c, ',');) cols.push_back(c);
+  out = header + "\n";
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    size_t i = 0;
+    for (std::string v; std::getline(ls, v, ','); ++i)
+      out += (cols.at(i) == "wall_s" || cols.at(i) == "charts/sps" ? std::string("-") : v) + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(Training, SameSeedGivesIdenticalMetricsOtherSeedDoesNot) {
+  const fs::path a = fresh_dir("det_a"), b = fresh_dir("det_b"), c = fresh_dir("det_c");
+  train(small_config(3), a);
+  train(small_config(3), b);
+  train(small_config(4), c);
+  const std::string ma = metrics_without_timing(a);
+  EXPECT_GT(std::count(ma.begin(), ma.end(), '\n'), 6);  // header + 6 rows
+  EXPECT_EQ(ma, metrics_without_timing(b));
+  EXPECT_NE(ma, metrics_without_timing(c));
+  for (const char* f : {"config.json", "metrics.csv", "train.log", "checkpoints/untrained.pt",
+                        "checkpoints/update_30.pt", "checkpoints/final.pt"})
+    EXPECT_TRUE(fs::exists(a / f)) << f;
+  for (const auto& d : {a, b, c}) fs::remove_all(d);
+}
+
+TEST(Training, RefusesToOverwriteARun) {
+  const fs::path a = fresh_dir("overwrite");
+  RunConfig cfg = small_config(1);
+  cfg.updates = 2;
+  train(cfg, a);
+  const auto before = fs::last_write_time(a / "checkpoints" / "final.pt");
+  EXPECT_THROW(train(cfg, a), Error);
+  EXPECT_EQ(before, fs::last_write_time(a / "checkpoints" / "final.pt"));
+  fs::remove_all(a);
+}
+
+TEST(Training, EvalOfFinalCheckpointIsReproducibleAndComplete) {
+  const fs::path a = fresh_dir("eval");
+  train(small_config(2), a);
+  EvalRequest req;
+  req.run_dir = a;
+  fs::path written;
+  const json r1 = run_evaluation(req, &written);
+  EXPECT_EQ(written, a / "eval.json");
+  const json r2 = run_evaluation(req);
+  EXPECT_EQ(r1.dump(), r2.dump());
+  for (const char* k : {"task", "agent", "checkpoint", "episodes", "return_mean", "return_sem", "greedy_return_mean",
+                        "discounted_return_mean", "bayes_return", "bayes_value", "random_return", "normalized_score",
+                        "solved"})
+    EXPECT_TRUE(r1.contains(k)) << k;
+  EXPECT_EQ(r1["episodes"].get<int64_t>(), 500);
+  EXPECT_EQ(r1["task"], "tiger_s08");
+  req.checkpoint = "untrained";
+  const json u = run_evaluation(req, &written);
+  EXPECT_EQ(written, a / "eval_untrained.json");
+  EXPECT_EQ(u["checkpoint_update"].get<int64_t>(), 0);
+  fs::remove_all(a);
+}
+
+TEST(Training, BayesAgentScoresOne) {
+  EvalRequest req;
+  req.reference_agent = "bayes";
+  req.task = "tiger_s08";
+  req.episodes = 20000;
+  const json r = run_evaluation(req);
+  EXPECT_NEAR(r["normalized_score"].get<double>(), 1.0, 3 * r["normalized_score_sem"].get<double>() + 1e-12);
+  EXPECT_TRUE(r["solved"].get<bool>());
+}
+
+TEST(RL2, SequenceForwardEqualsStepByStep) {
+  for (bool gru : {false, true}) {
+    torch::manual_seed(0);
+    RL2Options o;
+    o.input_dim = 6;
+    o.num_actions = 3;
+    o.hidden_size = 16;
+    o.gru = gru;
+    RL2Net net(o);
+    const torch::Tensor x = torch::randn({7, 4, 6});
+    const RL2Output whole = net->forward(x, net->initial_state(4));
+    torch::Tensor h = net->initial_state(4);
+    for (int t = 0; t < 7; ++t) {
+      const RL2Output step = net->forward(x.narrow(0, t, 1), h);
+      h = step.h_last;
+      EXPECT_TRUE(torch::allclose(step.logits[0], whole.logits[t], 1e-5, 1e-6));
+      EXPECT_TRUE(torch::allclose(step.values[0], whole.values[t], 1e-5, 1e-6));
+    }
+  }
+}
+
+}  // namespace metarl

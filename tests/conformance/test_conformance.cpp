@@ -1,0 +1,130 @@
+// The suite every registered task must pass: random rollouts within the spec's bounds,
+// reproducible trajectories, and expected rewards that agree with sampled rewards.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "metarl/core/stats.h"
+#include "metarl/belief.h"
+#include "metarl/registry.h"
+
+namespace metarl {
+namespace {
+
+std::vector<std::string> all_tasks() {
+  std::vector<std::string> out;
+  for (const auto& v : task_variants()) out.push_back(v.id);
+  for (const auto& f : task_families()) out.push_back(f.name);  // each family at its defaults
+  return out;
+}
+
+struct Trajectory {
+  std::vector<float> obs;
+  std::vector<double> rewards;
+  std::vector<int> actions;
+  bool operator==(const Trajectory& o) const { return obs == o.obs && rewards == o.rewards && actions == o.actions; }
+};
+
+Trajectory rollout(const Task& task, uint64_t seed, int episodes) {
+  const TaskSpec& spec = task.spec();
+  auto env = task.make_env();
+  Rng env_rng(seed, "conformance", 0), act_rng(seed, "conformance_actions", 0);
+  Trajectory tr;
+  std::vector<float> obs(std::max(spec.obs_dim, 1));
+  for (int e = 0; e < episodes; ++e) {
+    env->reset(env_rng, obs.data());
+    tr.obs.insert(tr.obs.end(), obs.begin(), obs.begin() + spec.obs_dim);
+    for (int t = 0;; ++t) {
+      const int a = static_cast<int>(act_rng.below(spec.action.n));
+      const StepResult r = env->step(Action{a}, env_rng, obs.data());
+      tr.actions.push_back(a);
+      tr.rewards.push_back(r.reward);
+      tr.obs.insert(tr.obs.end(), obs.begin(), obs.begin() + spec.obs_dim);
+      EXPECT_EQ(env->t(), t + 1);
+      EXPECT_FALSE(r.terminated && r.truncated);
+      EXPECT_EQ(r.truncated, !r.terminated && t + 1 == spec.horizon);
+      if (r.terminated || r.truncated) break;
+      EXPECT_LT(t + 1, spec.horizon);
+    }
+  }
+  return tr;
+}
+
+class Conformance : public ::testing::TestWithParam<std::string> {};
+
+}  // namespace
+
+TEST_P(Conformance, SpecIsConsistent) {
+  const auto task = make_task(GetParam());
+  const TaskSpec& spec = task->spec();
+  EXPECT_GE(spec.horizon, 1);
+  EXPECT_GE(spec.obs_dim, 0);
+  EXPECT_LE(spec.reward_min, spec.reward_max);
+  EXPECT_LE(spec.obs_low, spec.obs_high);
+  EXPECT_GT(spec.discount, 0.0);
+  EXPECT_LE(spec.discount, 1.0);
+  ASSERT_TRUE(spec.action.discrete);
+  EXPECT_GE(spec.action.n, 1);
+  EXPECT_EQ(static_cast<int>(spec.action_names.size()), spec.action.n);
+  EXPECT_EQ(make_task(spec.id)->spec().id, spec.id);  // the canonical id builds the same task
+  EXPECT_FALSE(task->make_solvers().empty());
+}
+
+TEST_P(Conformance, RandomRolloutsStayWithinBounds) {
+  const auto task = make_task(GetParam());
+  const TaskSpec& spec = task->spec();
+  const Trajectory tr = rollout(*task, 1, 300);
+  for (float o : tr.obs) {
+    EXPECT_GE(o, spec.obs_low);
+    EXPECT_LE(o, spec.obs_high);
+  }
+  for (double r : tr.rewards) {
+    EXPECT_GE(r, spec.reward_min);
+    EXPECT_LE(r, spec.reward_max);
+  }
+}
+
+TEST_P(Conformance, SameSeedSameTrajectoryOtherSeedOther) {
+  const auto task = make_task(GetParam());
+  EXPECT_TRUE(rollout(*task, 7, 50) == rollout(*task, 7, 50));
+  EXPECT_FALSE(rollout(*task, 7, 50) == rollout(*task, 8, 50));
+}
+
+TEST_P(Conformance, ExpectedRewardsMatchSampledRewards) {
+  const auto task = make_task(GetParam());
+  const TaskSpec& spec = task->spec();
+  auto env = task->make_env();
+  Rng rng(3, "conformance", 0), act_rng(3, "conformance_actions", 0);
+  std::vector<float> obs(std::max(spec.obs_dim, 1));
+  for (int state = 0; state < 10; ++state) {
+    env->reset(rng, obs.data());
+    // Walk a few random non-terminal steps to reach varied states.
+    const int walk = static_cast<int>(act_rng.below(std::min(spec.horizon, 5)));
+    for (int k = 0; k < walk && env->t() + 1 < spec.horizon; ++k) {
+      auto probe = env->clone();
+      const int a = static_cast<int>(act_rng.below(spec.action.n));
+      if (probe->step(Action{a}, rng, obs.data()).terminated) continue;
+      env->step(Action{a}, rng, obs.data());
+    }
+    const Eigen::VectorXd expected = env->expected_rewards();
+    ASSERT_EQ(expected.size(), spec.action.n);
+    for (int a = 0; a < spec.action.n; ++a) {
+      RunningStats s;
+      for (int k = 0; k < 4000; ++k) {
+        auto copy = env->clone();
+        s.add(copy->step(Action{a}, rng, obs.data()).reward);
+      }
+      EXPECT_NEAR(s.mean(), expected(a), 4 * s.sem() + 1e-9) << "action " << a;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllTasks, Conformance, ::testing::ValuesIn(all_tasks()),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           for (auto& c : n)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return n;
+                         });
+
+}  // namespace metarl

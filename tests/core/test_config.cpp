@@ -1,0 +1,78 @@
+#include <gtest/gtest.h>
+
+#include "metarl/core/config.h"
+#include "metarl/core/error.h"
+
+namespace metarl {
+namespace {
+
+ConfigSchema schema() {
+  ConfigField lr{"train.lr", FieldType::Number, 0.1, "learning rate"};
+  lr.min = 0;
+  lr.min_exclusive = true;
+  ConfigField updates{"train.updates", FieldType::Int, 10, "updates"};
+  updates.min = 1;
+  ConfigField kind{"agent.kind", FieldType::String, "rl2", "kind"};
+  kind.choices = {"rl2"};
+  return ConfigSchema({lr, updates, kind, {"flag", FieldType::Bool, true, "a flag"}});
+}
+
+std::string error_of(const json& user) {
+  try {
+    schema().resolve(user, "cfg.json");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Config, DefaultsAndMerge) {
+  const json r = schema().resolve(json::parse(R"({"train": {"lr": 0.5}})"), "cfg.json");
+  EXPECT_DOUBLE_EQ(r["train"]["lr"].get<double>(), 0.5);
+  EXPECT_EQ(r["train"]["updates"].get<int>(), 10);
+  EXPECT_EQ(r["agent"]["kind"].get<std::string>(), "rl2");
+}
+
+TEST(Config, UnknownKeyNamesFileAndPath) {
+  const std::string e = error_of(json::parse(R"({"train": {"lrr": 0.5}})"));
+  EXPECT_NE(e.find("cfg.json"), std::string::npos) << e;
+  EXPECT_NE(e.find("train.lrr"), std::string::npos) << e;
+  EXPECT_NE(e.find("lr"), std::string::npos) << e;
+  EXPECT_NE(error_of(json::parse(R"({"bogus": 1})")).find("'bogus'"), std::string::npos);
+}
+
+TEST(Config, WrongTypeAndRange) {
+  std::string e = error_of(json::parse(R"({"train": {"updates": "many"}})"));
+  EXPECT_NE(e.find("train.updates"), std::string::npos) << e;
+  EXPECT_NE(e.find("integer"), std::string::npos) << e;
+  e = error_of(json::parse(R"({"train": {"updates": 2.5}})"));
+  EXPECT_NE(e.find("train.updates"), std::string::npos) << e;
+  e = error_of(json::parse(R"({"train": {"lr": 0}})"));
+  EXPECT_NE(e.find("(0, inf]"), std::string::npos) << e;
+  e = error_of(json::parse(R"({"agent": {"kind": "ppo"}})"));
+  EXPECT_NE(e.find("\"rl2\""), std::string::npos) << e;
+  e = error_of(json::parse(R"({"flag": 1})"));
+  EXPECT_NE(e.find("true or false"), std::string::npos) << e;
+  e = error_of(json::parse(R"({"train": 3})"));
+  EXPECT_NE(e.find("must be an object"), std::string::npos) << e;
+}
+
+TEST(Config, OverrideParsesJsonThenString) {
+  json user = json::object();
+  schema().apply_override(user, "train.lr=0.25");
+  schema().apply_override(user, "agent.kind=rl2");
+  EXPECT_DOUBLE_EQ(user["train"]["lr"].get<double>(), 0.25);
+  EXPECT_EQ(user["agent"]["kind"].get<std::string>(), "rl2");
+  EXPECT_THROW(schema().apply_override(user, "train.nope=1"), Error);
+  EXPECT_THROW(schema().apply_override(user, "novalue"), Error);
+}
+
+TEST(Config, MarkdownListsEveryKey) {
+  const ConfigSchema s = schema();
+  const std::string md = s.markdown();
+  for (const auto& f : s.fields()) EXPECT_NE(md.find("`" + f.path + "`"), std::string::npos);
+}
+
+}  // namespace metarl

@@ -1,0 +1,65 @@
+#include <gtest/gtest.h>
+
+#include "metarl/registry.h"
+#include "metarl/vec_env.h"
+
+namespace metarl {
+
+TEST(VecEnv, InputRowsHoldObservationPreviousActionAndReward) {
+  const auto task = make_task("tiger_s08");
+  VecEnv vec(*task, 4, 1, "train");
+  ASSERT_EQ(vec.input_dim(), 2 + 3 + 1);
+  vec.reset_all();
+  for (int k = 0; k < 4 * vec.input_dim(); ++k) EXPECT_EQ(vec.inputs()[k], 0.0F);
+  const int actions[4] = {2, 2, 0, 1};
+  vec.step(actions);
+  for (int i = 0; i < 4; ++i) {
+    const float* row = vec.inputs() + i * vec.input_dim();
+    EXPECT_EQ(row[2 + actions[i]], 1.0F);
+    EXPECT_EQ(row[5], vec.rewards()[i]);
+    if (actions[i] == 2) {
+      EXPECT_EQ(row[0] + row[1], 1.0F);  // heard exactly one side
+      EXPECT_EQ(row[5], -1.0F);
+      EXPECT_TRUE(vec.active()[i]);
+    } else {
+      EXPECT_EQ(row[0] + row[1], 0.0F);
+      EXPECT_TRUE(vec.terminated()[i]);
+      EXPECT_FALSE(vec.active()[i]);
+    }
+  }
+  EXPECT_EQ(vec.num_active(), 2);
+}
+
+TEST(VecEnv, FinishedEnvsAreNotStepped) {
+  const auto task = make_task("tiger_s08");
+  VecEnv vec(*task, 2, 1, "train");
+  vec.reset_all();
+  const int open[2] = {0, 2};
+  vec.step(open);
+  const double ret0 = vec.episode_return(0);
+  const int listen[2] = {2, 2};
+  for (int k = 0; k < 19; ++k) vec.step(listen);
+  EXPECT_EQ(vec.episode_length(0), 1);
+  EXPECT_EQ(vec.episode_return(0), ret0);
+  EXPECT_EQ(vec.episode_length(1), 20);
+  EXPECT_TRUE(vec.truncated()[1]);
+  EXPECT_FALSE(vec.terminated()[1]);
+  EXPECT_EQ(vec.num_active(), 0);
+  EXPECT_DOUBLE_EQ(vec.episode_return(1), -20.0);
+}
+
+TEST(VecEnv, EnvStreamsDependOnSeedAndIndex) {
+  const auto task = make_task("tiger_s08");
+  auto first_hidden = [&](uint64_t seed, const std::string& stream) {
+    VecEnv vec(*task, 64, seed, stream);
+    vec.reset_all();
+    std::vector<double> h;
+    for (int i = 0; i < vec.size(); ++i) h.push_back(vec.env(i).hidden_state()(0));
+    return h;
+  };
+  EXPECT_EQ(first_hidden(1, "train"), first_hidden(1, "train"));
+  EXPECT_NE(first_hidden(1, "train"), first_hidden(2, "train"));
+  EXPECT_NE(first_hidden(1, "train"), first_hidden(1, "eval"));
+}
+
+}  // namespace metarl
