@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Trains RL² with the default config on the four Tiger variants for the given seeds (two
+# runs at a time, one per core), evaluates each (50,000 episodes), and prints one Markdown
+# row per run for docs/results.md. Usage: scripts/tiger_table.sh [OUT_DIR] [SEED ...]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:-runs/tiger_table}
+shift || true
+seeds=("$@")
+[ ${#seeds[@]} -gt 0 ] || seeds=(1 2 3)
+jobs=()
+for seed in "${seeds[@]}"; do
+  for v in tiger_s08 tiger_s07 tiger_d08 tiger_d07; do
+    jobs+=("$v:$seed")
+  done
+done
+run_one() {
+  local v=${1%%:*} seed=${1##*:}
+  local dir="$out/$v-seed$seed"
+  [ -f "$dir/eval.json" ] && return 0
+  rm -rf "$dir"
+  ./build/metarl train --config "configs/$v/rl2.json" --set seed="$seed" --out "$dir" >"$dir.train.out" 2>&1
+  ./build/metarl eval --run "$dir" --json >"$dir.eval.out" 2>&1
+}
+export -f run_one
+export out
+mkdir -p "$out"
+printf '%s\n' "${jobs[@]}" | xargs -P 2 -I{} bash -c 'run_one {}'
+echo "| variant | seed | train wall s | env steps | return (sampled) | greedy | Bayes return | normalized | solved |"
+echo "|---|---|---|---|---|---|---|---|---|"
+for j in "${jobs[@]}"; do
+  v=${j%%:*}; seed=${j##*:}; dir="$out/$v-seed$seed"
+  python3 - "$dir" "$v" "$seed" <<'PY'
+import json, sys, csv
+d, v, seed = sys.argv[1:]
+e = json.load(open(d + "/eval.json"))
+rows = list(csv.DictReader(open(d + "/metrics.csv")))
+last = rows[-1]
+print(f"| {v} | {seed} | {float(last['wall_s']):.0f} | {int(float(last['env_steps']))} | "
+      f"{e['return_mean']:.2f} ± {e['return_sem']:.2f} | {e['greedy_return_mean']:.2f} | "
+      f"{e['bayes_return']:.2f} ± {e['bayes_return_sem']:.2f} | {e['normalized_score']:.4f} | "
+      f"{'yes' if e['solved'] else 'no'} (≥ {e['solved_threshold']}) |")
+PY
+done
