@@ -26,11 +26,11 @@ int main(int argc, char** argv) {
   std::printf("%-8s %-10s %12s %12s %10s %14s\n", "hidden", "bottleneck", "env_steps/s", "updates/s", "seconds",
               "steps/episode");
   for (int hidden : {256, 64}) {
-    metarl::json user = {{"task", task},
-                         {"agent", {{"hidden_size", hidden}, {"bottleneck", 4}}},
-                         {"train", {{"updates", updates}, {"num_envs", 16}, {"log_interval", updates},
-                                    {"checkpoint_interval", 0}}},
-                         {"threads", threads}};
+    metarl::json user = {
+        {"task", task},
+        {"agent", {{"hidden_size", hidden}, {"bottleneck", 4}}},
+        {"train", {{"updates", updates}, {"num_envs", 16}, {"log_interval", updates}, {"checkpoint_interval", 0}}},
+        {"threads", threads}};
     const auto config = metarl::RunConfig::from_json(user, "bench");
     const auto dir = std::filesystem::temp_directory_path() / ("metarl_bench_" + std::to_string(::getpid()));
     std::filesystem::remove_all(dir);

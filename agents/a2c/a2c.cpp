@@ -2,8 +2,8 @@
 
 namespace metarl {
 
-void episode_returns(const float* rewards, const float* values, const int* lengths, const uint8_t* truncated,
-                     int T, int N, double gamma, bool bootstrap_truncation, float* returns) {
+void episode_returns(const float* rewards, const float* values, const int* lengths, const uint8_t* truncated, int T,
+                     int N, double gamma, bool bootstrap_truncation, float* returns) {
   for (int i = 0; i < N; ++i) {
     const int len = lengths[i];
     double R = (bootstrap_truncation && truncated[i] && len <= T) ? values[static_cast<size_t>(len) * N + i] : 0.0;

@@ -12,8 +12,8 @@ namespace metarl {
 // lengths[i]: steps in env i's episode; truncated[i]: it ended by the horizon, not the task.
 // R_t = r_t + gamma R_{t+1}, with R_len = V_len if (bootstrap && truncated) else 0.
 // Writes returns [T, N]; entries at t >= lengths[i] are 0.
-void episode_returns(const float* rewards, const float* values, const int* lengths, const uint8_t* truncated,
-                     int T, int N, double gamma, bool bootstrap_truncation, float* returns);
+void episode_returns(const float* rewards, const float* values, const int* lengths, const uint8_t* truncated, int T,
+                     int N, double gamma, bool bootstrap_truncation, float* returns);
 
 struct A2CLoss {
   torch::Tensor total;

@@ -6,8 +6,9 @@ RL2NetImpl::RL2NetImpl(const RL2Options& options) : options_(options) {
   if (options.gru) {
     gru_ = register_module("rnn", torch::nn::GRU(torch::nn::GRUOptions(options.input_dim, options.hidden_size)));
   } else {
-    rnn_ = register_module("rnn", torch::nn::RNN(torch::nn::RNNOptions(options.input_dim, options.hidden_size)
-                                                     .nonlinearity(torch::kTanh)));
+    rnn_ = register_module(
+        "rnn",
+        torch::nn::RNN(torch::nn::RNNOptions(options.input_dim, options.hidden_size).nonlinearity(torch::kTanh)));
   }
   bottleneck_ = register_module("bottleneck", torch::nn::Linear(options.hidden_size, options.bottleneck));
   hidden_ = register_module("hidden", torch::nn::Linear(options.bottleneck, options.mlp_hidden));
@@ -15,9 +16,7 @@ RL2NetImpl::RL2NetImpl(const RL2Options& options) : options_(options) {
   critic_ = register_module("critic", torch::nn::Linear(options.mlp_hidden, 1));
 }
 
-torch::Tensor RL2NetImpl::initial_state(int64_t batch) const {
-  return torch::zeros({1, batch, options_.hidden_size});
-}
+torch::Tensor RL2NetImpl::initial_state(int64_t batch) const { return torch::zeros({1, batch, options_.hidden_size}); }
 
 RL2Output RL2NetImpl::forward(const torch::Tensor& inputs, const torch::Tensor& h0) {
   RL2Output out;

@@ -85,8 +85,8 @@ TrainingState load_checkpoint(const std::filesystem::path& path, torch::nn::Modu
     state.policy_rng = unpack_states(t).at(0);
   } catch (const c10::Error& e) {
     std::string what = e.what_without_backtrace();
-    throw Error("checkpoint " + path.string() + ": cannot load (corrupt, or written for another model): " +
-                what.substr(0, what.find('\n')));
+    throw Error("checkpoint " + path.string() +
+                ": cannot load (corrupt, or written for another model): " + what.substr(0, what.find('\n')));
   }
   return state;
 }

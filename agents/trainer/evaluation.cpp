@@ -78,8 +78,8 @@ nlohmann::json run_evaluation(const EvalRequest& req, fs::path* written) {
   const EvalStats greedy = evaluate(*policy, *task, episodes, num_envs, seed, "eval", true);
   const References refs = compute_references(*task, episodes, seed, num_envs);
   const TaskVariant* variant = find_variant(*task);
-  nlohmann::json cmp = compare_with_references(sampled, &greedy, refs,
-                                               variant ? variant->solved_return : std::optional<double>());
+  nlohmann::json cmp =
+      compare_with_references(sampled, &greedy, refs, variant ? variant->solved_return : std::optional<double>());
   result["task"] = variant ? variant->id : task->spec().id;
   result["task_id"] = task->spec().id;
   result["seed"] = seed;

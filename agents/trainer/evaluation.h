@@ -9,12 +9,12 @@
 namespace metarl {
 
 struct EvalRequest {
-  std::filesystem::path run_dir;            // empty for a reference agent
-  std::string checkpoint = "final";         // untrained | final | a path
-  std::optional<std::string> task;          // default: the run's task
-  std::optional<int64_t> episodes;          // default: the run's eval.episodes (50,000)
-  std::string reference_agent;              // "bayes" or "random" when run_dir is empty
-  uint64_t seed = 1;                        // reference agents only; a run uses its own seed
+  std::filesystem::path run_dir;     // empty for a reference agent
+  std::string checkpoint = "final";  // untrained | final | a path
+  std::optional<std::string> task;   // default: the run's task
+  std::optional<int64_t> episodes;   // default: the run's eval.episodes (50,000)
+  std::string reference_agent;       // "bayes" or "random" when run_dir is empty
+  uint64_t seed = 1;                 // reference agents only; a run uses its own seed
   int num_envs = 1000;
 };
 

@@ -39,8 +39,10 @@ std::string format_duration(double seconds) {
   if (!(seconds >= 0) || seconds > 1e7) return "?";
   const int s = static_cast<int>(seconds + 0.5);
   char buf[32];
-  if (s >= 3600) std::snprintf(buf, sizeof buf, "%dh%02dm", s / 3600, (s / 60) % 60);
-  else std::snprintf(buf, sizeof buf, "%dm%02ds", s / 60, s % 60);
+  if (s >= 3600)
+    std::snprintf(buf, sizeof buf, "%dh%02dm", s / 3600, (s / 60) % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%dm%02ds", s / 60, s % 60);
   return buf;
 }
 
@@ -59,7 +61,8 @@ std::shared_ptr<spdlog::logger> make_train_logger(const fs::path& log_path, bool
 
 TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
   if (fs::exists(run_dir / "config.json"))
-    throw Error("run directory " + run_dir.string() + " already holds a run (config.json exists); choose another --out");
+    throw Error("run directory " + run_dir.string() +
+                " already holds a run (config.json exists); choose another --out");
   fs::create_directories(run_dir / "checkpoints");
   write_file_atomic(run_dir / "config.json", config.resolved.dump(2) + "\n");
 
@@ -89,10 +92,10 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
   };
   checkpoint("untrained.pt");
 
-  MetricsWriter metrics(run_dir / "metrics.csv",
-                        {"update", "env_steps", "wall_s", "charts/episode_return", "charts/discounted_return",
-                         "charts/episode_length", "charts/sps", "losses/policy", "losses/value", "losses/entropy",
-                         "losses/total", "losses/grad_norm"});
+  MetricsWriter metrics(
+      run_dir / "metrics.csv",
+      {"update", "env_steps", "wall_s", "charts/episode_return", "charts/discounted_return", "charts/episode_length",
+       "charts/sps", "losses/policy", "losses/value", "losses/entropy", "losses/total", "losses/grad_norm"});
 
   // Rollout storage, time-major. One more input row than steps: x_T for the bootstrap.
   torch::Tensor inputs = torch::zeros({T + 1, N, D});
@@ -177,8 +180,8 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
       const double interval = std::chrono::duration<double>(now - last_row_time).count();
       const double sps = interval > 0 ? static_cast<double>(state.env_steps - last_row_steps) / interval : 0.0;
       metrics.add_row({static_cast<double>(update), static_cast<double>(state.env_steps), wall, ep_return.mean(),
-                       ep_discounted.mean(), ep_length.mean(), sps, l_policy.mean(), l_value.mean(),
-                       l_entropy.mean(), l_total.mean(), l_grad.mean()});
+                       ep_discounted.mean(), ep_length.mean(), sps, l_policy.mean(), l_value.mean(), l_entropy.mean(),
+                       l_total.mean(), l_grad.mean()});
       const double eta = wall / static_cast<double>(update) * static_cast<double>(config.updates - update);
       const std::string line =
           fmt::format("update {}/{} | env steps {} | SPS {:.0f} | return {:.2f} | entropy {:.3f} | ETA {}", update,

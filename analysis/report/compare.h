@@ -10,10 +10,10 @@
 namespace metarl {
 
 struct References {
-  std::string solver;         // name of the reference (finite-horizon) solver
-  double bayes_value = 0;     // its discounted value at the initial belief
-  EvalStats bayes;            // Monte Carlo of its policy
-  EvalStats random;           // Monte Carlo of the uniform random policy
+  std::string solver;      // name of the reference (finite-horizon) solver
+  double bayes_value = 0;  // its discounted value at the initial belief
+  EvalStats bayes;         // Monte Carlo of its policy
+  EvalStats random;        // Monte Carlo of the uniform random policy
   double solve_seconds = 0;
 };
 

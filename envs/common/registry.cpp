@@ -4,6 +4,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "metarl/core/config.h"
 #include "metarl/core/error.h"
 #include "tiger/tiger.h"
 
@@ -28,17 +29,9 @@ void ensure_builtin() {
 }
 
 std::string param_expectation(const TaskParam& p) {
-  std::ostringstream ss;
   if (p.type == TaskParam::Type::Bool) return "true or false";
-  ss << (p.type == TaskParam::Type::Int ? "an integer" : "a number");
-  auto b = [](double x) {
-    std::ostringstream s;
-    if (std::isinf(x)) s << (x > 0 ? "inf" : "-inf");
-    else s << x;
-    return s.str();
-  };
-  ss << " in " << (p.min_exclusive ? "(" : "[") << b(p.min) << ", " << b(p.max) << (p.max_exclusive ? ")" : "]");
-  return ss.str();
+  return std::string(p.type == TaskParam::Type::Int ? "an integer" : "a number") + " in " +
+         range_text(p.min, p.max, p.min_exclusive, p.max_exclusive);
 }
 
 const TaskFamily& find_family(const std::string& name) {
@@ -72,9 +65,7 @@ nlohmann::json complete_params(const TaskFamily& family, const nlohmann::json& g
       if (!v.is_number()) throw Error(where + ", got " + v.dump());
       const double d = v.get<double>();
       if (p.type == TaskParam::Type::Int && d != std::floor(d)) throw Error(where + ", got " + v.dump());
-      const bool below = p.min_exclusive ? !(d > p.min) : !(d >= p.min);
-      const bool above = p.max_exclusive ? !(d < p.max) : !(d <= p.max);
-      if (below || above) throw Error(where + ", got " + v.dump());
+      if (!number_in_range(d, p.min, p.max, p.min_exclusive, p.max_exclusive)) throw Error(where + ", got " + v.dump());
       if (p.type == TaskParam::Type::Int) v = static_cast<int64_t>(d);
     }
     out[p.name] = v;

@@ -75,9 +75,11 @@ void register_tiger_tasks() {
   family.name = "tiger";
   family.help = "Tiger POMDP; stay_prob < 1 makes the tiger move after each listen (dynamic Tiger)";
   family.params = {
-      {"accuracy", TaskParam::Type::Number, 0.85, 0.5, 1.0, true, false, "probability that a listen hears the tiger's side"},
+      {"accuracy", TaskParam::Type::Number, 0.85, 0.5, 1.0, true, false,
+       "probability that a listen hears the tiger's side"},
       {"horizon", TaskParam::Type::Int, 20, 1, 100000, false, false, "episode length T"},
-      {"stay_prob", TaskParam::Type::Number, 1.0, 0.0, 1.0, false, false, "probability that the tiger stays after a listen"},
+      {"stay_prob", TaskParam::Type::Number, 1.0, 0.0, 1.0, false, false,
+       "probability that the tiger stays after a listen"},
   };
   family.make = [](const nlohmann::json& p) {
     TigerParams params;

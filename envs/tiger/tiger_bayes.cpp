@@ -116,8 +116,10 @@ const TigerAlphaSolver::Alpha& TigerAlphaSolver::best(double p_left, int steps_t
   size_t lo = 0, hi = stage.size() - 1;
   while (lo < hi) {
     const size_t mid = (lo + hi) / 2;
-    if (stage[mid].at(p_left) < stage[mid + 1].at(p_left)) lo = mid + 1;
-    else hi = mid;
+    if (stage[mid].at(p_left) < stage[mid + 1].at(p_left))
+      lo = mid + 1;
+    else
+      hi = mid;
   }
   return stage[lo];
 }
@@ -148,9 +150,9 @@ double TigerGridSolver::interpolate(double b) const {
 
 Eigen::Vector3d TigerGridSolver::q_values(double b) const {
   const double hl = TigerFilter::prob_heard_left(params_, b);
-  const double listen = TigerParams::kListenReward +
-                        kGamma * (hl * interpolate(TigerFilter::listen_update(params_, b, true)) +
-                                  (1 - hl) * interpolate(TigerFilter::listen_update(params_, b, false)));
+  const double listen =
+      TigerParams::kListenReward + kGamma * (hl * interpolate(TigerFilter::listen_update(params_, b, true)) +
+                                             (1 - hl) * interpolate(TigerFilter::listen_update(params_, b, false)));
   Eigen::Vector3d q;
   q << b * TigerParams::kTigerReward + (1 - b) * TigerParams::kTreasureReward,
       b * TigerParams::kTreasureReward + (1 - b) * TigerParams::kTigerReward, listen;

@@ -14,8 +14,8 @@ namespace metarl {
 
 struct ActionSpace {
   bool discrete = true;
-  int n = 0;                 // number of actions (discrete)
-  std::vector<double> low;   // bounds per dimension (box)
+  int n = 0;                // number of actions (discrete)
+  std::vector<double> low;  // bounds per dimension (box)
   std::vector<double> high;
   int dim() const { return discrete ? 1 : static_cast<int>(low.size()); }
   // Width of the action part of the network input: one-hot (discrete) or raw values (box).
@@ -38,8 +38,8 @@ struct TaskSpec {
 };
 
 struct Action {
-  int index = 0;                   // discrete action
-  const float* values = nullptr;   // box action, spec.action.dim() values
+  int index = 0;                  // discrete action
+  const float* values = nullptr;  // box action, spec.action.dim() values
 };
 
 struct StepResult {

@@ -27,10 +27,10 @@ class VecEnv {
 
   float* inputs() { return inputs_.data(); }
   const float* inputs() const { return inputs_.data(); }
-  const float* rewards() const { return rewards_.data(); }           // of the last step
-  const uint8_t* active() const { return active_.data(); }           // episode still running
-  const uint8_t* terminated() const { return terminated_.data(); }   // ended by the task
-  const uint8_t* truncated() const { return truncated_.data(); }     // ended by the horizon
+  const float* rewards() const { return rewards_.data(); }          // of the last step
+  const uint8_t* active() const { return active_.data(); }          // episode still running
+  const uint8_t* terminated() const { return terminated_.data(); }  // ended by the task
+  const uint8_t* truncated() const { return truncated_.data(); }    // ended by the horizon
   int num_active() const { return num_active_; }
   int t() const { return t_; }  // lockstep time: steps since reset_all
 

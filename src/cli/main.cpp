@@ -69,7 +69,8 @@ int main(int argc, char** argv) {
   train->add_option("--out", out_dir, "Run directory (default runs/<task>-<agent>-seed<seed>)");
   train->add_option("--set", overrides, "Override a config key: key.path=value (repeatable)");
 
-  auto* eval = app.add_subcommand("eval", "Evaluate a run's checkpoint (or the bayes/random agent) against the references");
+  auto* eval =
+      app.add_subcommand("eval", "Evaluate a run's checkpoint (or the bayes/random agent) against the references");
   std::string run_dir, checkpoint = "final", eval_task, agent;
   int64_t episodes = 0;
   uint64_t eval_seed = 1;
@@ -108,7 +109,8 @@ int main(int argc, char** argv) {
   }
 
   if (app.get_subcommands().empty()) {
-    std::fprintf(stderr, "%s\nerror: a subcommand is required (train, eval, bayes, tasks, config)\n", app.help().c_str());
+    std::fprintf(stderr, "%s\nerror: a subcommand is required (train, eval, bayes, tasks, config)\n",
+                 app.help().c_str());
     return 2;
   }
   try {
@@ -136,19 +138,23 @@ int main(int argc, char** argv) {
       if (!run_dir.empty()) {
         const fs::path cfg_path = fs::path(run_dir) / "config.json";
         if (fs::exists(cfg_path))
-          metarl::configure_threads(metarl::RunConfig::from_json(metarl::load_json_file(cfg_path.string()),
-                                                                 cfg_path.string()).threads);
+          metarl::configure_threads(
+              metarl::RunConfig::from_json(metarl::load_json_file(cfg_path.string()), cfg_path.string()).threads);
       }
       fs::path written;
       const json r = metarl::run_evaluation(req, &written);
-      if (eval_json) std::cout << r.dump(2) << "\n";
-      else print_eval(r);
+      if (eval_json)
+        std::cout << r.dump(2) << "\n";
+      else
+        print_eval(r);
       if (!written.empty()) spdlog::info("wrote {}", written.string());
     } else if (*bayes) {
       const auto task = metarl::make_task(bayes_task);
       const json r = metarl::bayes_report(*task, bayes_episodes, bayes_seed);
-      if (bayes_json) std::cout << r.dump(2) << "\n";
-      else std::cout << metarl::format_bayes_report(r);
+      if (bayes_json)
+        std::cout << r.dump(2) << "\n";
+      else
+        std::cout << metarl::format_bayes_report(r);
     } else if (*tasks) {
       for (const auto& f : metarl::task_families()) {
         std::printf("%s: %s\n", f.name.c_str(), f.help.c_str());
@@ -156,11 +162,12 @@ int main(int argc, char** argv) {
           std::printf("  %-10s default %-6s %s\n", p.name.c_str(), p.default_value.dump().c_str(), p.help.c_str());
       }
       std::printf("variants:\n");
-      for (const auto& v : metarl::task_variants())
-        std::printf("  %-12s = %s\n", v.id.c_str(), v.task_string.c_str());
+      for (const auto& v : metarl::task_variants()) std::printf("  %-12s = %s\n", v.id.c_str(), v.task_string.c_str());
     } else if (*config) {
-      if (markdown) std::cout << metarl::run_config_schema().markdown();
-      else std::cout << metarl::run_config_schema().defaults().dump(2) << "\n";
+      if (markdown)
+        std::cout << metarl::run_config_schema().markdown();
+      else
+        std::cout << metarl::run_config_schema().defaults().dump(2) << "\n";
     }
   } catch (const metarl::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -20,11 +20,16 @@ std::vector<std::string> split_path(const std::string& path) {
 
 std::string type_name(FieldType t) {
   switch (t) {
-    case FieldType::Bool: return "bool";
-    case FieldType::Int: return "integer";
-    case FieldType::Number: return "number";
-    case FieldType::String: return "string";
-    case FieldType::Task: return "task (string or object)";
+    case FieldType::Bool:
+      return "bool";
+    case FieldType::Int:
+      return "integer";
+    case FieldType::Number:
+      return "number";
+    case FieldType::String:
+      return "string";
+    case FieldType::Task:
+      return "task (string or object)";
   }
   return "?";
 }
@@ -41,13 +46,13 @@ std::string fmt_bound(double x) {
 std::string ConfigField::expectation() const {
   std::ostringstream ss;
   switch (type) {
-    case FieldType::Bool: ss << "true or false"; break;
+    case FieldType::Bool:
+      ss << "true or false";
+      break;
     case FieldType::Int:
     case FieldType::Number:
       ss << (type == FieldType::Int ? "an integer" : "a number");
-      if (!std::isinf(min) || !std::isinf(max))
-        ss << " in " << (min_exclusive ? "(" : "[") << fmt_bound(min) << ", " << fmt_bound(max)
-           << (max_exclusive ? ")" : "]");
+      if (!std::isinf(min) || !std::isinf(max)) ss << " in " << range_text(min, max, min_exclusive, max_exclusive);
       break;
     case FieldType::String:
       if (choices.empty()) {
@@ -57,9 +62,21 @@ std::string ConfigField::expectation() const {
         for (size_t i = 0; i < choices.size(); ++i) ss << (i ? ", \"" : " \"") << choices[i] << "\"";
       }
       break;
-    case FieldType::Task: ss << "a task name such as \"tiger_s08\" or \"tiger(accuracy=0.7)\", or a task object"; break;
+    case FieldType::Task:
+      ss << "a task name such as \"tiger_s08\" or \"tiger(accuracy=0.7)\", or a task object";
+      break;
   }
   return ss.str();
+}
+
+bool number_in_range(double x, double min, double max, bool min_exclusive, bool max_exclusive) {
+  const bool above_min = min_exclusive ? x > min : x >= min;
+  const bool below_max = max_exclusive ? x < max : x <= max;
+  return above_min && below_max;  // false for NaN
+}
+
+std::string range_text(double min, double max, bool min_exclusive, bool max_exclusive) {
+  return (min_exclusive ? "(" : "[") + fmt_bound(min) + ", " + fmt_bound(max) + (max_exclusive ? ")" : "]");
 }
 
 ConfigSchema::ConfigSchema(std::vector<ConfigField> fields) : fields_(std::move(fields)) {}
@@ -72,12 +89,13 @@ const ConfigField* ConfigSchema::find(const std::string& path) const {
 
 json ConfigSchema::defaults() const {
   json out = json::object();
-  for (const auto& f : fields_) out[json::json_pointer("/" + [&] {
-    std::string p = f.path;
-    for (auto& c : p)
-      if (c == '.') c = '/';
-    return p;
-  }())] = f.default_value;
+  for (const auto& f : fields_)
+    out[json::json_pointer("/" + [&] {
+      std::string p = f.path;
+      for (auto& c : p)
+        if (c == '.') c = '/';
+      return p;
+    }())] = f.default_value;
   return out;
 }
 
@@ -98,9 +116,7 @@ void ConfigSchema::validate_value(const ConfigField& f, const json& v, const std
         if (d != std::floor(d)) fail(got);
       }
       const double d = v.get<double>();
-      const bool below = f.min_exclusive ? !(d > f.min) : !(d >= f.min);
-      const bool above = f.max_exclusive ? !(d < f.max) : !(d <= f.max);
-      if (below || above) fail(got);
+      if (!number_in_range(d, f.min, f.max, f.min_exclusive, f.max_exclusive)) fail(got);
       break;
     }
     case FieldType::String:
@@ -156,8 +172,7 @@ json ConfigSchema::resolve(const json& user, const std::string& source) const {
 
 void ConfigSchema::apply_override(json& user, const std::string& assignment) const {
   const auto eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw Error("--set " + assignment + ": expected key.path=value");
+  if (eq == std::string::npos || eq == 0) throw Error("--set " + assignment + ": expected key.path=value");
   const std::string path = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
   if (!find(path)) {

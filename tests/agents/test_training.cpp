@@ -85,9 +85,9 @@ TEST(Training, EvalOfFinalCheckpointIsReproducibleAndComplete) {
   EXPECT_EQ(written, a / "eval.json");
   const json r2 = run_evaluation(req);
   EXPECT_EQ(r1.dump(), r2.dump());
-  for (const char* k : {"task", "agent", "checkpoint", "episodes", "return_mean", "return_sem", "greedy_return_mean",
-                        "discounted_return_mean", "bayes_return", "bayes_value", "random_return", "normalized_score",
-                        "solved"})
+  for (const char* k :
+       {"task", "agent", "checkpoint", "episodes", "return_mean", "return_sem", "greedy_return_mean",
+        "discounted_return_mean", "bayes_return", "bayes_value", "random_return", "normalized_score", "solved"})
     EXPECT_TRUE(r1.contains(k)) << k;
   EXPECT_EQ(r1["episodes"].get<int64_t>(), 500);
   EXPECT_EQ(r1["task"], "tiger_s08");

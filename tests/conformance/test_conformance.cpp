@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "metarl/core/stats.h"
 #include "metarl/belief.h"
+#include "metarl/core/stats.h"
 #include "metarl/registry.h"
 
 namespace metarl {
@@ -119,12 +119,11 @@ TEST_P(Conformance, ExpectedRewardsMatchSampledRewards) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(AllTasks, Conformance, ::testing::ValuesIn(all_tasks()),
-                         [](const auto& info) {
-                           std::string n = info.param;
-                           for (auto& c : n)
-                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-                           return n;
-                         });
+INSTANTIATE_TEST_SUITE_P(AllTasks, Conformance, ::testing::ValuesIn(all_tasks()), [](const auto& info) {
+  std::string n = info.param;
+  for (auto& c : n)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+});
 
 }  // namespace metarl

@@ -19,7 +19,8 @@ TEST(Registry, VariantsAreAliasesOfTaskStrings) {
   EXPECT_EQ(make_task("tiger_s08")->spec().id, make_task("tiger(accuracy=0.8,horizon=20)")->spec().id);
   EXPECT_EQ(make_task("tiger_d07")->spec().id, make_task("tiger(horizon=40, stay_prob=0.9, accuracy=0.7)")->spec().id);
   EXPECT_EQ(make_task("tiger_s07")->spec().horizon, 30);
-  const auto from_json = make_task(nlohmann::json{{"name", "tiger"}, {"accuracy", 0.8}, {"horizon", 30}, {"stay_prob", 0.9}});
+  const auto from_json =
+      make_task(nlohmann::json{{"name", "tiger"}, {"accuracy", 0.8}, {"horizon", 30}, {"stay_prob", 0.9}});
   EXPECT_EQ(from_json->spec().id, make_task("tiger_d08")->spec().id);
   ASSERT_NE(find_variant(*from_json), nullptr);
   EXPECT_EQ(find_variant(*from_json)->id, "tiger_d08");

@@ -49,6 +49,11 @@ class ConfigSchema {
   std::vector<ConfigField> fields_;
 };
 
+// Numeric ranges, shared by config keys and task parameters.
+bool number_in_range(double x, double min, double max, bool min_exclusive, bool max_exclusive);
+// "[1, inf)", "(0.5, 1]"
+std::string range_text(double min, double max, bool min_exclusive, bool max_exclusive);
+
 // Reads and parses a JSON file; errors name the file (and the line of a syntax error).
 json load_json_file(const std::string& path);
 
