@@ -37,12 +37,11 @@ void VecEnv::reset_all() {
   std::fill(lengths_.begin(), lengths_.end(), 0);
   num_active_ = size();
   t_ = 0;
+  discount_ = 1.0;
 }
 
 void VecEnv::step(const int* actions) {
   const int n_actions = spec_.action.n;
-  double discount = 1.0;
-  for (int k = 0; k < t_; ++k) discount *= spec_.discount;
   for (int i = 0; i < size(); ++i) {
     if (!active_[i]) continue;
     const int a = actions[i];
@@ -55,7 +54,7 @@ void VecEnv::step(const int* actions) {
     onehot[n_actions] = static_cast<float>(r.reward);
     rewards_[i] = static_cast<float>(r.reward);
     returns_[i] += r.reward;
-    discounted_[i] += discount * r.reward;
+    discounted_[i] += discount_ * r.reward;
     lengths_[i] += 1;
     terminated_[i] = r.terminated ? 1 : 0;
     truncated_[i] = r.truncated ? 1 : 0;
@@ -65,6 +64,7 @@ void VecEnv::step(const int* actions) {
     }
   }
   ++t_;
+  discount_ *= spec_.discount;
 }
 
 std::vector<Rng::State> VecEnv::rng_states() const {

@@ -47,7 +47,7 @@ class TigerEnv final : public Env {
   void set_tiger_left(bool left) { tiger_left_ = left; }
 
  private:
-  const TaskSpec& spec_;
+  TaskSpec spec_;  // a copy: an env may outlive the task that made it
   TigerParams params_;
   bool tiger_left_ = true;
   int t_ = 0;

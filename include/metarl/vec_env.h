@@ -54,6 +54,7 @@ class VecEnv {
   std::vector<int> lengths_;
   int num_active_ = 0;
   int t_ = 0;
+  double discount_ = 1.0;  // gamma^t
 };
 
 // Anything that acts on a VecEnv: a learner, the Bayes-optimal agent, the random policy.
