@@ -6,7 +6,7 @@ add_executable(test_core core/test_config.cpp core/test_rng.cpp)
 target_link_libraries(test_core PRIVATE metarl_envs GTest::gtest_main)
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)
 
-add_executable(test_envs envs/test_tiger.cpp envs/test_registry.cpp envs/test_vec_env.cpp
+add_executable(test_envs envs/test_tiger.cpp envs/test_bandits.cpp envs/test_registry.cpp envs/test_vec_env.cpp
                          conformance/test_conformance.cpp)
 target_link_libraries(test_envs PRIVATE metarl_analysis GTest::gtest_main)
 gtest_discover_tests(test_envs DISCOVERY_TIMEOUT 60)

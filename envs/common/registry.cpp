@@ -1,11 +1,15 @@
 #include "metarl/registry.h"
 
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 #include <sstream>
 
 #include "metarl/core/config.h"
 #include "metarl/core/error.h"
+#include "bandit/bandit.h"
+#include "dynbandit/dynbandit.h"
+#include "oracle/oracle.h"
 #include "tiger/tiger.h"
 
 namespace metarl {
@@ -25,11 +29,18 @@ Registry& registry_storage() {
 // from static initialisers) keeps them from being dropped by the static linker.
 void ensure_builtin() {
   static std::once_flag once;
-  std::call_once(once, [] { register_tiger_tasks(); });
+  std::call_once(once, [] {
+    register_tiger_tasks();
+    register_bandit_tasks();
+    register_dynbandit_tasks();
+    register_oracle_tasks();
+  });
 }
 
 std::string param_expectation(const TaskParam& p) {
   if (p.type == TaskParam::Type::Bool) return "true or false";
+  if (p.type == TaskParam::Type::IntList)
+    return "a non-empty list of distinct integers in " + range_text(p.min, p.max, p.min_exclusive, p.max_exclusive);
   return std::string(p.type == TaskParam::Type::Int ? "an integer" : "a number") + " in " +
          range_text(p.min, p.max, p.min_exclusive, p.max_exclusive);
 }
@@ -61,6 +72,15 @@ nlohmann::json complete_params(const TaskFamily& family, const nlohmann::json& g
     const std::string where = "task '" + family.name + "': parameter '" + p.name + "' must be " + param_expectation(p);
     if (p.type == TaskParam::Type::Bool) {
       if (!v.is_boolean()) throw Error(where + ", got " + v.dump());
+    } else if (p.type == TaskParam::Type::IntList) {
+      if (!v.is_array() || v.empty()) throw Error(where + ", got " + v.dump());
+      std::vector<int64_t> seen;
+      for (const auto& e : v) {
+        if (!e.is_number_integer() || !number_in_range(e.get<double>(), p.min, p.max, p.min_exclusive, p.max_exclusive) ||
+            std::find(seen.begin(), seen.end(), e.get<int64_t>()) != seen.end())
+          throw Error(where + ", got " + v.dump());
+        seen.push_back(e.get<int64_t>());
+      }
     } else {
       if (!v.is_number()) throw Error(where + ", got " + v.dump());
       const double d = v.get<double>();
@@ -143,15 +163,18 @@ std::shared_ptr<const Task> make_task(const nlohmann::json& value) {
     throw Error("a task object needs a string \"name\", got " + value.dump());
   const std::string name = value.at("name").get<std::string>();
   ensure_builtin();
+  // A variant id names a family with preset parameters, which the object may override. (A
+  // variant id may equal its family's name, as `bandit` does: look the family up directly.)
+  nlohmann::json params = value;
   for (const auto& v : registry_storage().variants) {
     if (v.id != name) continue;
-    nlohmann::json merged = parse_task_string(v.task_string);
+    params = parse_task_string(v.task_string);
     for (auto it = value.begin(); it != value.end(); ++it)
-      if (it.key() != "name") merged[it.key()] = it.value();
-    return make_task(merged);
+      if (it.key() != "name") params[it.key()] = it.value();
+    break;
   }
-  const TaskFamily& family = find_family(name);
-  return family.make(complete_params(family, value));
+  const TaskFamily& family = find_family(params.at("name").get<std::string>());
+  return family.make(complete_params(family, params));
 }
 
 std::string task_string(const nlohmann::json& params) {

@@ -60,6 +60,7 @@ class TigerFilter final : public BeliefFilter {
   void reset() override { p_left_ = 0.5; }
   void update(const Action& action, const float* obs, double reward) override;
   Eigen::VectorXd belief() const override { return Eigen::VectorXd::Constant(1, p_left_); }
+  Eigen::VectorXd expected_rewards() const override;
   // Listen update: Bayes on the observation, then the tiger's move.
   static double listen_update(const TigerParams& p, double p_left, bool heard_left);
   static double prob_heard_left(const TigerParams& p, double p_left);

@@ -27,6 +27,13 @@ void TigerFilter::update(const Action& action, const float* obs, double /*reward
   p_left_ = listen_update(params_, p_left_, obs[0] > 0.5F);
 }
 
+Eigen::VectorXd TigerFilter::expected_rewards() const {
+  Eigen::VectorXd r(3);
+  r << p_left_ * TigerParams::kTigerReward + (1 - p_left_) * TigerParams::kTreasureReward,
+      p_left_ * TigerParams::kTreasureReward + (1 - p_left_) * TigerParams::kTigerReward, TigerParams::kListenReward;
+  return r;
+}
+
 // ---- exact finite-horizon alpha vectors ----
 
 std::vector<TigerAlphaSolver::Alpha> TigerAlphaSolver::prune(std::vector<Alpha> lines) {

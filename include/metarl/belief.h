@@ -17,6 +17,8 @@ class BeliefFilter {
   // Folds in one transition: the action taken, the observation it produced, its reward.
   virtual void update(const Action& action, const float* obs, double reward) = 0;
   virtual Eigen::VectorXd belief() const = 0;
+  // E[r | belief, a] for every action: what the greedy posterior-mean baseline maximizes.
+  virtual Eigen::VectorXd expected_rewards() const = 0;
 };
 
 class BayesSolver {

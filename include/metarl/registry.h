@@ -16,7 +16,7 @@
 namespace metarl {
 
 struct TaskParam {
-  enum class Type { Number, Int, Bool };
+  enum class Type { Number, Int, Bool, IntList };  // IntList: min/max bound each element
   std::string name;
   Type type = Type::Number;
   nlohmann::json default_value;

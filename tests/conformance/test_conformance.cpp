@@ -2,6 +2,7 @@
 // reproducible trajectories, and expected rewards that agree with sampled rewards.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "metarl/belief.h"
@@ -14,7 +15,8 @@ namespace {
 std::vector<std::string> all_tasks() {
   std::vector<std::string> out;
   for (const auto& v : task_variants()) out.push_back(v.id);
-  for (const auto& f : task_families()) out.push_back(f.name);  // each family at its defaults
+  for (const auto& f : task_families())  // each family at its defaults
+    if (std::find(out.begin(), out.end(), f.name) == out.end()) out.push_back(f.name);
   return out;
 }
 

@@ -100,28 +100,27 @@ TEST(TigerAlphaSolver, EqualsExpectimaxOnShortHorizons) {
   }
 }
 
-TEST(TigerSolvers, AgreeWithEachOtherAndWithMonteCarlo) {
-  for (const char* id : {"tiger_s08", "tiger_s07", "tiger_d08", "tiger_d07"}) {
+TEST(BayesSolvers, EverySolverAgreesWithItsMonteCarlo) {
+  for (const auto& variant : task_variants()) {
+    const std::string id = variant.id;
     const auto task = make_task(std::string(id));
     auto solvers = task->make_solvers();
-    ASSERT_EQ(solvers.size(), 2U);
-    EXPECT_EQ(solvers[0]->name(), "finite_horizon_alpha");  // the reference first
     std::vector<double> values;
     for (auto& owned : solvers) {
       std::shared_ptr<BayesSolver> solver = std::move(owned);
       solver->solve();
       BayesPolicy policy(solver);
-      const EvalStats mc = evaluate(policy, *task, 40000, 1000, 3, "eval", true);
+      const EvalStats mc = evaluate(policy, *task, task->spec().horizon > 100 ? 10000 : 40000, 1000, 3, "eval", true);
       const double sem = mc.discounted_return.sem();
       EXPECT_NEAR(mc.discounted_return.mean(), solver->initial_value(), 3 * sem) << id << " " << solver->name();
       values.push_back(solver->initial_value());
     }
-    // They solve slightly different problems (finite vs infinite horizon).
-    EXPECT_NEAR(values[0], values[1], 0.1) << id;
+    // Two solvers solve slightly different problems (finite vs infinite horizon, Gittins).
+    if (values.size() > 1) EXPECT_NEAR(values[0], values[1], 0.1) << id;
   }
 }
 
-TEST(TigerSolvers, BayesReturnClearsTheSolvedThreshold) {
+TEST(BayesSolvers, BayesReturnClearsTheSolvedThreshold) {
   // SPEC §1.8: each threshold sits a little below the Bayes-optimal episode return.
   for (const auto& v : task_variants()) {
     const auto task = make_task(v.id);
@@ -129,7 +128,7 @@ TEST(TigerSolvers, BayesReturnClearsTheSolvedThreshold) {
     std::shared_ptr<BayesSolver> solver = std::move(solvers.front());
     solver->solve();
     BayesPolicy policy(solver);
-    const EvalStats mc = evaluate(policy, *task, 50000, 1000, 1, "eval", true);
+    const EvalStats mc = evaluate(policy, *task, task->spec().horizon > 100 ? 10000 : 50000, 1000, 1, "eval", true);
     ASSERT_TRUE(v.solved_return.has_value());
     EXPECT_GT(mc.episode_return.mean(), *v.solved_return) << v.id;
   }

@@ -1,0 +1,190 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "bandit/bandit.h"
+#include "dynbandit/dynbandit.h"
+#include "metarl/registry.h"
+#include "oracle/oracle.h"
+
+namespace metarl {
+namespace {
+constexpr double kGamma = 0.95;
+
+// Predictive probability of a success from Beta integrals: B(s + 2, f + 1) / B(s + 1, f + 1).
+double predictive(int s, int f) {
+  auto lbeta = [](double a, double b) { return std::lgamma(a) + std::lgamma(b) - std::lgamma(a + b); };
+  return std::exp(lbeta(s + 2, f + 1) - lbeta(s + 1, f + 1));
+}
+
+// Expectimax over the whole history tree, no memo: the definition of the optimum.
+double bandit_expectimax(int s1, int f1, int s2, int f2, int steps) {
+  if (steps == 0) return 0.0;
+  const double p1 = predictive(s1, f1), p2 = predictive(s2, f2);
+  const double q1 = p1 * (1 + kGamma * bandit_expectimax(s1 + 1, f1, s2, f2, steps - 1)) +
+                    (1 - p1) * kGamma * bandit_expectimax(s1, f1 + 1, s2, f2, steps - 1);
+  const double q2 = p2 * (1 + kGamma * bandit_expectimax(s1, f1, s2 + 1, f2, steps - 1)) +
+                    (1 - p2) * kGamma * bandit_expectimax(s1, f1, s2, f2 + 1, steps - 1);
+  return std::max(q1, q2);
+}
+}  // namespace
+
+TEST(Bandit, PosteriorMeanMatchesNumericalIntegration) {
+  BanditFilter f;
+  f.reset();
+  const int pulls[][2] = {{0, 1}, {0, 0}, {1, 1}, {0, 1}, {1, 0}, {0, 1}};  // (arm, reward)
+  for (const auto& pr : pulls) f.update(Action{pr[0]}, nullptr, pr[1]);
+  const Eigen::VectorXd b = f.belief();
+  EXPECT_EQ(b(0), 4);  // arm 1: 4 pulls, 3 rewarded
+  EXPECT_EQ(b(1), 3);
+  for (int arm = 0; arm < 2; ++arm) {
+    const int s = static_cast<int>(b(2 * arm + 1)), fl = static_cast<int>(b(2 * arm) - b(2 * arm + 1));
+    double num = 0, den = 0;
+    for (int i = 0; i < 100000; ++i) {
+      const double th = (i + 0.5) / 100000;
+      const double w = std::pow(th, s) * std::pow(1 - th, fl);
+      num += th * w;
+      den += w;
+    }
+    EXPECT_NEAR(bandit_posterior_mean(b, arm), num / den, 1e-6);
+  }
+}
+
+TEST(Bandit, DPEqualsExpectimaxOnShortHorizons) {
+  for (int T = 1; T <= 7; ++T) {
+    BanditDPSolver dp(BanditParams{T});
+    dp.solve();
+    EXPECT_NEAR(dp.initial_value(), bandit_expectimax(0, 0, 0, 0, T), 1e-10) << T;
+  }
+}
+
+TEST(Bandit, GittinsIndexMatchesPublishedTable) {
+  // Gittins' table: Beta(1, 1) at discount 0.9 has index 0.7029.
+  EXPECT_NEAR(gittins_index(1, 1, 0.9, 400), 0.7029, 1e-4);
+  // Stable under deeper truncation.
+  for (double a : {1.0, 3.0}) {
+    for (double b : {1.0, 5.0}) {
+      EXPECT_NEAR(gittins_index(a, b, 0.95, 300), gittins_index(a, b, 0.95, 600), 1e-5);
+    }
+  }
+  // The index exceeds the posterior mean (the value of information) and rises with successes.
+  EXPECT_GT(gittins_index(1, 1, 0.95, 300), 0.5);
+  EXPECT_GT(gittins_index(2, 1, 0.95, 300), gittins_index(1, 1, 0.95, 300));
+}
+
+TEST(Bandit, GittinsPolicyIsNearlyOptimalButNotBetter) {
+  BanditDPSolver dp(BanditParams{40});
+  BanditGittinsSolver gittins(BanditParams{40});
+  dp.solve();
+  gittins.solve();
+  EXPECT_LE(gittins.initial_value(), dp.initial_value() + 1e-9);
+  EXPECT_GT(gittins.initial_value(), dp.initial_value() - 0.05);
+}
+
+namespace {
+// P(s_{1,t} = 0, s_{2,t} = 0 marginals | rewards) by enumerating both arms' hidden paths.
+Eigen::Vector2d dynbandit_brute_force(const DynBanditParams& p, const std::vector<std::pair<int, int>>& pulls) {
+  const int k = static_cast<int>(pulls.size());
+  Eigen::Vector2d zero = Eigen::Vector2d::Zero();
+  double total = 0;
+  const uint32_t paths = 1U << (2 * (k + 1));
+  for (uint32_t path = 0; path < paths; ++path) {
+    auto state = [&](int arm, int t) { return static_cast<int>((path >> (2 * t + arm)) & 1U); };
+    double w = 0.25;
+    for (int t = 0; t <= k; ++t) {
+      if (t > 0)
+        for (int arm = 0; arm < 2; ++arm) w *= state(arm, t) == state(arm, t - 1) ? p.stay[arm] : 1 - p.stay[arm];
+      if (t < k) {
+        const int arm = pulls[t].first;
+        const double pr = p.p[arm][state(arm, t)];
+        w *= pulls[t].second ? pr : 1 - pr;
+      }
+    }
+    total += w;
+    for (int arm = 0; arm < 2; ++arm)
+      if (state(arm, k) == 0) zero(arm) += w;
+  }
+  return zero / total;
+}
+}  // namespace
+
+TEST(DynBandit, FilterMatchesBruteForceEnumeration) {
+  DynBanditParams asym;
+  asym.p[1][0] = 0.4;
+  asym.p[1][1] = 0.6;
+  asym.stay[1] = 0.5;
+  Rng rng(2, "test", 0);
+  for (const DynBanditParams& p : {DynBanditParams{}, asym}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      DynBanditFilter f(p);
+      f.reset();
+      std::vector<std::pair<int, int>> pulls;
+      for (int t = 0; t < 6; ++t) {
+        pulls.emplace_back(static_cast<int>(rng.below(2)), rng.bernoulli(0.5) ? 1 : 0);
+        f.update(Action{pulls.back().first}, nullptr, pulls.back().second);
+        const Eigen::Vector2d bf = dynbandit_brute_force(p, pulls);
+        ASSERT_NEAR(f.belief()(0), bf(0), 1e-12);
+        ASSERT_NEAR(f.belief()(1), bf(1), 1e-12);
+      }
+    }
+  }
+}
+
+TEST(DynBandit, ValueConvergesUnderGridRefinement) {
+  for (const char* id : {"dynbandit_sym", "dynbandit_asym_reward", "dynbandit_asym_transition"}) {
+    const auto task = make_task(id);
+    auto solvers = task->make_solvers();
+    auto* coarse = dynamic_cast<DynBanditGridSolver*>(solvers.front().get());
+    ASSERT_NE(coarse, nullptr);
+    coarse->solve();
+    DynBanditParams p;
+    const auto j = task->to_json();
+    p.p[0][0] = j["p1_s0"];
+    p.p[0][1] = j["p1_s1"];
+    p.p[1][0] = j["p2_s0"];
+    p.p[1][1] = j["p2_s1"];
+    p.stay[0] = j["stay1"];
+    p.stay[1] = j["stay2"];
+    DynBanditGridSolver fine(p, 2 * 101 - 1);  // twice as fine: half the spacing
+    fine.solve();
+    EXPECT_NEAR(coarse->initial_value(), fine.initial_value(), 1e-3 * std::abs(fine.initial_value())) << id;
+  }
+}
+
+TEST(Oracle, ExhaustiveSearchFindsOracleFirst) {
+  for (const std::vector<int>& targets : {std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8, 9, 10}, std::vector<int>{1, 2, 3, 4, 5},
+                                          std::vector<int>{6, 7, 8, 9, 10}}) {
+    OracleParams p;
+    p.targets = targets;
+    OracleSolver solver(p);
+    solver.solve();
+    OracleFilter f(p);
+    f.reset();
+    EXPECT_EQ(solver.act(f.belief(), 6), OracleParams::kOracle);
+    const int k = targets[targets.size() / 2];
+    f.update(Action{OracleParams::kOracle}, nullptr, 0.1 * k);
+    EXPECT_NEAR(f.belief()(k - 1), 1.0, 1e-12);
+    for (int stg = 5; stg >= 1; --stg) EXPECT_EQ(solver.act(f.belief(), stg), k - 1);
+    // Oracle first, then the target every remaining step.
+    double mean_k = 0;
+    for (int t : targets) mean_k += t;
+    mean_k /= static_cast<double>(targets.size());
+    double expected = 0.1 * mean_k;
+    for (int t = 1; t < 6; ++t) expected += std::pow(kGamma, t) * 5.0;
+    EXPECT_NEAR(solver.initial_value(), expected, 1e-12);
+  }
+}
+
+TEST(Oracle, FilterKeepsConsistentTargets) {
+  OracleParams p;
+  OracleFilter f(p);
+  f.reset();
+  f.update(Action{2}, nullptr, 1.0);  // arm 3 is not the target
+  EXPECT_EQ(f.belief()(2), 0.0);
+  EXPECT_NEAR(f.belief()(0), 1.0 / 9, 1e-12);
+  f.update(Action{4}, nullptr, 5.0);  // arm 5 is
+  EXPECT_NEAR(f.belief()(4), 1.0, 1e-12);
+}
+
+}  // namespace metarl
