@@ -23,7 +23,10 @@ struct A2CLoss {
 };
 
 // logits [T, N, A], values [T, N], actions [T, N] (int64), returns and mask [T, N].
+// With `log_std` defined the policy is Gaussian: `logits` are the means, actions are
+// [T, N, A] floats, and the entropy is that of the Gaussian.
 A2CLoss a2c_loss(const torch::Tensor& logits, const torch::Tensor& values, const torch::Tensor& actions,
-                 const torch::Tensor& returns, const torch::Tensor& mask, double value_coef, double entropy_coef);
+                 const torch::Tensor& returns, const torch::Tensor& mask, double value_coef, double entropy_coef,
+                 const torch::Tensor& log_std = {});
 
 }  // namespace metarl

@@ -14,6 +14,8 @@ RL2NetImpl::RL2NetImpl(const RL2Options& options) : options_(options) {
   hidden_ = register_module("hidden", torch::nn::Linear(options.bottleneck, options.mlp_hidden));
   actor_ = register_module("actor", torch::nn::Linear(options.mlp_hidden, options.num_actions));
   critic_ = register_module("critic", torch::nn::Linear(options.mlp_hidden, 1));
+  if (options.continuous)
+    log_std_ = register_parameter("log_std", torch::full({options.num_actions}, options.init_log_std));
 }
 
 torch::Tensor RL2NetImpl::initial_state(int64_t batch) const { return torch::zeros({1, batch, options_.hidden_size}); }

@@ -13,7 +13,7 @@ class RL2Policy final : public BatchPolicy {
   RL2Policy(RL2Net net, uint64_t seed, const std::string& stream) : net_(std::move(net)), rng_(seed, stream, 0) {}
   std::string name() const override { return "rl2"; }
   void begin(const VecEnv& vec) override;
-  void act(const VecEnv& vec, bool greedy, int* actions) override;
+  void act(const VecEnv& vec, bool greedy, ActionBatch& actions) override;
   Rng& rng() { return rng_; }
 
  private:

@@ -23,7 +23,8 @@ namespace fs = std::filesystem;
 RL2Net make_rl2(const RunConfig& config, const TaskSpec& spec) {
   RL2Options o;
   o.input_dim = spec.input_dim();
-  o.num_actions = spec.action.n;
+  o.continuous = !spec.action.discrete;
+  o.num_actions = spec.action.discrete ? spec.action.n : spec.action.dim();
   o.hidden_size = config.hidden_size;
   o.bottleneck = config.bottleneck;
   o.mlp_hidden = config.mlp_hidden;
@@ -99,11 +100,14 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
 
   // Rollout storage, time-major. One more input row than steps: x_T for the bootstrap.
   torch::Tensor inputs = torch::zeros({T + 1, N, D});
-  torch::Tensor actions = torch::zeros({T, N}, torch::kInt64);
+  const bool continuous = !spec.action.discrete;
+  const int A = spec.action.dim();
+  torch::Tensor actions = continuous ? torch::zeros({T, N, A}) : torch::zeros({T, N}, torch::kInt64);
   torch::Tensor rewards = torch::zeros({T, N});
   torch::Tensor mask = torch::zeros({T, N});
   torch::Tensor returns = torch::zeros({T, N});
-  std::vector<int> step_actions(N, 0), lengths(N, 0);
+  ActionBatch step_actions = vec.make_actions();
+  std::vector<int> lengths(N, 0);
   std::vector<uint8_t> truncated(N, 0), was_active(N, 0);
   const double gamma = spec.discount;
 
@@ -122,18 +126,20 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
     actions.zero_();
     int t = 0;
     float* in_ptr = inputs.data_ptr<float>();
-    int64_t* act_ptr = actions.data_ptr<int64_t>();
+    int64_t* act_ptr = continuous ? nullptr : actions.data_ptr<int64_t>();
+    float* box_ptr = continuous ? actions.data_ptr<float>() : nullptr;
     float* rew_ptr = rewards.data_ptr<float>();
     float* mask_ptr = mask.data_ptr<float>();
     while (vec.num_active() > 0) {
       std::memcpy(in_ptr + static_cast<size_t>(t) * N * D, vec.inputs(), sizeof(float) * N * D);
-      policy.act(vec, false, step_actions.data());
+      policy.act(vec, false, step_actions);
       std::memcpy(was_active.data(), vec.active(), N);
-      vec.step(step_actions.data());
+      vec.step(step_actions);
       for (int i = 0; i < N; ++i) {
         if (!was_active[i]) continue;
         const size_t k = static_cast<size_t>(t) * N + i;
-        act_ptr[k] = step_actions[i];
+        if (continuous) std::memcpy(box_ptr + k * A, step_actions.row(i, A), sizeof(float) * A);
+        else act_ptr[k] = step_actions.index[i];
         rew_ptr[k] = static_cast<float>(vec.rewards()[i] * config.reward_scale);
         mask_ptr[k] = 1.0F;
       }
@@ -160,7 +166,8 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
     const double entropy_coef = config.entropy_coef + progress * (config.entropy_coef_final - config.entropy_coef);
     for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
     A2CLoss loss = a2c_loss(out.logits.narrow(0, 0, t), out.values.narrow(0, 0, t), actions.narrow(0, 0, t),
-                            returns.narrow(0, 0, t), mask.narrow(0, 0, t), config.value_coef, entropy_coef);
+                            returns.narrow(0, 0, t), mask.narrow(0, 0, t), config.value_coef, entropy_coef,
+                            continuous ? net->log_std() : torch::Tensor());
     optimizer.zero_grad();
     loss.total.backward();
     const double max_norm = config.max_grad_norm > 0 ? config.max_grad_norm : std::numeric_limits<double>::infinity();

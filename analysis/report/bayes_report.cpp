@@ -15,6 +15,7 @@ nlohmann::json bayes_report(const Task& task, int64_t episodes, uint64_t seed) {
   out["task_id"] = task.spec().id;
   out["episodes"] = episodes;
   out["solvers"] = nlohmann::json::array();
+  std::shared_ptr<BayesSolver> reference;
   for (auto& owned : task.make_solvers()) {
     std::shared_ptr<BayesSolver> solver = std::move(owned);
     const auto start = std::chrono::steady_clock::now();
@@ -31,6 +32,15 @@ nlohmann::json bayes_report(const Task& task, int64_t episodes, uint64_t seed) {
                         {"seconds", seconds}};
     s["info"] = solver->info();
     out["solvers"].push_back(s);
+    if (!reference) reference = solver;
+  }
+  if (const auto baseline = make_baseline_policy(task, reference)) {
+    const EvalStats b = evaluate(*baseline, task, episodes, 1000, seed, "eval", true);
+    out["baseline"] = {{"name", baseline->name()},
+                       {"mc_discounted_mean", b.discounted_return.mean()},
+                       {"mc_discounted_sem", b.discounted_return.sem()},
+                       {"mc_return_mean", b.episode_return.mean()},
+                       {"mc_return_sem", b.episode_return.sem()}};
   }
   RandomPolicy random(seed);
   const EvalStats r = evaluate(random, task, episodes, 1000, seed, "eval", false);
@@ -61,6 +71,13 @@ std::string format_bayes_report(const nlohmann::json& report) {
                 report["random_discounted_mean"].get<double>(), report["random_discounted_sem"].get<double>(),
                 report["random_return_mean"].get<double>(), report["random_return_sem"].get<double>());
   ss << buf;
+  if (report.contains("baseline")) {
+    const auto& b = report["baseline"];
+    std::snprintf(buf, sizeof buf, "%-22s %10s %12.4f ± %-7.4f %12.4f ± %-7.4f\n", b["name"].get<std::string>().c_str(), "-",
+                b["mc_discounted_mean"].get<double>(), b["mc_discounted_sem"].get<double>(),
+                b["mc_return_mean"].get<double>(), b["mc_return_sem"].get<double>());
+    ss << buf;
+  }
   if (report.contains("solved_threshold"))
     ss << "solved threshold (episode return, SPEC §1.8): " << report["solved_threshold"].get<double>() << "\n";
   return ss.str();

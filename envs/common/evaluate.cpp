@@ -4,19 +4,23 @@
 
 namespace metarl {
 
+void BayesSolver::act_continuous(const Eigen::VectorXd& /*belief*/, int /*steps_to_go*/, float* /*action*/) const {
+  throw std::logic_error(name() + ": this solver has discrete actions only");
+}
+
 EvalStats evaluate(BatchPolicy& policy, const Task& task, int64_t episodes, int num_envs, uint64_t seed,
                    const std::string& stream, bool greedy) {
   EvalStats stats;
   const int n = static_cast<int>(std::min<int64_t>(num_envs, std::max<int64_t>(episodes, 1)));
   VecEnv vec(task, n, seed, stream);
-  std::vector<int> actions(n, 0);
+  ActionBatch actions = vec.make_actions();
   int64_t remaining = episodes;
   while (remaining > 0) {
     vec.reset_all();
     policy.begin(vec);
     while (vec.num_active() > 0) {
-      policy.act(vec, greedy, actions.data());
-      vec.step(actions.data());
+      policy.act(vec, greedy, actions);
+      vec.step(actions);
     }
     const int take = static_cast<int>(std::min<int64_t>(remaining, n));
     for (int i = 0; i < take; ++i) {
@@ -29,26 +33,85 @@ EvalStats evaluate(BatchPolicy& policy, const Task& task, int64_t episodes, int 
   return stats;
 }
 
-void RandomPolicy::act(const VecEnv& vec, bool /*greedy*/, int* actions) {
-  for (int i = 0; i < vec.size(); ++i)
-    if (vec.active()[i]) actions[i] = static_cast<int>(rng_.below(static_cast<uint64_t>(vec.spec().action.n)));
+void RandomPolicy::act(const VecEnv& vec, bool /*greedy*/, ActionBatch& actions) {
+  const ActionSpace& space = vec.spec().action;
+  for (int i = 0; i < vec.size(); ++i) {
+    if (!vec.active()[i]) continue;
+    if (space.discrete) {
+      actions.index[i] = static_cast<int>(rng_.below(static_cast<uint64_t>(space.n)));
+    } else {
+      float* a = actions.row(i, space.dim());
+      for (int d = 0; d < space.dim(); ++d) a[d] = static_cast<float>(rng_.uniform(space.low[d], space.high[d]));
+    }
+  }
 }
 
 void BayesPolicy::begin(const VecEnv& vec) {
+  while (static_cast<int>(filters_.size()) < vec.size()) filters_.push_back(solver_->make_filter());
+  for (int i = 0; i < vec.size(); ++i) {
+    filters_[i]->reset();
+    filters_[i]->observe_initial(vec.inputs() + static_cast<size_t>(i) * vec.input_dim());
+  }
+  last_actions_.assign(vec.size(), -1);
+}
+
+void BayesPolicy::act(const VecEnv& vec, bool /*greedy*/, ActionBatch& actions) {
+  const int steps_to_go = vec.spec().horizon - vec.t();
+  const bool discrete = vec.spec().action.discrete;
+  const int dim = vec.spec().action.dim();
+  for (int i = 0; i < vec.size(); ++i) {
+    if (!vec.active()[i]) continue;
+    const float* row = vec.inputs() + static_cast<size_t>(i) * vec.input_dim();
+    if (vec.t() > 0) {
+      // The input row holds the last action too (raw value for box actions).
+      const Action last{last_actions_[i], row + vec.spec().obs_dim};
+      filters_[i]->update(last, row, vec.rewards()[i]);
+    }
+    if (discrete) {
+      actions.index[i] = solver_->act(filters_[i]->belief(), steps_to_go);
+      last_actions_[i] = actions.index[i];
+    } else {
+      solver_->act_continuous(filters_[i]->belief(), steps_to_go, actions.row(i, dim));
+    }
+  }
+}
+
+}  // namespace metarl
+
+namespace metarl {
+
+void GreedyPosteriorPolicy::begin(const VecEnv& vec) {
   while (static_cast<int>(filters_.size()) < vec.size()) filters_.push_back(solver_->make_filter());
   for (auto& f : filters_) f->reset();
   last_actions_.assign(vec.size(), -1);
 }
 
-void BayesPolicy::act(const VecEnv& vec, bool /*greedy*/, int* actions) {
-  const int steps_to_go = vec.spec().horizon - vec.t();
+void GreedyPosteriorPolicy::act(const VecEnv& vec, bool /*greedy*/, ActionBatch& batch) {
+  int* actions = batch.index.data();
   for (int i = 0; i < vec.size(); ++i) {
     if (!vec.active()[i]) continue;
     const float* row = vec.inputs() + static_cast<size_t>(i) * vec.input_dim();
     if (last_actions_[i] >= 0) filters_[i]->update(Action{last_actions_[i], nullptr}, row, vec.rewards()[i]);
-    actions[i] = solver_->act(filters_[i]->belief(), steps_to_go);
+    Eigen::Index best = 0;
+    filters_[i]->expected_rewards().maxCoeff(&best);
+    actions[i] = static_cast<int>(best);
     last_actions_[i] = actions[i];
   }
+}
+
+void FixedActionPolicy::act(const VecEnv& vec, bool /*greedy*/, ActionBatch& actions) {
+  for (int i = 0; i < vec.size(); ++i)
+    if (vec.active()[i]) actions.index[i] = action_;
+}
+
+std::unique_ptr<BatchPolicy> make_baseline_policy(const Task& task, std::shared_ptr<const BayesSolver> solved) {
+  const auto& names = task.spec().action_names;
+  if (!task.spec().action.discrete) return nullptr;  // no simple baseline for continuous control
+  if (task.spec().name == "tiger") {
+    const auto it = std::find(names.begin(), names.end(), "listen");
+    return std::make_unique<FixedActionPolicy>(static_cast<int>(it - names.begin()), "always_listen");
+  }
+  return std::make_unique<GreedyPosteriorPolicy>(std::move(solved));
 }
 
 }  // namespace metarl

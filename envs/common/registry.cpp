@@ -8,6 +8,7 @@
 #include "metarl/core/config.h"
 #include "metarl/core/error.h"
 #include "bandit/bandit.h"
+#include "cart/cart.h"
 #include "dynbandit/dynbandit.h"
 #include "oracle/oracle.h"
 #include "tiger/tiger.h"
@@ -34,6 +35,7 @@ void ensure_builtin() {
     register_bandit_tasks();
     register_dynbandit_tasks();
     register_oracle_tasks();
+    register_cart_tasks();
   });
 }
 

@@ -9,7 +9,6 @@ namespace metarl {
 VecEnv::VecEnv(const Task& task, int num_envs, uint64_t run_seed, const std::string& stream)
     : spec_(task.spec()), input_dim_(task.spec().input_dim()) {
   if (num_envs < 1) throw Error("VecEnv: num_envs must be >= 1");
-  if (!spec_.action.discrete) throw Error("VecEnv: box actions are not supported yet");
   for (int i = 0; i < num_envs; ++i) {
     envs_.push_back(task.make_env());
     rngs_.emplace_back(run_seed, stream, static_cast<uint64_t>(i));
@@ -40,18 +39,38 @@ void VecEnv::reset_all() {
   discount_ = 1.0;
 }
 
-void VecEnv::step(const int* actions) {
-  const int n_actions = spec_.action.n;
+ActionBatch VecEnv::make_actions() const {
+  ActionBatch b;
+  b.index.assign(size(), 0);
+  if (!spec_.action.discrete) b.values.assign(static_cast<size_t>(size()) * spec_.action.dim(), 0.0F);
+  return b;
+}
+
+void VecEnv::step(const ActionBatch& actions) {
+  const bool discrete = spec_.action.discrete;
+  const int width = spec_.action.input_width();
+  const int dim = spec_.action.dim();
   for (int i = 0; i < size(); ++i) {
     if (!active_[i]) continue;
-    const int a = actions[i];
-    if (a < 0 || a >= n_actions) throw Error("VecEnv: action " + std::to_string(a) + " out of range");
     float* row = inputs_.data() + static_cast<size_t>(i) * input_dim_;
-    const StepResult r = envs_[i]->step(Action{a, nullptr}, rngs_[i], row);
-    float* onehot = row + spec_.obs_dim;
-    std::fill(onehot, onehot + n_actions, 0.0F);
-    onehot[a] = 1.0F;
-    onehot[n_actions] = static_cast<float>(r.reward);
+    Action action;
+    if (discrete) {
+      action.index = actions.index[i];
+      if (action.index < 0 || action.index >= spec_.action.n)
+        throw Error("VecEnv: action " + std::to_string(action.index) + " out of range");
+    } else {
+      action.values = actions.values.data() + static_cast<size_t>(i) * dim;
+    }
+    const StepResult r = envs_[i]->step(action, rngs_[i], row);
+    // x_{t+1} = (o_{t+1}, one-hot a_t or raw a_t, r_t): the env wrote o_{t+1} above.
+    float* encoded = row + spec_.obs_dim;
+    if (discrete) {
+      std::fill(encoded, encoded + width, 0.0F);
+      encoded[action.index] = 1.0F;
+    } else {
+      std::copy(action.values, action.values + dim, encoded);
+    }
+    encoded[width] = static_cast<float>(r.reward);
     rewards_[i] = static_cast<float>(r.reward);
     returns_[i] += r.reward;
     discounted_[i] += discount_ * r.reward;

@@ -14,6 +14,8 @@ class BeliefFilter {
  public:
   virtual ~BeliefFilter() = default;
   virtual void reset() = 0;
+  // The observation o_0 at reset (the cart's start position); most tasks ignore it.
+  virtual void observe_initial(const float* /*obs*/) {}
   // Folds in one transition: the action taken, the observation it produced, its reward.
   virtual void update(const Action& action, const float* obs, double reward) = 0;
   virtual Eigen::VectorXd belief() const = 0;
@@ -30,6 +32,8 @@ class BayesSolver {
   virtual double initial_value() const = 0;
   virtual std::unique_ptr<BeliefFilter> make_filter() const = 0;
   virtual int act(const Eigen::VectorXd& belief, int steps_to_go) const = 0;
+  // Box actions: writes spec.action.dim() values. Only tasks with box actions override it.
+  virtual void act_continuous(const Eigen::VectorXd& belief, int steps_to_go, float* action) const;
   // Solver settings for reports (grid sizes, iterations, ...).
   virtual nlohmann::json info() const { return nlohmann::json::object(); }
 };

@@ -62,6 +62,8 @@ class Env {
   // E[r | hidden state, a] for every discrete action.
   virtual Eigen::VectorXd hidden_state() const = 0;
   virtual Eigen::VectorXd expected_rewards() const = 0;
+  // E[r | hidden state, a] for any action; box tasks override it.
+  virtual double expected_reward(const Action& action) const { return expected_rewards()(action.index); }
 };
 
 class BayesSolver;

@@ -26,11 +26,43 @@ class RandomPolicy final : public BatchPolicy {
   explicit RandomPolicy(uint64_t seed) : rng_(seed, "random_policy", 0) {}
   std::string name() const override { return "random"; }
   void begin(const VecEnv& /*vec*/) override {}
-  void act(const VecEnv& vec, bool greedy, int* actions) override;
+  void act(const VecEnv& vec, bool greedy, ActionBatch& actions) override;
 
  private:
   Rng rng_;
 };
+
+// The greedy posterior-mean baseline (SPEC §1.8): the action with the highest expected
+// immediate reward under the exact belief, no look-ahead.
+class GreedyPosteriorPolicy final : public BatchPolicy {
+ public:
+  explicit GreedyPosteriorPolicy(std::shared_ptr<const BayesSolver> solver) : solver_(std::move(solver)) {}
+  std::string name() const override { return "greedy_posterior_mean"; }
+  void begin(const VecEnv& vec) override;
+  void act(const VecEnv& vec, bool greedy, ActionBatch& actions) override;
+
+ private:
+  std::shared_ptr<const BayesSolver> solver_;  // only for its belief filter
+  std::vector<std::unique_ptr<BeliefFilter>> filters_;
+  std::vector<int> last_actions_;
+};
+
+// Always the same action (always-listen on Tiger).
+class FixedActionPolicy final : public BatchPolicy {
+ public:
+  FixedActionPolicy(int action, std::string name) : action_(action), name_(std::move(name)) {}
+  std::string name() const override { return name_; }
+  void begin(const VecEnv& /*vec*/) override {}
+  void act(const VecEnv& vec, bool greedy, ActionBatch& actions) override;
+
+ private:
+  int action_;
+  std::string name_;
+};
+
+// The simple baseline SPEC §1.8 puts in tables: always-listen for Tiger, the greedy
+// posterior-mean policy for other discrete tasks; none (nullptr) for box actions.
+std::unique_ptr<BatchPolicy> make_baseline_policy(const Task& task, std::shared_ptr<const BayesSolver> solved);
 
 class BayesPolicy final : public BatchPolicy {
  public:
@@ -38,7 +70,7 @@ class BayesPolicy final : public BatchPolicy {
   explicit BayesPolicy(std::shared_ptr<const BayesSolver> solver) : solver_(std::move(solver)) {}
   std::string name() const override { return "bayes:" + solver_->name(); }
   void begin(const VecEnv& vec) override;
-  void act(const VecEnv& vec, bool greedy, int* actions) override;
+  void act(const VecEnv& vec, bool greedy, ActionBatch& actions) override;
   const BeliefFilter& filter(int i) const { return *filters_[i]; }
 
  private:

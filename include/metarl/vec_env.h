@@ -12,6 +12,14 @@
 
 namespace metarl {
 
+// Actions for every env of a VecEnv: an index per env (discrete) or spec.action.dim()
+// values per env (box). Entries of finished envs are ignored.
+struct ActionBatch {
+  std::vector<int> index;
+  std::vector<float> values;
+  float* row(int i, int dim) { return values.data() + static_cast<size_t>(i) * dim; }
+};
+
 class VecEnv {
  public:
   VecEnv(const Task& task, int num_envs, uint64_t run_seed, const std::string& stream);
@@ -22,8 +30,9 @@ class VecEnv {
 
   // Starts a new episode (a new task sample) in every env; inputs become (o_0, 0, 0).
   void reset_all();
-  // Steps the active envs with actions[i] (discrete); entries of finished envs are ignored.
-  void step(const int* actions);
+  ActionBatch make_actions() const;
+  // Steps the active envs; finished envs are not stepped.
+  void step(const ActionBatch& actions);
 
   float* inputs() { return inputs_.data(); }
   const float* inputs() const { return inputs_.data(); }
@@ -65,7 +74,7 @@ class BatchPolicy {
   // Called right after vec.reset_all().
   virtual void begin(const VecEnv& vec) = 0;
   // Writes actions for the active envs, from their current inputs.
-  virtual void act(const VecEnv& vec, bool greedy, int* actions) = 0;
+  virtual void act(const VecEnv& vec, bool greedy, ActionBatch& actions) = 0;
 };
 
 }  // namespace metarl

@@ -96,6 +96,8 @@ int main(int argc, char** argv) {
   bayes->add_flag("--json", bayes_json, "Print the result as one JSON object");
 
   auto* tasks = app.add_subcommand("tasks", "List the registered task families, parameters and variant ids");
+  bool variants_only = false;
+  tasks->add_flag("--variants", variants_only, "Print only the variant ids, one per line");
 
   auto* config = app.add_subcommand("config", "Print the config schema: defaults as JSON, or the key table");
   bool markdown = false;
@@ -155,6 +157,8 @@ int main(int argc, char** argv) {
         std::cout << r.dump(2) << "\n";
       else
         std::cout << metarl::format_bayes_report(r);
+    } else if (*tasks && variants_only) {
+      for (const auto& v : metarl::task_variants()) std::printf("%s\n", v.id.c_str());
     } else if (*tasks) {
       for (const auto& f : metarl::task_families()) {
         std::printf("%s: %s\n", f.name.c_str(), f.help.c_str());

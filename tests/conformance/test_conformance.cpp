@@ -20,10 +20,21 @@ std::vector<std::string> all_tasks() {
   return out;
 }
 
+// A random action of the task's space: an index, or values uniform in the box.
+struct RandomAction {
+  std::vector<float> values;
+  Action draw(const ActionSpace& space, Rng& rng) {
+    if (space.discrete) return Action{static_cast<int>(rng.below(space.n)), nullptr};
+    values.resize(space.dim());
+    for (int d = 0; d < space.dim(); ++d) values[d] = static_cast<float>(rng.uniform(space.low[d], space.high[d]));
+    return Action{0, values.data()};
+  }
+};
+
 struct Trajectory {
   std::vector<float> obs;
   std::vector<double> rewards;
-  std::vector<int> actions;
+  std::vector<float> actions;
   bool operator==(const Trajectory& o) const { return obs == o.obs && rewards == o.rewards && actions == o.actions; }
 };
 
@@ -32,14 +43,15 @@ Trajectory rollout(const Task& task, uint64_t seed, int episodes) {
   auto env = task.make_env();
   Rng env_rng(seed, "conformance", 0), act_rng(seed, "conformance_actions", 0);
   Trajectory tr;
+  RandomAction random;
   std::vector<float> obs(std::max(spec.obs_dim, 1));
   for (int e = 0; e < episodes; ++e) {
     env->reset(env_rng, obs.data());
     tr.obs.insert(tr.obs.end(), obs.begin(), obs.begin() + spec.obs_dim);
     for (int t = 0;; ++t) {
-      const int a = static_cast<int>(act_rng.below(spec.action.n));
-      const StepResult r = env->step(Action{a}, env_rng, obs.data());
-      tr.actions.push_back(a);
+      const Action a = random.draw(spec.action, act_rng);
+      const StepResult r = env->step(a, env_rng, obs.data());
+      tr.actions.push_back(spec.action.discrete ? static_cast<float>(a.index) : a.values[0]);
       tr.rewards.push_back(r.reward);
       tr.obs.insert(tr.obs.end(), obs.begin(), obs.begin() + spec.obs_dim);
       EXPECT_EQ(env->t(), t + 1);
@@ -65,9 +77,15 @@ TEST_P(Conformance, SpecIsConsistent) {
   EXPECT_LE(spec.obs_low, spec.obs_high);
   EXPECT_GT(spec.discount, 0.0);
   EXPECT_LE(spec.discount, 1.0);
-  ASSERT_TRUE(spec.action.discrete);
-  EXPECT_GE(spec.action.n, 1);
-  EXPECT_EQ(static_cast<int>(spec.action_names.size()), spec.action.n);
+  if (spec.action.discrete) {
+    EXPECT_GE(spec.action.n, 1);
+    EXPECT_EQ(static_cast<int>(spec.action_names.size()), spec.action.n);
+  } else {
+    ASSERT_EQ(spec.action.low.size(), spec.action.high.size());
+    ASSERT_GE(spec.action.dim(), 1);
+    for (int d = 0; d < spec.action.dim(); ++d) EXPECT_LT(spec.action.low[d], spec.action.high[d]);
+    EXPECT_EQ(static_cast<int>(spec.action_names.size()), spec.action.dim());
+  }
   EXPECT_EQ(make_task(spec.id)->spec().id, spec.id);  // the canonical id builds the same task
   EXPECT_FALSE(task->make_solvers().empty());
 }
@@ -97,6 +115,7 @@ TEST_P(Conformance, ExpectedRewardsMatchSampledRewards) {
   const TaskSpec& spec = task->spec();
   auto env = task->make_env();
   Rng rng(3, "conformance", 0), act_rng(3, "conformance_actions", 0);
+  RandomAction random;
   std::vector<float> obs(std::max(spec.obs_dim, 1));
   for (int state = 0; state < 10; ++state) {
     env->reset(rng, obs.data());
@@ -104,19 +123,22 @@ TEST_P(Conformance, ExpectedRewardsMatchSampledRewards) {
     const int walk = static_cast<int>(act_rng.below(std::min(spec.horizon, 5)));
     for (int k = 0; k < walk && env->t() + 1 < spec.horizon; ++k) {
       auto probe = env->clone();
-      const int a = static_cast<int>(act_rng.below(spec.action.n));
-      if (probe->step(Action{a}, rng, obs.data()).terminated) continue;
-      env->step(Action{a}, rng, obs.data());
+      const Action a = random.draw(spec.action, act_rng);
+      if (probe->step(a, rng, obs.data()).terminated) continue;
+      env->step(a, rng, obs.data());
     }
-    const Eigen::VectorXd expected = env->expected_rewards();
-    ASSERT_EQ(expected.size(), spec.action.n);
-    for (int a = 0; a < spec.action.n; ++a) {
+    if (spec.action.discrete) ASSERT_EQ(env->expected_rewards().size(), spec.action.n);
+    const int probes = spec.action.discrete ? spec.action.n : 5;
+    for (int p = 0; p < probes; ++p) {
+      const Action a = spec.action.discrete ? Action{p, nullptr} : random.draw(spec.action, act_rng);
+      const double expected = env->expected_reward(a);
+      if (spec.action.discrete) EXPECT_EQ(expected, env->expected_rewards()(p));
       RunningStats s;
       for (int k = 0; k < 4000; ++k) {
         auto copy = env->clone();
-        s.add(copy->step(Action{a}, rng, obs.data()).reward);
+        s.add(copy->step(a, rng, obs.data()).reward);
       }
-      EXPECT_NEAR(s.mean(), expected(a), 4 * s.sem() + 1e-9) << "action " << a;
+      EXPECT_NEAR(s.mean(), expected, 4 * s.sem() + 1e-9) << "probe " << p;
     }
   }
 }

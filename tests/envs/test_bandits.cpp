@@ -4,6 +4,7 @@
 #include <functional>
 
 #include "bandit/bandit.h"
+#include "cart/cart.h"
 #include "dynbandit/dynbandit.h"
 #include "metarl/registry.h"
 #include "oracle/oracle.h"
@@ -185,6 +186,79 @@ TEST(Oracle, FilterKeepsConsistentTargets) {
   EXPECT_NEAR(f.belief()(0), 1.0 / 9, 1e-12);
   f.update(Action{4}, nullptr, 5.0);  // arm 5 is
   EXPECT_NEAR(f.belief()(4), 1.0, 1e-12);
+}
+
+}  // namespace metarl
+
+namespace metarl {
+
+TEST(Cart, GaussHermiteIntegratesPolynomialsExactly) {
+  std::vector<double> x, w;
+  gauss_hermite(10, x, w);
+  auto moment = [&](int k) {
+    double s = 0;
+    for (size_t i = 0; i < x.size(); ++i) s += w[i] * std::pow(x[i], k);
+    return s;
+  };
+  EXPECT_NEAR(moment(0), 1.0, 1e-12);
+  EXPECT_NEAR(moment(1), 0.0, 1e-12);
+  EXPECT_NEAR(moment(2), 1.0, 1e-12);
+  EXPECT_NEAR(moment(4), 3.0, 1e-10);
+  EXPECT_NEAR(moment(6), 15.0, 1e-9);
+}
+
+TEST(Cart, FilterMatchesImportanceWeightedMonteCarlo) {
+  // Simulate trajectories, then estimate P(g = +1 | actions, positions, rewards) by drawing g
+  // from the prior and weighting each draw by the Gaussian likelihood of the rewards.
+  const auto task = make_task("cart");
+  CartParams p;
+  Rng rng(9, "test", 0), is_rng(9, "importance", 0);
+  for (int trial = 0; trial < 10; ++trial) {
+    auto env = task->make_env();
+    float obs[1];
+    env->reset(rng, obs);
+    CartFilter f(p);
+    f.reset();
+    f.observe_initial(obs);
+    std::vector<double> as, xs, rs;
+    for (int t = 0; t < 6; ++t) {
+      const float a = static_cast<float>(rng.uniform(-1, 1));
+      const double r = env->step(Action{0, &a}, rng, obs).reward;
+      f.update(Action{0, &a}, obs, r);
+      as.push_back(a);
+      xs.push_back(obs[0]);
+      rs.push_back(r);
+    }
+    double w_plus = 0, w_all = 0;
+    for (int k = 0; k < 20000; ++k) {
+      const double g = is_rng.bernoulli(0.5) ? 1.0 : -1.0;
+      double log_w = 0;
+      for (size_t t = 0; t < as.size(); ++t) {
+        const double d = rs[t] - CartParams::mean_reward(xs[t], as[t], g);
+        log_w += -0.5 * d * d / (p.noise * p.noise);
+      }
+      // Relative weights: subtract a fixed offset so exp() does not underflow.
+      const double w = std::exp(log_w + 50.0);
+      w_all += w;
+      if (g > 0) w_plus += w;
+    }
+    const double is_estimate = w_all > 0 ? w_plus / w_all : 0.5;
+    EXPECT_NEAR(f.belief()(0), is_estimate, 0.02) << trial;
+    EXPECT_FLOAT_EQ(static_cast<float>(f.belief()(1)), obs[0]);
+  }
+}
+
+TEST(Cart, ValueConvergesUnderGridRefinement) {
+  CartParams p;
+  CartGridSolver coarse(p);
+  coarse.solve();
+  CartGridSolver::Grid fine_grid;
+  fine_grid.beliefs = 2 * fine_grid.beliefs - 1;
+  fine_grid.positions = 2 * fine_grid.positions - 1;
+  fine_grid.actions = 2 * fine_grid.actions - 1;
+  CartGridSolver fine(p, fine_grid);
+  fine.solve();
+  EXPECT_NEAR(coarse.initial_value(), fine.initial_value(), 2e-3 * std::abs(fine.initial_value()));
 }
 
 }  // namespace metarl

@@ -110,7 +110,8 @@ TEST(BayesSolvers, EverySolverAgreesWithItsMonteCarlo) {
       std::shared_ptr<BayesSolver> solver = std::move(owned);
       solver->solve();
       BayesPolicy policy(solver);
-      const EvalStats mc = evaluate(policy, *task, task->spec().horizon > 100 ? 10000 : 40000, 1000, 3, "eval", true);
+      const bool long_or_costly = task->spec().horizon > 100 || !task->spec().action.discrete;
+      const EvalStats mc = evaluate(policy, *task, long_or_costly ? 10000 : 40000, 1000, 3, "eval", true);
       const double sem = mc.discounted_return.sem();
       EXPECT_NEAR(mc.discounted_return.mean(), solver->initial_value(), 3 * sem) << id << " " << solver->name();
       values.push_back(solver->initial_value());
@@ -128,7 +129,8 @@ TEST(BayesSolvers, BayesReturnClearsTheSolvedThreshold) {
     std::shared_ptr<BayesSolver> solver = std::move(solvers.front());
     solver->solve();
     BayesPolicy policy(solver);
-    const EvalStats mc = evaluate(policy, *task, task->spec().horizon > 100 ? 10000 : 50000, 1000, 1, "eval", true);
+    const bool long_or_costly = task->spec().horizon > 100 || !task->spec().action.discrete;
+    const EvalStats mc = evaluate(policy, *task, long_or_costly ? 10000 : 50000, 1000, 1, "eval", true);
     ASSERT_TRUE(v.solved_return.has_value());
     EXPECT_GT(mc.episode_return.mean(), *v.solved_return) << v.id;
   }

@@ -12,7 +12,9 @@ TEST(VecEnv, InputRowsHoldObservationPreviousActionAndReward) {
   vec.reset_all();
   for (int k = 0; k < 4 * vec.input_dim(); ++k) EXPECT_EQ(vec.inputs()[k], 0.0F);
   const int actions[4] = {2, 2, 0, 1};
-  vec.step(actions);
+  ActionBatch batch = vec.make_actions();
+  batch.index.assign(actions, actions + 4);
+  vec.step(batch);
   for (int i = 0; i < 4; ++i) {
     const float* row = vec.inputs() + i * vec.input_dim();
     EXPECT_EQ(row[2 + actions[i]], 1.0F);
@@ -34,11 +36,12 @@ TEST(VecEnv, FinishedEnvsAreNotStepped) {
   const auto task = make_task("tiger_s08");
   VecEnv vec(*task, 2, 1, "train");
   vec.reset_all();
-  const int open[2] = {0, 2};
-  vec.step(open);
+  ActionBatch batch = vec.make_actions();
+  batch.index = {0, 2};
+  vec.step(batch);
   const double ret0 = vec.episode_return(0);
-  const int listen[2] = {2, 2};
-  for (int k = 0; k < 19; ++k) vec.step(listen);
+  batch.index = {2, 2};
+  for (int k = 0; k < 19; ++k) vec.step(batch);
   EXPECT_EQ(vec.episode_length(0), 1);
   EXPECT_EQ(vec.episode_return(0), ret0);
   EXPECT_EQ(vec.episode_length(1), 20);
