@@ -68,3 +68,32 @@ TEST_F(A2CHandCase, LossTermsAndGradients) {
 }
 
 }  // namespace metarl
+
+namespace metarl {
+
+TEST(A2CGaussian, LogProbEntropyAndGradients) {
+  // One env, two steps, 1-D actions: mean 0 and 0.5, log_std log(2), actions 1 and -0.5,
+  // returns 2 and 1, values 1 and 1.5 -> delta 1 and -0.5.
+  torch::Tensor mean = torch::tensor({0.0F, 0.5F}).view({2, 1, 1}).requires_grad_(true);
+  torch::Tensor log_std = torch::full({1}, std::log(2.0F), torch::requires_grad());
+  const torch::Tensor actions = torch::tensor({1.0F, -0.5F}).view({2, 1, 1});
+  const torch::Tensor values = torch::tensor({1.0F, 1.5F}).view({2, 1});
+  const torch::Tensor returns = torch::tensor({2.0F, 1.0F}).view({2, 1});
+  const torch::Tensor mask = torch::ones({2, 1});
+  const A2CLoss loss = a2c_loss(mean, values, actions, returns, mask, 0.5, 0.1, log_std);
+  const double s = 2.0, c = 0.5 * std::log(2 * M_PI);
+  const double logp0 = -0.5 * std::pow(1.0 / s, 2) - std::log(s) - c;
+  const double logp1 = -0.5 * std::pow(-1.0 / s, 2) - std::log(s) - c;
+  EXPECT_NEAR(loss.policy.item<double>(), -(logp0 * 1.0 + logp1 * -0.5) / 2, 1e-6);
+  EXPECT_NEAR(loss.entropy.item<double>(), 0.5 + c + std::log(s), 1e-6);
+  EXPECT_NEAR(loss.value.item<double>(), 0.5 * (1.0 + 0.25) / 2, 1e-6);
+  loss.total.backward();
+  // d(-logp * delta)/d mean = -(a - mu) / s^2 * delta, averaged over 2 steps.
+  EXPECT_NEAR(mean.grad()[0][0][0].item<double>(), -(1.0 / 4) * 1.0 / 2, 1e-6);
+  EXPECT_NEAR(mean.grad()[1][0][0].item<double>(), -(-1.0 / 4) * -0.5 / 2, 1e-6);
+  // d/d log_std: policy term -(z^2 - 1) delta / 2 summed, entropy term -0.1.
+  const double z0 = 0.25, z1 = 0.25;  // z^2 at both steps
+  EXPECT_NEAR(log_std.grad()[0].item<double>(), -((z0 - 1) * 1.0 + (z1 - 1) * -0.5) / 2 - 0.1, 1e-6);
+}
+
+}  // namespace metarl

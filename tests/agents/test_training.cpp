@@ -5,6 +5,7 @@
 
 #include "metarl/core/config.h"
 #include "metarl/core/error.h"
+#include "metarl/registry.h"
 #include "rl2/rl2.h"
 #include "trainer/evaluation.h"
 #include "trainer/trainer.h"
@@ -126,6 +127,30 @@ TEST(RL2, SequenceForwardEqualsStepByStep) {
       EXPECT_TRUE(torch::allclose(step.logits[0], whole.logits[t], 1e-5, 1e-6));
       EXPECT_TRUE(torch::allclose(step.values[0], whole.values[t], 1e-5, 1e-6));
     }
+  }
+}
+
+}  // namespace metarl
+
+namespace metarl {
+
+TEST(Training, EveryVariantTrainsAndEvaluates) {
+  // A few updates on every registered variant, discrete and continuous: the whole
+  // train -> checkpoint -> load -> evaluate path runs, and the comparison fields exist.
+  for (const auto& v : task_variants()) {
+    json user = json::parse(R"({"agent": {"hidden_size": 8}, "train": {"updates": 2, "num_envs": 2, "log_interval": 1},
+                                "eval": {"episodes": 20, "num_envs": 10}})");
+    user["task"] = v.id;
+    const fs::path dir = fs::temp_directory_path() / ("metarl_test_" + std::to_string(::getpid()) + "_" + v.id);
+    fs::remove_all(dir);
+    train(RunConfig::from_json(user, "test"), dir);
+    EvalRequest req;
+    req.run_dir = dir;
+    const json r = run_evaluation(req);
+    EXPECT_EQ(r["task"], v.id);
+    EXPECT_TRUE(std::isfinite(r["return_mean"].get<double>())) << v.id;
+    EXPECT_TRUE(r["solved"].is_boolean()) << v.id;
+    fs::remove_all(dir);
   }
 }
 
