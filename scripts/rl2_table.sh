@@ -1,16 +1,19 @@
 #!/usr/bin/env bash
-# Trains RL² with the default config on the four Tiger variants for the given seeds (two
-# runs at a time, one per core), evaluates each (50,000 episodes), and prints one Markdown
-# row per run for docs/results.md. Usage: scripts/tiger_table.sh [OUT_DIR] [SEED ...]
+# Trains RL² with the default config (configs/<variant>/rl2.json) on the given variants and
+# seeds (two runs at a time, one per core), evaluates each (the config's eval.episodes), and
+# prints one Markdown row per run for docs/results.md. Finished runs are not retrained.
+# Usage: scripts/rl2_table.sh OUT_DIR "VARIANT ..." [SEED ...]
+#   e.g. scripts/rl2_table.sh runs/tiger_table "tiger_s08 tiger_s07 tiger_d08 tiger_d07" 1 2 3
 set -euo pipefail
 cd "$(dirname "$0")/.."
-out=${1:-runs/tiger_table}
-shift || true
+out=${1:?usage: scripts/rl2_table.sh OUT_DIR "VARIANT ..." [SEED ...]}
+read -r -a variants <<<"${2:?usage: scripts/rl2_table.sh OUT_DIR \"VARIANT ...\" [SEED ...]}"
+shift 2
 seeds=("$@")
 [ ${#seeds[@]} -gt 0 ] || seeds=(1 2 3)
 jobs=()
 for seed in "${seeds[@]}"; do
-  for v in tiger_s08 tiger_s07 tiger_d08 tiger_d07; do
+  for v in "${variants[@]}"; do
     jobs+=("$v:$seed")
   done
 done
