@@ -117,7 +117,9 @@ TEST(BayesSolvers, EverySolverAgreesWithItsMonteCarlo) {
       values.push_back(solver->initial_value());
     }
     // Two solvers solve slightly different problems (finite vs infinite horizon, Gittins).
-    if (values.size() > 1) EXPECT_NEAR(values[0], values[1], 0.1) << id;
+    if (values.size() > 1) {
+      EXPECT_NEAR(values[0], values[1], 0.1) << id;
+    }
   }
 }
 
