@@ -8,7 +8,7 @@ namespace metarl {
 
 struct RL2Options {
   int input_dim = 0;
-  int num_actions = 0;     // discrete: number of actions; continuous: action dimension
+  int num_actions = 0;      // discrete: number of actions; continuous: action dimension
   bool continuous = false;  // Gaussian policy with a state-independent log-std
   double init_log_std = -0.5;
   int hidden_size = 64;

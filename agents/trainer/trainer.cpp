@@ -138,8 +138,10 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
       for (int i = 0; i < N; ++i) {
         if (!was_active[i]) continue;
         const size_t k = static_cast<size_t>(t) * N + i;
-        if (continuous) std::memcpy(box_ptr + k * A, step_actions.row(i, A), sizeof(float) * A);
-        else act_ptr[k] = step_actions.index[i];
+        if (continuous)
+          std::memcpy(box_ptr + k * A, step_actions.row(i, A), sizeof(float) * A);
+        else
+          act_ptr[k] = step_actions.index[i];
         rew_ptr[k] = static_cast<float>(vec.rewards()[i] * config.reward_scale);
         mask_ptr[k] = 1.0F;
       }

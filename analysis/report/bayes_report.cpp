@@ -73,9 +73,9 @@ std::string format_bayes_report(const nlohmann::json& report) {
   ss << buf;
   if (report.contains("baseline")) {
     const auto& b = report["baseline"];
-    std::snprintf(buf, sizeof buf, "%-22s %10s %12.4f ± %-7.4f %12.4f ± %-7.4f\n", b["name"].get<std::string>().c_str(), "-",
-                b["mc_discounted_mean"].get<double>(), b["mc_discounted_sem"].get<double>(),
-                b["mc_return_mean"].get<double>(), b["mc_return_sem"].get<double>());
+    std::snprintf(buf, sizeof buf, "%-22s %10s %12.4f ± %-7.4f %12.4f ± %-7.4f\n", b["name"].get<std::string>().c_str(),
+                  "-", b["mc_discounted_mean"].get<double>(), b["mc_discounted_sem"].get<double>(),
+                  b["mc_return_mean"].get<double>(), b["mc_return_sem"].get<double>());
     ss << buf;
   }
   if (report.contains("solved_threshold"))

@@ -60,7 +60,6 @@ class BanditFilter final : public BeliefFilter {
   Eigen::Vector4d counts_ = Eigen::Vector4d::Zero();
 };
 
-
 // Exact finite-horizon DP over (counts, steps-to-go): the reference Bayes-optimal agent.
 class BanditDPSolver final : public BayesSolver {
  public:

@@ -89,8 +89,10 @@ double gittins_index(double a, double b, double gamma, int truncation, double to
   double lo = a / (a + b), hi = 1.0;  // the index is at least the mean
   while (hi - lo > tol) {
     const double mid = 0.5 * (lo + hi);
-    if (continue_value(mid) > mid / (1 - gamma)) lo = mid;
-    else hi = mid;
+    if (continue_value(mid) > mid / (1 - gamma))
+      lo = mid;
+    else
+      hi = mid;
   }
   return 0.5 * (lo + hi);
 }
@@ -121,14 +123,18 @@ double BanditGittinsSolver::evaluate(int s1, int f1, int s2, int f2, int steps, 
   Eigen::Vector4d b(s1 + f1, s1, s2 + f2, s2);
   const int arm = act(b, steps);
   const double p = arm == 0 ? (s1 + 1.0) / (s1 + f1 + 2.0) : (s2 + 1.0) / (s2 + f2 + 2.0);
-  const double win = arm == 0 ? evaluate(s1 + 1, f1, s2, f2, steps - 1, memo) : evaluate(s1, f1, s2 + 1, f2, steps - 1, memo);
-  const double lose = arm == 0 ? evaluate(s1, f1 + 1, s2, f2, steps - 1, memo) : evaluate(s1, f1, s2, f2 + 1, steps - 1, memo);
+  const double win =
+      arm == 0 ? evaluate(s1 + 1, f1, s2, f2, steps - 1, memo) : evaluate(s1, f1, s2 + 1, f2, steps - 1, memo);
+  const double lose =
+      arm == 0 ? evaluate(s1, f1 + 1, s2, f2, steps - 1, memo) : evaluate(s1, f1, s2, f2 + 1, steps - 1, memo);
   m = p * (1 + kGamma * win) + (1 - p) * kGamma * lose;
   return m;
 }
 
 nlohmann::json BanditGittinsSolver::info() const {
-  return {{"discount", kGamma}, {"truncation", truncation_}, {"indices", (params_.horizon + 1) * (params_.horizon + 2) / 2}};
+  return {{"discount", kGamma},
+          {"truncation", truncation_},
+          {"indices", (params_.horizon + 1) * (params_.horizon + 2) / 2}};
 }
 
 }  // namespace metarl

@@ -5,11 +5,11 @@
 #include <mutex>
 #include <sstream>
 
-#include "metarl/core/config.h"
-#include "metarl/core/error.h"
 #include "bandit/bandit.h"
 #include "cart/cart.h"
 #include "dynbandit/dynbandit.h"
+#include "metarl/core/config.h"
+#include "metarl/core/error.h"
 #include "oracle/oracle.h"
 #include "tiger/tiger.h"
 
@@ -78,7 +78,8 @@ nlohmann::json complete_params(const TaskFamily& family, const nlohmann::json& g
       if (!v.is_array() || v.empty()) throw Error(where + ", got " + v.dump());
       std::vector<int64_t> seen;
       for (const auto& e : v) {
-        if (!e.is_number_integer() || !number_in_range(e.get<double>(), p.min, p.max, p.min_exclusive, p.max_exclusive) ||
+        if (!e.is_number_integer() ||
+            !number_in_range(e.get<double>(), p.min, p.max, p.min_exclusive, p.max_exclusive) ||
             std::find(seen.begin(), seen.end(), e.get<int64_t>()) != seen.end())
           throw Error(where + ", got " + v.dump());
         seen.push_back(e.get<int64_t>());

@@ -25,7 +25,7 @@ DynBanditTask::DynBanditTask(DynBanditParams params) : params_(params) {
 nlohmann::json DynBanditTask::to_json() const {
   const auto& p = params_;
   return {{"name", "dynamic_bandit"}, {"p1_s0", p.p[0][0]}, {"p1_s1", p.p[0][1]}, {"p2_s0", p.p[1][0]},
-          {"p2_s1", p.p[1][1]},       {"stay1", p.stay[0]},  {"stay2", p.stay[1]},  {"horizon", p.horizon}};
+          {"p2_s1", p.p[1][1]},       {"stay1", p.stay[0]}, {"stay2", p.stay[1]}, {"horizon", p.horizon}};
 }
 
 std::unique_ptr<Env> DynBanditTask::make_env() const { return std::make_unique<DynBanditEnv>(spec_, params_); }

@@ -141,10 +141,9 @@ void register_oracle_tasks() {
   TaskFamily family;
   family.name = "oracle_bandit";
   family.help = "11-armed bandit: one of arms 1-10 pays 5 (others 1); arm 11, the oracle, pays 0.1 x target";
-  family.params = {
-      {"targets", TaskParam::Type::IntList, nlohmann::json({1, 2, 3, 4, 5, 6, 7, 8, 9, 10}), 1, 10, false, false,
-       "arms the target is drawn from (distinct, within 1..10)"},
-      {"horizon", TaskParam::Type::Int, 6, 1, 1000, false, false, "pulls per episode T"}};
+  family.params = {{"targets", TaskParam::Type::IntList, nlohmann::json({1, 2, 3, 4, 5, 6, 7, 8, 9, 10}), 1, 10, false,
+                    false, "arms the target is drawn from (distinct, within 1..10)"},
+                   {"horizon", TaskParam::Type::Int, 6, 1, 1000, false, false, "pulls per episode T"}};
   family.make = [](const nlohmann::json& j) {
     OracleParams p;
     p.targets = j.at("targets").get<std::vector<int>>();

@@ -154,8 +154,8 @@ TEST(DynBandit, ValueConvergesUnderGridRefinement) {
 }
 
 TEST(Oracle, ExhaustiveSearchFindsOracleFirst) {
-  for (const std::vector<int>& targets : {std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8, 9, 10}, std::vector<int>{1, 2, 3, 4, 5},
-                                          std::vector<int>{6, 7, 8, 9, 10}}) {
+  for (const std::vector<int>& targets : {std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8, 9, 10},
+                                          std::vector<int>{1, 2, 3, 4, 5}, std::vector<int>{6, 7, 8, 9, 10}}) {
     OracleParams p;
     p.targets = targets;
     OracleSolver solver(p);
