@@ -46,7 +46,7 @@ void RandomPolicy::act(const VecEnv& vec, bool /*greedy*/, ActionBatch& actions)
   }
 }
 
-void BayesPolicy::begin(const VecEnv& vec) {
+void BeliefTracker::begin(const VecEnv& vec) {
   while (static_cast<int>(filters_.size()) < vec.size()) filters_.push_back(solver_->make_filter());
   for (int i = 0; i < vec.size(); ++i) {
     filters_[i]->reset();
@@ -55,23 +55,27 @@ void BayesPolicy::begin(const VecEnv& vec) {
   last_actions_.assign(vec.size(), -1);
 }
 
+const BeliefFilter& BeliefTracker::advance(const VecEnv& vec, int i) {
+  if (vec.t() > 0) {
+    const float* row = vec.inputs() + static_cast<size_t>(i) * vec.input_dim();
+    // The input row holds the last action too (the raw values for box actions).
+    filters_[i]->update(Action{last_actions_[i], row + vec.spec().obs_dim}, row, vec.rewards()[i]);
+  }
+  return *filters_[i];
+}
+
 void BayesPolicy::act(const VecEnv& vec, bool /*greedy*/, ActionBatch& actions) {
   const int steps_to_go = vec.spec().horizon - vec.t();
   const bool discrete = vec.spec().action.discrete;
   const int dim = vec.spec().action.dim();
   for (int i = 0; i < vec.size(); ++i) {
     if (!vec.active()[i]) continue;
-    const float* row = vec.inputs() + static_cast<size_t>(i) * vec.input_dim();
-    if (vec.t() > 0) {
-      // The input row holds the last action too (raw value for box actions).
-      const Action last{last_actions_[i], row + vec.spec().obs_dim};
-      filters_[i]->update(last, row, vec.rewards()[i]);
-    }
+    const Eigen::VectorXd belief = beliefs_.advance(vec, i).belief();
     if (discrete) {
-      actions.index[i] = solver_->act(filters_[i]->belief(), steps_to_go);
-      last_actions_[i] = actions.index[i];
+      actions.index[i] = solver_->act(belief, steps_to_go);
+      beliefs_.record(i, actions.index[i]);
     } else {
-      solver_->act_continuous(filters_[i]->belief(), steps_to_go, actions.row(i, dim));
+      solver_->act_continuous(belief, steps_to_go, actions.row(i, dim));
     }
   }
 }
@@ -80,22 +84,13 @@ void BayesPolicy::act(const VecEnv& vec, bool /*greedy*/, ActionBatch& actions) 
 
 namespace metarl {
 
-void GreedyPosteriorPolicy::begin(const VecEnv& vec) {
-  while (static_cast<int>(filters_.size()) < vec.size()) filters_.push_back(solver_->make_filter());
-  for (auto& f : filters_) f->reset();
-  last_actions_.assign(vec.size(), -1);
-}
-
-void GreedyPosteriorPolicy::act(const VecEnv& vec, bool /*greedy*/, ActionBatch& batch) {
-  int* actions = batch.index.data();
+void GreedyPosteriorPolicy::act(const VecEnv& vec, bool /*greedy*/, ActionBatch& actions) {
   for (int i = 0; i < vec.size(); ++i) {
     if (!vec.active()[i]) continue;
-    const float* row = vec.inputs() + static_cast<size_t>(i) * vec.input_dim();
-    if (last_actions_[i] >= 0) filters_[i]->update(Action{last_actions_[i], nullptr}, row, vec.rewards()[i]);
     Eigen::Index best = 0;
-    filters_[i]->expected_rewards().maxCoeff(&best);
-    actions[i] = static_cast<int>(best);
-    last_actions_[i] = actions[i];
+    beliefs_.advance(vec, i).expected_rewards().maxCoeff(&best);
+    actions.index[i] = static_cast<int>(best);
+    beliefs_.record(i, actions.index[i]);
   }
 }
 

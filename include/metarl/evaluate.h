@@ -32,19 +32,37 @@ class RandomPolicy final : public BatchPolicy {
   Rng rng_;
 };
 
+// One exact belief filter per env of a VecEnv, kept up to date from the VecEnv's input rows
+// (which hold the last action, observation and reward): what every belief-driven policy needs.
+class BeliefTracker {
+ public:
+  explicit BeliefTracker(std::shared_ptr<const BayesSolver> solver) : solver_(std::move(solver)) {}
+  // After vec.reset_all(): fresh filters that have seen o_0.
+  void begin(const VecEnv& vec);
+  // Folds env i's last transition into its filter (from t = 1 on) and returns the filter.
+  const BeliefFilter& advance(const VecEnv& vec, int i);
+  // The discrete action env i is about to take (box actions are read back from the input row).
+  void record(int i, int action) { last_actions_[i] = action; }
+  const BeliefFilter& filter(int i) const { return *filters_[i]; }
+
+ private:
+  std::shared_ptr<const BayesSolver> solver_;
+  std::vector<std::unique_ptr<BeliefFilter>> filters_;
+  std::vector<int> last_actions_;
+};
+
 // The greedy posterior-mean baseline (SPEC §1.8): the action with the highest expected
 // immediate reward under the exact belief, no look-ahead.
 class GreedyPosteriorPolicy final : public BatchPolicy {
  public:
-  explicit GreedyPosteriorPolicy(std::shared_ptr<const BayesSolver> solver) : solver_(std::move(solver)) {}
+  // Only the solver's belief filter is used.
+  explicit GreedyPosteriorPolicy(std::shared_ptr<const BayesSolver> solver) : beliefs_(std::move(solver)) {}
   std::string name() const override { return "greedy_posterior_mean"; }
-  void begin(const VecEnv& vec) override;
+  void begin(const VecEnv& vec) override { beliefs_.begin(vec); }
   void act(const VecEnv& vec, bool greedy, ActionBatch& actions) override;
 
  private:
-  std::shared_ptr<const BayesSolver> solver_;  // only for its belief filter
-  std::vector<std::unique_ptr<BeliefFilter>> filters_;
-  std::vector<int> last_actions_;
+  BeliefTracker beliefs_;
 };
 
 // Always the same action (always-listen on Tiger).
@@ -67,16 +85,15 @@ std::unique_ptr<BatchPolicy> make_baseline_policy(const Task& task, std::shared_
 class BayesPolicy final : public BatchPolicy {
  public:
   // `solver` must already be solved.
-  explicit BayesPolicy(std::shared_ptr<const BayesSolver> solver) : solver_(std::move(solver)) {}
+  explicit BayesPolicy(std::shared_ptr<const BayesSolver> solver) : solver_(solver), beliefs_(solver) {}
   std::string name() const override { return "bayes:" + solver_->name(); }
-  void begin(const VecEnv& vec) override;
+  void begin(const VecEnv& vec) override { beliefs_.begin(vec); }
   void act(const VecEnv& vec, bool greedy, ActionBatch& actions) override;
-  const BeliefFilter& filter(int i) const { return *filters_[i]; }
+  const BeliefFilter& filter(int i) const { return beliefs_.filter(i); }
 
  private:
   std::shared_ptr<const BayesSolver> solver_;
-  std::vector<std::unique_ptr<BeliefFilter>> filters_;
-  std::vector<int> last_actions_;
+  BeliefTracker beliefs_;
 };
 
 }  // namespace metarl
