@@ -7,7 +7,7 @@
 
 namespace metarl {
 namespace {
-constexpr double kGamma = 0.95;
+constexpr double kGamma = kPaperDiscount;  // defined once, in env.h
 }
 
 CartTask::CartTask(CartParams params) : params_(params) {

@@ -7,7 +7,7 @@
 
 namespace metarl {
 namespace {
-constexpr double kGamma = 0.95;
+constexpr double kGamma = kPaperDiscount;  // defined once, in env.h
 }
 
 DynBanditTask::DynBanditTask(DynBanditParams params) : params_(params) {

@@ -8,7 +8,7 @@
 
 namespace metarl {
 namespace {
-constexpr double kGamma = 0.95;
+constexpr double kGamma = kPaperDiscount;  // defined once, in env.h
 constexpr unsigned kAll = (1U << OracleParams::kArms) - 1;
 }  // namespace
 

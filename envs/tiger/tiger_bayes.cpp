@@ -7,7 +7,7 @@
 
 namespace metarl {
 namespace {
-constexpr double kGamma = 0.95;
+constexpr double kGamma = kPaperDiscount;  // defined once, in env.h
 }
 
 double TigerFilter::prob_heard_left(const TigerParams& p, double p_left) {

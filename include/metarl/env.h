@@ -12,6 +12,10 @@
 
 namespace metarl {
 
+// SPEC conventions: one discount for every task, agent and solver of the paper (tasks loaded
+// from files may declare their own in TaskSpec::discount).
+constexpr double kPaperDiscount = 0.95;
+
 struct ActionSpace {
   bool discrete = true;
   int n = 0;                // number of actions (discrete)
@@ -31,7 +35,7 @@ struct TaskSpec {
   ActionSpace action;
   int horizon = 1;
   double reward_min = 0.0, reward_max = 0.0;
-  double discount = 0.95;
+  double discount = kPaperDiscount;
   std::vector<std::string> action_names;
   // Network input x_t = concat(o_t, action encoding of a_{t-1}, r_{t-1}) (SPEC §3.1).
   int input_dim() const { return obs_dim + action.input_width() + 1; }
