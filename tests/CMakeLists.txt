@@ -11,7 +11,8 @@ add_executable(test_envs envs/test_tiger.cpp envs/test_bandits.cpp envs/test_reg
 target_link_libraries(test_envs PRIVATE metarl_analysis GTest::gtest_main)
 gtest_discover_tests(test_envs DISCOVERY_TIMEOUT 60)
 
-add_executable(test_agents agents/test_a2c.cpp agents/test_checkpoint.cpp agents/test_training.cpp)
+add_executable(test_agents agents/test_a2c.cpp agents/test_checkpoint.cpp agents/test_training.cpp
+                           agents/test_predictive.cpp)
 target_link_libraries(test_agents PRIVATE metarl_agents GTest::gtest_main)
 target_precompile_headers(test_agents REUSE_FROM metarl_agents)
 target_compile_definitions(test_agents PRIVATE METARL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -20,8 +20,8 @@ RL2NetImpl::RL2NetImpl(const RL2Options& options) : options_(options) {
 
 torch::Tensor RL2NetImpl::initial_state(int64_t batch) const { return torch::zeros({1, batch, options_.hidden_size}); }
 
-RL2Output RL2NetImpl::forward(const torch::Tensor& inputs, const torch::Tensor& h0) {
-  RL2Output out;
+AgentOutput RL2NetImpl::forward(const torch::Tensor& inputs, const torch::Tensor& h0) {
+  AgentOutput out;
   auto [seq, h_last] = options_.gru ? gru_->forward(inputs, h0) : rnn_->forward(inputs, h0);
   out.recurrent = seq;
   out.h_last = h_last;

@@ -1,8 +1,7 @@
 #pragma once
 // RL² (SPEC §3.2): RNN (tanh, or GRU) -> bottleneck (tanh) -> hidden (tanh) -> actor and
-// critic heads. One forward over a whole [T, N, input] sequence serves both acting (T = 1,
-// carrying the hidden state) and the update (whole stored episodes through the fused RNN).
-#include <torch/torch.h>
+// critic heads, trained end to end by A2C.
+#include "policy/recurrent_agent.h"
 
 namespace metarl {
 
@@ -17,21 +16,16 @@ struct RL2Options {
   bool gru = false;
 };
 
-struct RL2Output {
-  torch::Tensor logits;      // [T, N, A]: action logits, or the Gaussian means (continuous)
-  torch::Tensor values;      // [T, N]
-  torch::Tensor bottleneck;  // [T, N, B] after tanh
-  torch::Tensor recurrent;   // [T, N, H]
-  torch::Tensor h_last;      // [1, N, H]
-};
-
-class RL2NetImpl : public torch::nn::Module {
+class RL2NetImpl : public RecurrentAgentImpl {
  public:
   explicit RL2NetImpl(const RL2Options& options);
-  RL2Output forward(const torch::Tensor& inputs, const torch::Tensor& h0);
-  torch::Tensor initial_state(int64_t batch) const;
+  AgentOutput forward(const torch::Tensor& inputs, const torch::Tensor& h0) override;
+  torch::Tensor initial_state(int64_t batch) const override;
+  bool continuous() const override { return options_.continuous; }
+  int num_actions() const override { return options_.num_actions; }
+  torch::Tensor log_std() const override { return log_std_; }
+  std::vector<torch::Tensor> policy_parameters() override { return parameters(); }
   const RL2Options& options() const { return options_; }
-  torch::Tensor log_std() const { return log_std_; }  // [A], continuous only
 
  private:
   RL2Options options_;

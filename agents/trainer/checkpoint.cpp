@@ -25,27 +25,28 @@ std::vector<Rng::State> unpack_states(const torch::Tensor& t) {
 }
 }  // namespace
 
-void save_checkpoint(const std::filesystem::path& path, torch::nn::Module& model, torch::optim::Optimizer* optimizer,
+void save_checkpoint(const std::filesystem::path& path, torch::nn::Module& model, Optimizers optimizers,
                      const TrainingState& state) {
   torch::serialize::OutputArchive archive;
   archive.write("format_version", torch::tensor(kFormatVersion));
   torch::serialize::OutputArchive model_archive;
   model.save(model_archive);
   archive.write("model", model_archive);
-  if (optimizer) {
+  for (const auto& [key, optimizer] : {std::pair{"optimizer", optimizers.policy}, {"vae_optimizer", optimizers.vae}}) {
+    if (!optimizer) continue;
     torch::serialize::OutputArchive opt_archive;
     optimizer->save(opt_archive);
-    archive.write("optimizer", opt_archive);
+    archive.write(key, opt_archive);
   }
   archive.write("update", torch::tensor(state.update));
   archive.write("env_steps", torch::tensor(state.env_steps));
   archive.write("env_rngs", pack_states(state.env_rngs));
   archive.write("policy_rng", pack_states({state.policy_rng}));
+  archive.write("vae_rng", pack_states({state.vae_rng}));
   write_atomic_with(path, [&](const std::filesystem::path& tmp) { archive.save_to(tmp.string()); });
 }
 
-TrainingState load_checkpoint(const std::filesystem::path& path, torch::nn::Module& model,
-                              torch::optim::Optimizer* optimizer) {
+TrainingState load_checkpoint(const std::filesystem::path& path, torch::nn::Module& model, Optimizers optimizers) {
   if (!std::filesystem::exists(path)) throw Error("checkpoint " + path.string() + ": no such file");
   TrainingState state;
   try {
@@ -69,9 +70,12 @@ TrainingState load_checkpoint(const std::filesystem::path& path, torch::nn::Modu
         throw Error("checkpoint " + path.string() + ": parameter '" + name +
                     "' has another shape than this run's model (written for another architecture?)");
     }
-    if (optimizer) {
+    for (const auto& [key, optimizer] :
+         {std::pair{"optimizer", optimizers.policy}, {"vae_optimizer", optimizers.vae}}) {
+      if (!optimizer) continue;
       torch::serialize::InputArchive opt_archive;
-      archive.read("optimizer", opt_archive);
+      if (!archive.try_read(key, opt_archive))
+        throw Error("checkpoint " + path.string() + ": holds no '" + key + "' (written for another agent kind?)");
       optimizer->load(opt_archive);
     }
     torch::Tensor t;
@@ -83,6 +87,7 @@ TrainingState load_checkpoint(const std::filesystem::path& path, torch::nn::Modu
     state.env_rngs = unpack_states(t);
     archive.read("policy_rng", t);
     state.policy_rng = unpack_states(t).at(0);
+    if (archive.try_read("vae_rng", t)) state.vae_rng = unpack_states(t).at(0);
   } catch (const c10::Error& e) {
     std::string what = e.what_without_backtrace();
     throw Error("checkpoint " + path.string() +

@@ -4,8 +4,8 @@
 #include "metarl/core/files.h"
 #include "metarl/evaluate.h"
 #include "metarl/registry.h"
+#include "policy/agent_policy.h"
 #include "report/compare.h"
-#include "rl2/rl2_policy.h"
 #include "trainer/checkpoint.h"
 #include "trainer/trainer.h"
 
@@ -46,11 +46,11 @@ nlohmann::json run_evaluation(const EvalRequest& req, fs::path* written) {
         task->spec().action.n != trained_task->spec().action.n)
       throw Error("task " + task->spec().id + " has other input or action sizes than the run's task " +
                   trained_task->spec().id);
-    RL2Net net = make_rl2(config, trained_task->spec());
+    RecurrentAgent net = make_agent(config, trained_task->spec());
     const fs::path ckpt = resolve_checkpoint(req.run_dir, req.checkpoint);
-    const TrainingState state = load_checkpoint(ckpt, *net, nullptr);
+    const TrainingState state = load_checkpoint(ckpt, *net, {});
     net->eval();
-    policy = std::make_unique<RL2Policy>(net, seed, "eval_actions");
+    policy = std::make_unique<AgentPolicy>(net, config.agent_kind, seed, "eval_actions");
     result["agent"] = config.agent_kind;
     result["run"] = req.run_dir.string();
     result["checkpoint"] = req.checkpoint;

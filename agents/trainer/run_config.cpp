@@ -35,11 +35,16 @@ const ConfigSchema& run_config_schema() {
       ConfigField{"task", FieldType::Task, "tiger_s08",
                   "Task to train on: a variant id (`tiger_s08`), a task string (`tiger(accuracy=0.7,horizon=30)`) or "
                   "an object (`{\"name\": \"tiger\", \"accuracy\": 0.7}`)."},
-      choice("agent.kind", "rl2", {"rl2"}, "Agent kind (SPEC §3)."),
+      choice("agent.kind", "rl2", {"rl2", "predictive", "no_kl", "joint_rl"},
+             "Agent kind (SPEC §3): RL², meta-RL with predictive modules, and its ablations `no_kl` "
+             "(beta_KL = 0) and `joint_rl` (the policy gradient also trains the encoder)."),
       choice("agent.rnn", "rnn", {"rnn", "gru"}, "Recurrent cell: tanh RNN (paper) or GRU."),
       integer("agent.hidden_size", 64, 1, 8192, "Recurrent units (paper: 256)."),
-      integer("agent.bottleneck", 4, 1, 4096, "Bottleneck layer width (paper: per task, SPEC §3.5)."),
+      integer("agent.bottleneck", 4, 1, 4096,
+              "Bottleneck layer width (paper: per task, SPEC §3.5). Predictive kinds: 2L, the mean and "
+              "log-variance of an L-dimensional latent, so it must be even."),
       integer("agent.mlp_hidden", 32, 1, 4096, "Hidden layer between bottleneck and heads (paper: 32)."),
+      integer("agent.decoder_hidden", 32, 1, 4096, "Predictive kinds: hidden ReLU units of each decoder (paper: 32)."),
       integer("train.updates", 3000, 1, 1.0e12, "A2C updates; each is one full episode in every env."),
       integer("train.num_envs", 16, 1, 1000000, "Parallel environments per update (paper: 16)."),
       num("train.lr", 7e-4, 0, 1, "Adam learning rate (paper: 5e-5).", true),
@@ -60,6 +65,20 @@ const ConfigSchema& run_config_schema() {
           true),
       ConfigField{"a2c.bootstrap_truncation", FieldType::Bool, true,
                   "Bootstrap the return with V(x_T) when an episode ends by the horizon (never after termination)."},
+      num("vae.lr", 1e-3, 0, 1, "Predictive kinds: Adam learning rate of the VAE (encoder and decoders; paper: 7e-5).",
+          true),
+      num("vae.adam_eps", 1e-8, 0, 1, "Predictive kinds: Adam epsilon of the VAE optimizer.", true),
+      num("vae.kl_coef", 0.01, 0, kInf,
+          "Predictive kinds: beta_KL on KL(q_t || q_{t-1}) (paper: 0.01). `no_kl` fixes it at 0."),
+      num("vae.gaussian_std", 1.0, 0, kInf,
+          "Predictive kinds: standard deviation of the Gaussian likelihoods (cart rewards and observations).", true),
+      integer("vae.buffer_episodes", 0, 0, 1.0e9,
+              "Predictive kinds: replay buffer of recent episodes for the VAE (authors: 100000); 0 trains the VAE "
+              "on the fresh rollout only."),
+      integer("vae.batch_episodes", 25, 1, 1000000,
+              "Predictive kinds: episodes per VAE gradient step drawn from the replay buffer (authors: 25)."),
+      integer("vae.steps_per_update", 1, 1, 1000, "Predictive kinds: VAE gradient steps per A2C update."),
+      num("vae.max_grad_norm", 0, 0, kInf, "Predictive kinds: gradient-norm clipping of the VAE; 0 disables it."),
       integer("eval.episodes", 50000, 1, 1.0e12, "Evaluation episodes for `metarl eval` (SPEC §1.8)."),
       integer("eval.num_envs", 1000, 1, 1000000, "Environments stepped in lockstep during evaluation."),
   });
@@ -85,6 +104,10 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   c.hidden_size = a.at("hidden_size").get<int>();
   c.bottleneck = a.at("bottleneck").get<int>();
   c.mlp_hidden = a.at("mlp_hidden").get<int>();
+  c.decoder_hidden = a.at("decoder_hidden").get<int>();
+  if (c.predictive() && c.bottleneck % 2 != 0)
+    throw Error(source + ": key 'agent.bottleneck': " + std::to_string(c.bottleneck) + " is odd; agent kind '" +
+                c.agent_kind + "' needs 2L (mean and log-variance of an L-dimensional latent)");
   const json& t = r.at("train");
   c.updates = t.at("updates").get<int64_t>();
   c.num_envs = t.at("num_envs").get<int>();
@@ -102,6 +125,23 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   c.max_grad_norm = g.at("max_grad_norm").get<double>();
   c.reward_scale = g.at("reward_scale").get<double>();
   c.bootstrap_truncation = g.at("bootstrap_truncation").get<bool>();
+  const json& v = r.at("vae");
+  c.vae_lr = v.at("lr").get<double>();
+  c.vae_adam_eps = v.at("adam_eps").get<double>();
+  c.kl_coef = v.at("kl_coef").get<double>();
+  if (c.agent_kind == "no_kl") {
+    const bool explicit_kl = user.contains("vae") && user["vae"].is_object() && user["vae"].contains("kl_coef");
+    if (explicit_kl && c.kl_coef != 0)
+      throw Error(source + ": key 'vae.kl_coef': " + v.at("kl_coef").dump() +
+                  " conflicts with agent kind 'no_kl', which is beta_KL = 0");
+    c.kl_coef = 0;
+    c.resolved["vae"]["kl_coef"] = 0.0;
+  }
+  c.gaussian_std = v.at("gaussian_std").get<double>();
+  c.buffer_episodes = v.at("buffer_episodes").get<int>();
+  c.batch_episodes = v.at("batch_episodes").get<int>();
+  c.vae_steps_per_update = v.at("steps_per_update").get<int>();
+  c.vae_max_grad_norm = v.at("max_grad_norm").get<double>();
   const json& e = r.at("eval");
   c.eval_episodes = e.at("episodes").get<int64_t>();
   c.eval_num_envs = e.at("num_envs").get<int>();

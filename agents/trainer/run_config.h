@@ -18,7 +18,9 @@ struct RunConfig {
   // agent
   std::string agent_kind;
   bool gru = false;
-  int hidden_size = 0, bottleneck = 0, mlp_hidden = 0;
+  int hidden_size = 0, bottleneck = 0, mlp_hidden = 0, decoder_hidden = 0;
+  bool predictive() const { return agent_kind != "rl2"; }
+  bool policy_gradient_to_encoder() const { return agent_kind == "joint_rl"; }
   // train
   int64_t updates = 0;
   int num_envs = 0;
@@ -27,6 +29,9 @@ struct RunConfig {
   // a2c
   double entropy_coef = 0, entropy_coef_final = 0, value_coef = 0, max_grad_norm = 0, reward_scale = 1;
   bool bootstrap_truncation = true;
+  // vae (predictive kinds)
+  double vae_lr = 0, vae_adam_eps = 0, kl_coef = 0, gaussian_std = 1, vae_max_grad_norm = 0;  // kl_coef: 0 for no_kl
+  int buffer_episodes = 0, batch_episodes = 0, vae_steps_per_update = 1;
   // eval
   int64_t eval_episodes = 0;
   int eval_num_envs = 0;

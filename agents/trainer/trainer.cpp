@@ -13,25 +13,48 @@
 #include "metarl/core/files.h"
 #include "metarl/core/stats.h"
 #include "metarl/registry.h"
-#include "rl2/rl2_policy.h"
+#include "policy/agent_policy.h"
+#include "predictive/episode_buffer.h"
+#include "predictive/vae_loss.h"
+#include "rl2/rl2.h"
 #include "trainer/checkpoint.h"
 #include "trainer/metrics.h"
 
 namespace metarl {
 namespace fs = std::filesystem;
 
-RL2Net make_rl2(const RunConfig& config, const TaskSpec& spec) {
-  RL2Options o;
-  o.input_dim = spec.input_dim();
-  o.continuous = !spec.action.discrete;
-  o.num_actions = spec.action.discrete ? spec.action.n : spec.action.dim();
-  o.hidden_size = config.hidden_size;
-  o.bottleneck = config.bottleneck;
-  o.mlp_hidden = config.mlp_hidden;
-  o.gru = config.gru;
+RecurrentAgent make_agent(const RunConfig& config, const TaskSpec& spec) {
   // Initial weights come from the run seed's "init" stream, nothing else.
   torch::manual_seed(stream_seed(config.seed, "init", 0));
-  return RL2Net(o);
+  const bool continuous = !spec.action.discrete;
+  const int num_actions = spec.action.discrete ? spec.action.n : spec.action.dim();
+  if (!config.predictive()) {
+    RL2Options o;
+    o.input_dim = spec.input_dim();
+    o.continuous = continuous;
+    o.num_actions = num_actions;
+    o.hidden_size = config.hidden_size;
+    o.bottleneck = config.bottleneck;
+    o.mlp_hidden = config.mlp_hidden;
+    o.gru = config.gru;
+    return RL2Net(o).ptr();
+  }
+  PredictiveOptions o;
+  o.input_dim = spec.input_dim();
+  o.continuous = continuous;
+  o.num_actions = num_actions;
+  o.action_width = spec.action.input_width();
+  o.hidden_size = config.hidden_size;
+  o.latent = config.bottleneck / 2;
+  o.mlp_hidden = config.mlp_hidden;
+  o.decoder_hidden = config.decoder_hidden;
+  o.gru = config.gru;
+  o.policy_gradient_to_encoder = config.policy_gradient_to_encoder();
+  o.reward_likelihood = spec.reward_likelihood;
+  o.reward_classes = static_cast<int>(spec.reward_values.size());
+  o.obs_likelihood = spec.obs_likelihood;
+  o.obs_dim = spec.obs_dim;
+  return PredictiveNet(o).ptr();
 }
 
 namespace {
@@ -72,31 +95,64 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
 
   const auto task = make_task(config.task);
   const TaskSpec& spec = task->spec();
-  RL2Net net = make_rl2(config, spec);
-  torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(config.lr).eps(config.adam_eps));
+  RecurrentAgent net = make_agent(config, spec);
+  torch::optim::Adam optimizer(net->policy_parameters(), torch::optim::AdamOptions(config.lr).eps(config.adam_eps));
+  // Predictive kinds: the VAE (encoder and decoders) has its own optimizer, noise and buffer.
+  auto* vae = dynamic_cast<PredictiveNetImpl*>(net.get());
+  std::unique_ptr<torch::optim::Adam> vae_optimizer;
+  std::unique_ptr<EpisodeBuffer> buffer;
+  Rng vae_rng(config.seed, "vae", 0);
+  VAESettings vae_settings;
+  if (vae) {
+    vae_optimizer = std::make_unique<torch::optim::Adam>(
+        vae->vae_parameters(), torch::optim::AdamOptions(config.vae_lr).eps(config.vae_adam_eps));
+    vae_settings = make_vae_settings(spec, config.kl_coef, config.gaussian_std);
+    if (config.buffer_episodes > 0)
+      buffer = std::make_unique<EpisodeBuffer>(config.buffer_episodes, spec.horizon, spec.input_dim());
+  }
 
   const int N = config.num_envs;
   const int T = spec.horizon;
   const int D = spec.input_dim();
   VecEnv vec(*task, N, config.seed, "train");
-  RL2Policy policy(net, config.seed, "train_actions");
+  AgentPolicy policy(net, config.agent_kind, config.seed, "train_actions");
 
   log->info("task {} | agent {} | hidden {} ({}) bottleneck {} | {} envs x {} updates | seed {}", spec.id,
             config.agent_kind, config.hidden_size, config.gru ? "gru" : "rnn", config.bottleneck, N, config.updates,
             config.seed);
+  if (vae)
+    log->info("vae: latent {} | reward {} | observation {} | beta_KL {} | lr {} | {} | {} step(s) per update",
+              config.bottleneck / 2, likelihood_name(spec.reward_likelihood), likelihood_name(spec.obs_likelihood),
+              config.kl_coef, config.vae_lr,
+              buffer ? fmt::format("replay {} episodes, batches of {}", config.buffer_episodes, config.batch_episodes)
+                     : std::string("fresh rollout"),
+              config.vae_steps_per_update);
 
   TrainingState state;
   auto checkpoint = [&](const std::string& name) {
     state.env_rngs = vec.rng_states();
     state.policy_rng = policy.rng().state();
-    save_checkpoint(run_dir / "checkpoints" / name, *net, &optimizer, state);
+    state.vae_rng = vae_rng.state();
+    save_checkpoint(run_dir / "checkpoints" / name, *net, {&optimizer, vae_optimizer.get()}, state);
   };
   checkpoint("untrained.pt");
 
-  MetricsWriter metrics(
-      run_dir / "metrics.csv",
-      {"update", "env_steps", "wall_s", "charts/episode_return", "charts/discounted_return", "charts/episode_length",
-       "charts/sps", "losses/policy", "losses/value", "losses/entropy", "losses/total", "losses/grad_norm"});
+  std::vector<std::string> columns = {"update",
+                                      "env_steps",
+                                      "wall_s",
+                                      "charts/episode_return",
+                                      "charts/discounted_return",
+                                      "charts/episode_length",
+                                      "charts/sps",
+                                      "losses/policy",
+                                      "losses/value",
+                                      "losses/entropy",
+                                      "losses/total",
+                                      "losses/grad_norm"};
+  if (vae)
+    for (const char* c : {"losses/elbo", "losses/reward_nll", "losses/obs_nll", "losses/kl", "losses/vae_grad_norm"})
+      columns.emplace_back(c);
+  MetricsWriter metrics(run_dir / "metrics.csv", columns);
 
   // Rollout storage, time-major. One more input row than steps: x_T for the bootstrap.
   torch::Tensor inputs = torch::zeros({T + 1, N, D});
@@ -112,6 +168,10 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
   const double gamma = spec.discount;
 
   RunningStats ep_return, ep_discounted, ep_length, l_policy, l_value, l_entropy, l_total, l_grad;
+  RunningStats l_elbo, l_reward_nll, l_obs_nll, l_kl, l_vae_grad;
+  const double policy_clip = config.max_grad_norm > 0 ? config.max_grad_norm : std::numeric_limits<double>::infinity();
+  const double vae_clip =
+      config.vae_max_grad_norm > 0 ? config.vae_max_grad_norm : std::numeric_limits<double>::infinity();
   const auto start = std::chrono::steady_clock::now();
   auto last_row_time = start;
   int64_t last_row_steps = 0;
@@ -158,7 +218,8 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
     }
 
     // ---- update: replay the stored episodes through the fused RNN ----
-    RL2Output out = net->forward(inputs.narrow(0, 0, t + 1), net->initial_state(N));
+    const torch::Tensor episode_inputs = inputs.narrow(0, 0, t + 1);
+    AgentOutput out = net->forward(episode_inputs, net->initial_state(N));
     const torch::Tensor values_detached = out.values.detach().contiguous();
     episode_returns(rew_ptr, values_detached.data_ptr<float>(), lengths.data(), truncated.data(), t, N, gamma,
                     config.bootstrap_truncation, returns.data_ptr<float>());
@@ -171,26 +232,75 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
                             returns.narrow(0, 0, t), mask.narrow(0, 0, t), config.value_coef, entropy_coef,
                             continuous ? net->log_std() : torch::Tensor());
     optimizer.zero_grad();
-    loss.total.backward();
-    const double max_norm = config.max_grad_norm > 0 ? config.max_grad_norm : std::numeric_limits<double>::infinity();
-    const double grad_norm = torch::nn::utils::clip_grad_norm_(net->parameters(), max_norm);
-    optimizer.step();
+    torch::Tensor objective = loss.total;
+    if (vae) {
+      if (buffer) buffer->add(episode_inputs, lengths);
+      // The VAE's first step shares the backward pass with A2C; its gradients reach only the
+      // encoder and decoders (and the encoder also gets the policy gradient under joint_rl).
+      for (int step = 0; step < config.vae_steps_per_update; ++step) {
+        VAELoss vl;
+        if (buffer) {
+          const EpisodeBatch batch = buffer->sample(config.batch_episodes, vae_rng);
+          const int64_t steps = batch.mask.size(0);
+          const torch::Tensor b =
+              net->forward(batch.inputs.narrow(0, 0, steps), net->initial_state(batch.mask.size(1))).bottleneck;
+          vl = vae_loss(*vae, b, batch.inputs, batch.mask, standard_normal(vae_rng, {steps, b.size(1), b.size(2) / 2}),
+                        vae_settings);
+        } else {
+          const torch::Tensor b = step == 0
+                                      ? out.bottleneck.narrow(0, 0, t)
+                                      : net->forward(episode_inputs, net->initial_state(N)).bottleneck.narrow(0, 0, t);
+          vl = vae_loss(*vae, b, episode_inputs, mask.narrow(0, 0, t), standard_normal(vae_rng, {t, N, b.size(2) / 2}),
+                        vae_settings);
+        }
+        vae_optimizer->zero_grad();
+        if (step == 0) {
+          (objective + vl.total).backward();
+          l_grad.add(torch::nn::utils::clip_grad_norm_(net->policy_parameters(), policy_clip));
+          optimizer.step();
+        } else {
+          vl.total.backward();
+        }
+        l_vae_grad.add(torch::nn::utils::clip_grad_norm_(vae->vae_parameters(), vae_clip));
+        vae_optimizer->step();
+        l_elbo.add(vl.total.item<double>());
+        l_reward_nll.add(vl.reward_nll.item<double>());
+        l_obs_nll.add(vl.obs_nll.item<double>());
+        l_kl.add(vl.kl.item<double>());
+      }
+    } else {
+      objective.backward();
+      l_grad.add(torch::nn::utils::clip_grad_norm_(net->policy_parameters(), policy_clip));
+      optimizer.step();
+    }
     state.update = update;
 
     l_policy.add(loss.policy.item<double>());
     l_value.add(loss.value.item<double>());
     l_entropy.add(loss.entropy.item<double>());
     l_total.add(loss.total.item<double>());
-    l_grad.add(grad_norm);
 
     if (update % config.log_interval == 0 || update == config.updates) {
       const auto now = std::chrono::steady_clock::now();
       const double wall = std::chrono::duration<double>(now - start).count();
       const double interval = std::chrono::duration<double>(now - last_row_time).count();
       const double sps = interval > 0 ? static_cast<double>(state.env_steps - last_row_steps) / interval : 0.0;
-      metrics.add_row({static_cast<double>(update), static_cast<double>(state.env_steps), wall, ep_return.mean(),
-                       ep_discounted.mean(), ep_length.mean(), sps, l_policy.mean(), l_value.mean(), l_entropy.mean(),
-                       l_total.mean(), l_grad.mean()});
+      std::vector<double> row = {static_cast<double>(update),
+                                 static_cast<double>(state.env_steps),
+                                 wall,
+                                 ep_return.mean(),
+                                 ep_discounted.mean(),
+                                 ep_length.mean(),
+                                 sps,
+                                 l_policy.mean(),
+                                 l_value.mean(),
+                                 l_entropy.mean(),
+                                 l_total.mean(),
+                                 l_grad.mean()};
+      if (vae)
+        for (double v : {l_elbo.mean(), l_reward_nll.mean(), l_obs_nll.mean(), l_kl.mean(), l_vae_grad.mean()})
+          row.push_back(v);
+      metrics.add_row(row);
       const double eta = wall / static_cast<double>(update) * static_cast<double>(config.updates - update);
       const std::string line =
           fmt::format("update {}/{} | env steps {} | SPS {:.0f} | return {:.2f} | entropy {:.3f} | ETA {}", update,
@@ -201,6 +311,7 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
       last_row_time = now;
       last_row_steps = state.env_steps;
       ep_return = ep_discounted = ep_length = l_policy = l_value = l_entropy = l_total = l_grad = RunningStats();
+      l_elbo = l_reward_nll = l_obs_nll = l_kl = l_vae_grad = RunningStats();
     }
     if (config.checkpoint_interval > 0 && update % config.checkpoint_interval == 0 && update != config.updates)
       checkpoint("update_" + std::to_string(update) + ".pt");

@@ -1,15 +1,18 @@
 #pragma once
-// The RL² A2C training loop: roll out one full episode in every env without autograd,
-// then replay the stored episodes through the fused RNN for the update.
+// The A2C training loop for every agent kind: roll out one full episode in every env
+// without autograd, then replay the stored episodes through the fused RNN for the update;
+// predictive agents also take a VAE step on the fresh episodes or on a replay batch.
 #include <filesystem>
 
 #include "metarl/env.h"
-#include "rl2/rl2.h"
+#include "policy/recurrent_agent.h"
 #include "trainer/run_config.h"
 
 namespace metarl {
 
-RL2Net make_rl2(const RunConfig& config, const TaskSpec& spec);
+// The network of config.agent_kind for this task, its initial weights drawn from the run
+// seed's "init" stream.
+RecurrentAgent make_agent(const RunConfig& config, const TaskSpec& spec);
 
 struct TrainSummary {
   int64_t updates = 0, env_steps = 0;

@@ -23,6 +23,8 @@ CartTask::CartTask(CartParams params) : params_(params) {
   // For actions inside the box and noise within 10 standard deviations.
   spec_.reward_min = -9.0 - CartParams::kActionCost - 10 * params.noise;
   spec_.reward_max = 10 * params.noise;
+  spec_.reward_likelihood = Likelihood::Gaussian;
+  spec_.obs_likelihood = Likelihood::Gaussian;
   spec_.action_names = {"velocity"};
 }
 

@@ -19,6 +19,8 @@ DynBanditTask::DynBanditTask(DynBanditParams params) : params_(params) {
   spec_.horizon = params.horizon;
   spec_.reward_min = 0.0;
   spec_.reward_max = 1.0;
+  spec_.reward_likelihood = Likelihood::Bernoulli;
+  spec_.reward_values = {0.0, 1.0};
   spec_.action_names = {"arm-1", "arm-2"};
 }
 

@@ -21,6 +21,11 @@ OracleTask::OracleTask(OracleParams params) : params_(std::move(params)) {
   spec_.horizon = params_.horizon;
   spec_.reward_min = 0.1;
   spec_.reward_max = 5.0;
+  // Every value OracleParams::reward can take: 0.1 * target from the oracle, 1 or 5 from an arm.
+  spec_.reward_likelihood = Likelihood::Categorical;
+  for (int k = 1; k <= 9; ++k) spec_.reward_values.push_back(0.1 * k);
+  spec_.reward_values.push_back(1.0);
+  spec_.reward_values.push_back(5.0);
   for (int a = 1; a <= OracleParams::kArms; ++a) spec_.action_names.push_back("arm-" + std::to_string(a));
   spec_.action_names.push_back("oracle");
 }

@@ -17,6 +17,9 @@ TigerTask::TigerTask(TigerParams params) : params_(params) {
   spec_.horizon = params.horizon;
   spec_.reward_min = TigerParams::kTigerReward;
   spec_.reward_max = TigerParams::kTreasureReward;
+  spec_.reward_likelihood = Likelihood::Categorical;
+  spec_.reward_values = {TigerParams::kTigerReward, TigerParams::kListenReward, TigerParams::kTreasureReward};
+  spec_.obs_likelihood = Likelihood::Categorical;
   spec_.action_names = {"open-left", "open-right", "listen"};
 }
 

@@ -26,6 +26,11 @@ struct ActionSpace {
   int input_width() const { return discrete ? n : static_cast<int>(low.size()); }
 };
 
+// How the predictive agent's decoders model an outcome (SPEC §3.3): a binary value
+// (Bernoulli), one of a finite set of values (categorical) or a real value (Gaussian).
+enum class Likelihood { None, Bernoulli, Categorical, Gaussian };
+const char* likelihood_name(Likelihood likelihood);
+
 // Plain data describing a task: shapes, bounds, horizon.
 struct TaskSpec {
   std::string name;  // family name, e.g. "tiger"
@@ -37,6 +42,17 @@ struct TaskSpec {
   double reward_min = 0.0, reward_max = 0.0;
   double discount = kPaperDiscount;
   std::vector<std::string> action_names;
+  // Rewards: Bernoulli over reward_values = {class 0, class 1}, categorical over
+  // reward_values (sorted), or Gaussian. Observations: categorical means o_t is one-hot
+  // or all zero (obs_dim + 1 classes, the last one "no observation"); None when obs_dim = 0.
+  Likelihood reward_likelihood = Likelihood::Gaussian;
+  std::vector<double> reward_values;
+  Likelihood obs_likelihood = Likelihood::None;
+  // Class of a reward under a Bernoulli/categorical likelihood (within 1e-6), -1 if none.
+  int reward_class(double reward) const;
+  // Class of an observation under the categorical likelihood, -1 if it is not one-hot or zero.
+  int obs_class(const float* obs) const;
+  int obs_classes() const { return obs_dim + 1; }
   // Network input x_t = concat(o_t, action encoding of a_{t-1}, r_{t-1}) (SPEC §3.1).
   int input_dim() const { return obs_dim + action.input_width() + 1; }
 };

@@ -5,7 +5,8 @@
 #include "metarl/core/error.h"
 #include "metarl/evaluate.h"
 #include "metarl/registry.h"
-#include "rl2/rl2_policy.h"
+#include "policy/agent_policy.h"
+#include "rl2/rl2.h"
 #include "trainer/checkpoint.h"
 
 namespace metarl {
@@ -74,7 +75,7 @@ TEST(Checkpoint, LoadedPolicyActsIdentically) {
   RL2Net b = make_net(5);
   load_checkpoint(p, *b, nullptr);
   const auto task = make_task("tiger_s08");
-  RL2Policy pa(a, 7, "eval_actions"), pb(b, 7, "eval_actions");
+  AgentPolicy pa(a.ptr(), "rl2", 7, "eval_actions"), pb(b.ptr(), "rl2", 7, "eval_actions");
   const EvalStats sa = evaluate(pa, *task, 200, 50, 3, "eval", false);
   const EvalStats sb = evaluate(pb, *task, 200, 50, 3, "eval", false);
   EXPECT_EQ(sa.episode_return.mean(), sb.episode_return.mean());

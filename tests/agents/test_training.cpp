@@ -119,10 +119,10 @@ TEST(RL2, SequenceForwardEqualsStepByStep) {
     o.gru = gru;
     RL2Net net(o);
     const torch::Tensor x = torch::randn({7, 4, 6});
-    const RL2Output whole = net->forward(x, net->initial_state(4));
+    const AgentOutput whole = net->forward(x, net->initial_state(4));
     torch::Tensor h = net->initial_state(4);
     for (int t = 0; t < 7; ++t) {
-      const RL2Output step = net->forward(x.narrow(0, t, 1), h);
+      const AgentOutput step = net->forward(x.narrow(0, t, 1), h);
       h = step.h_last;
       EXPECT_TRUE(torch::allclose(step.logits[0], whole.logits[t], 1e-5, 1e-6));
       EXPECT_TRUE(torch::allclose(step.values[0], whole.values[t], 1e-5, 1e-6));
@@ -152,6 +152,30 @@ TEST(Training, EveryVariantTrainsAndEvaluates) {
     EXPECT_TRUE(r["solved"].is_boolean()) << v.id;
     fs::remove_all(dir);
   }
+}
+
+}  // namespace metarl
+
+namespace metarl {
+
+// Every shipped config resolves against the schema, and each variant has a config per agent
+// kind whose agent.kind is its file name.
+TEST(Configs, EveryShippedConfigResolvesAndNamesItsKind) {
+  const fs::path root = fs::path(METARL_SOURCE_DIR) / "configs";
+  int checked = 0;
+  for (const auto& v : task_variants()) {
+    for (const fs::path& dir : {root / v.id, root / "paper" / v.id}) {
+      for (const char* kind : {"rl2", "predictive", "no_kl", "joint_rl"}) {
+        const fs::path path = dir / (std::string(kind) + ".json");
+        ASSERT_TRUE(fs::exists(path)) << path;
+        const RunConfig c = RunConfig::from_json(load_json_file(path.string()), path.string());
+        EXPECT_EQ(c.agent_kind, kind) << path;
+        EXPECT_EQ(make_task(c.task)->spec().id, make_task(v.id)->spec().id) << path;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_EQ(checked, static_cast<int>(task_variants().size()) * 8);
 }
 
 }  // namespace metarl

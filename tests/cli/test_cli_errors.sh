@@ -38,6 +38,10 @@ echo '{"seed": 1,' > "$tmp/broken.json"
 expect_error "invalid JSON" "$bin" train --config "$tmp/broken.json" --out "$tmp/r6"
 expect_error "$tmp/missing.json" "$bin" train --config "$tmp/missing.json"
 expect_error "train.nope" "$bin" train --config "$src/configs/tiger_s08/rl2.json" --set train.nope=3 --out "$tmp/r7"
+expect_error "vae.kl_coef" "$bin" train --config "$src/configs/tiger_s08/no_kl.json" --set vae.kl_coef=0.5 --out "$tmp/r8"
+expect_error "agent.bottleneck" "$bin" train --config "$src/configs/tiger_s08/predictive.json" --set agent.bottleneck=5 \
+  --out "$tmp/r9"
+expect_error "agent.kind" "$bin" train --config "$src/configs/tiger_s08/rl2.json" --set agent.kind=varibad --out "$tmp/r10"
 expect_error "unknown task 'nosuchtask'" "$bin" bayes --task nosuchtask
 expect_error "stay_prob" "$bin" bayes --task "tiger(stay_prob=2)"
 expect_error "no config.json" "$bin" eval --run "$tmp/not_a_run"

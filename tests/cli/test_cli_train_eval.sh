@@ -28,6 +28,18 @@ for k in ["task", "agent", "checkpoint", "episodes", "return_mean", "return_sem"
 assert saved["episodes"] == 300 and saved["task"] == "tiger_s08"
 PY
 
+# Every predictive kind: its VAE metrics, and eval of its checkpoint.
+for kind in predictive no_kl joint_rl; do
+  "$bin" train --config "$src/configs/tiger_s08/$kind.json" --out "$tmp/$kind" --set train.updates=20 \
+    --set train.log_interval=10 >"$tmp/$kind.out" 2>&1 || { cat "$tmp/$kind.out"; exit 1; }
+  for col in losses/elbo losses/reward_nll losses/obs_nll losses/kl losses/policy; do
+    head -1 "$tmp/$kind/metrics.csv" | grep -q "$col" || { echo "$kind: metrics lack $col"; exit 1; }
+  done
+  "$bin" eval --run "$tmp/$kind" --episodes 200 --json | python3 -c \
+    "import json,sys; r=json.load(sys.stdin); assert r['agent'] == '$kind' and r['episodes'] == 200, r"
+done
+grep -q '"kl_coef": 0.0' "$tmp/no_kl/config.json" || { echo "no_kl's resolved config must show kl_coef 0"; exit 1; }
+
 "$bin" bayes --task tiger_s08 --episodes 2000 --json >"$tmp/bayes.out"
 python3 - "$tmp/bayes.out" <<'PY'
 import json, sys

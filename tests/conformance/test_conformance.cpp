@@ -104,6 +104,30 @@ TEST_P(Conformance, RandomRolloutsStayWithinBounds) {
   }
 }
 
+// The predictive agent's decoders rely on these declarations (SPEC §3.3).
+TEST_P(Conformance, OutcomesFitTheDeclaredLikelihoods) {
+  const auto task = make_task(GetParam());
+  const TaskSpec& spec = task->spec();
+  EXPECT_NE(spec.reward_likelihood, Likelihood::None);
+  if (spec.reward_likelihood == Likelihood::Bernoulli) {
+    EXPECT_EQ(spec.reward_values.size(), 2U);
+  }
+  if (spec.reward_likelihood == Likelihood::Categorical) {
+    EXPECT_GE(spec.reward_values.size(), 2U);
+    EXPECT_TRUE(std::is_sorted(spec.reward_values.begin(), spec.reward_values.end()));
+  }
+  EXPECT_EQ(spec.obs_likelihood == Likelihood::None, spec.obs_dim == 0);
+  EXPECT_NE(spec.obs_likelihood, Likelihood::Bernoulli);
+  const Trajectory tr = rollout(*task, 3, 300);
+  if (spec.reward_likelihood == Likelihood::Bernoulli || spec.reward_likelihood == Likelihood::Categorical) {
+    for (double r : tr.rewards) EXPECT_GE(spec.reward_class(r), 0) << "reward " << r;
+  }
+  if (spec.obs_likelihood == Likelihood::Categorical) {
+    for (size_t k = 0; k + spec.obs_dim <= tr.obs.size(); k += spec.obs_dim)
+      EXPECT_GE(spec.obs_class(tr.obs.data() + k), 0) << "observation at " << k;
+  }
+}
+
 TEST_P(Conformance, SameSeedSameTrajectoryOtherSeedOther) {
   const auto task = make_task(GetParam());
   EXPECT_TRUE(rollout(*task, 7, 50) == rollout(*task, 7, 50));
@@ -127,12 +151,16 @@ TEST_P(Conformance, ExpectedRewardsMatchSampledRewards) {
       if (probe->step(a, rng, obs.data()).terminated) continue;
       env->step(a, rng, obs.data());
     }
-    if (spec.action.discrete) ASSERT_EQ(env->expected_rewards().size(), spec.action.n);
+    if (spec.action.discrete) {
+      ASSERT_EQ(env->expected_rewards().size(), spec.action.n);
+    }
     const int probes = spec.action.discrete ? spec.action.n : 5;
     for (int p = 0; p < probes; ++p) {
       const Action a = spec.action.discrete ? Action{p, nullptr} : random.draw(spec.action, act_rng);
       const double expected = env->expected_reward(a);
-      if (spec.action.discrete) EXPECT_EQ(expected, env->expected_rewards()(p));
+      if (spec.action.discrete) {
+        EXPECT_EQ(expected, env->expected_rewards()(p));
+      }
       RunningStats s;
       for (int k = 0; k < 4000; ++k) {
         auto copy = env->clone();

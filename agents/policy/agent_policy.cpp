@@ -1,18 +1,18 @@
-#include "rl2/rl2_policy.h"
+#include "policy/agent_policy.h"
 
 namespace metarl {
 
-void RL2Policy::begin(const VecEnv& vec) { h_ = net_->initial_state(vec.size()); }
+void AgentPolicy::begin(const VecEnv& vec) { h_ = net_->initial_state(vec.size()); }
 
-void RL2Policy::act(const VecEnv& vec, bool greedy, ActionBatch& batch) {
+void AgentPolicy::act(const VecEnv& vec, bool greedy, ActionBatch& batch) {
   torch::NoGradGuard no_grad;
   const int n = vec.size();
   // from_blob does not copy; the forward only reads the buffer.
   const torch::Tensor x = torch::from_blob(const_cast<float*>(vec.inputs()), {1, n, vec.input_dim()});
-  RL2Output out = net_->forward(x, h_);
+  AgentOutput out = net_->forward(x, h_);
   h_ = out.h_last;
-  if (net_->options().continuous) {
-    const int dim = net_->options().num_actions;
+  if (net_->continuous()) {
+    const int dim = net_->num_actions();
     const torch::Tensor mean = out.logits[0].contiguous();
     const torch::Tensor std = net_->log_std().exp().contiguous();
     const float* m = mean.data_ptr<float>();

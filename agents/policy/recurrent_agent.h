@@ -1,0 +1,33 @@
+#pragma once
+// What every memory-based agent (RL², predictive and its ablations) offers the trainer, the
+// acting policy, evaluation and the analysis: one forward over a [T, N, input] sequence that
+// serves both acting (T = 1, carrying the hidden state) and the update (whole episodes
+// through the fused RNN), and the layers the analysis reads.
+#include <torch/torch.h>
+
+#include <vector>
+
+namespace metarl {
+
+struct AgentOutput {
+  torch::Tensor logits;      // [T, N, A]: action logits, or the Gaussian means (continuous)
+  torch::Tensor values;      // [T, N]
+  torch::Tensor bottleneck;  // [T, N, B]: RL²: after tanh; predictive: (mu, logvar)
+  torch::Tensor recurrent;   // [T, N, H]
+  torch::Tensor h_last;      // [1, N, H]
+};
+
+class RecurrentAgentImpl : public torch::nn::Module {
+ public:
+  virtual AgentOutput forward(const torch::Tensor& inputs, const torch::Tensor& h0) = 0;
+  virtual torch::Tensor initial_state(int64_t batch) const = 0;
+  virtual bool continuous() const = 0;
+  virtual int num_actions() const = 0;        // discrete: actions; continuous: action dimension
+  virtual torch::Tensor log_std() const = 0;  // [A] for a Gaussian policy, undefined otherwise
+  // What the A2C optimizer trains (RL²: everything; predictive: the policy MLP).
+  virtual std::vector<torch::Tensor> policy_parameters() = 0;
+};
+
+using RecurrentAgent = std::shared_ptr<RecurrentAgentImpl>;
+
+}  // namespace metarl

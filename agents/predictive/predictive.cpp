@@ -1,0 +1,97 @@
+#include "predictive/predictive.h"
+
+namespace metarl {
+
+int decoder_outputs(Likelihood likelihood, int classes_or_dim) {
+  switch (likelihood) {
+    case Likelihood::Bernoulli:
+      return 1;
+    case Likelihood::Categorical:
+    case Likelihood::Gaussian:
+      return classes_or_dim;
+    case Likelihood::None:
+      return 0;
+  }
+  return 0;
+}
+
+namespace {
+torch::nn::Sequential make_decoder(int in, int hidden, int out) {
+  return torch::nn::Sequential(torch::nn::Linear(in, hidden), torch::nn::ReLU(), torch::nn::Linear(hidden, out));
+}
+}  // namespace
+
+PredictiveNetImpl::PredictiveNetImpl(const PredictiveOptions& o) : options_(o) {
+  if (o.gru) {
+    gru_ = register_module("rnn", torch::nn::GRU(torch::nn::GRUOptions(o.input_dim, o.hidden_size)));
+  } else {
+    rnn_ = register_module(
+        "rnn", torch::nn::RNN(torch::nn::RNNOptions(o.input_dim, o.hidden_size).nonlinearity(torch::kTanh)));
+  }
+  bottleneck_ = register_module("bottleneck", torch::nn::Linear(o.hidden_size, 2 * o.latent));
+  hidden_ = register_module("hidden", torch::nn::Linear(2 * o.latent, o.mlp_hidden));
+  actor_ = register_module("actor", torch::nn::Linear(o.mlp_hidden, o.num_actions));
+  critic_ = register_module("critic", torch::nn::Linear(o.mlp_hidden, 1));
+  if (o.continuous) log_std_ = register_parameter("log_std", torch::full({o.num_actions}, o.init_log_std));
+  const int reward_out =
+      decoder_outputs(o.reward_likelihood, o.reward_likelihood == Likelihood::Categorical ? o.reward_classes : 1);
+  reward_decoder_ =
+      register_module("reward_decoder", make_decoder(o.latent + o.action_width, o.decoder_hidden, reward_out));
+  if (o.obs_likelihood != Likelihood::None) {
+    const int obs_out =
+        decoder_outputs(o.obs_likelihood, o.obs_likelihood == Likelihood::Categorical ? o.obs_dim + 1 : o.obs_dim);
+    obs_decoder_ = register_module("obs_decoder", make_decoder(o.latent + o.action_width, o.decoder_hidden, obs_out));
+  }
+}
+
+torch::Tensor PredictiveNetImpl::initial_state(int64_t batch) const {
+  return torch::zeros({1, batch, options_.hidden_size});
+}
+
+AgentOutput PredictiveNetImpl::forward(const torch::Tensor& inputs, const torch::Tensor& h0) {
+  AgentOutput out;
+  auto [seq, h_last] = options_.gru ? gru_->forward(inputs, h0) : rnn_->forward(inputs, h0);
+  out.recurrent = seq;
+  out.h_last = h_last;
+  out.bottleneck = bottleneck_->forward(seq);
+  // The stop-gradient of SPEC §3.3: the encoder learns only from the ELBO.
+  const torch::Tensor belief = options_.policy_gradient_to_encoder ? out.bottleneck : out.bottleneck.detach();
+  const torch::Tensor z = torch::tanh(hidden_->forward(belief));
+  out.logits = actor_->forward(z);
+  out.values = critic_->forward(z).squeeze(-1);
+  return out;
+}
+
+std::vector<torch::Tensor> PredictiveNetImpl::policy_parameters() {
+  std::vector<torch::Tensor> p;
+  for (auto* m : std::vector<torch::nn::Module*>{hidden_.get(), actor_.get(), critic_.get()})
+    for (auto& t : m->parameters()) p.push_back(t);
+  if (log_std_.defined()) p.push_back(log_std_);
+  return p;
+}
+
+std::vector<torch::Tensor> PredictiveNetImpl::encoder_parameters() {
+  std::vector<torch::Tensor> p = options_.gru ? gru_->parameters() : rnn_->parameters();
+  for (auto& t : bottleneck_->parameters()) p.push_back(t);
+  return p;
+}
+
+std::vector<torch::Tensor> PredictiveNetImpl::vae_parameters() {
+  std::vector<torch::Tensor> p = encoder_parameters();
+  for (auto& t : reward_decoder_->parameters()) p.push_back(t);
+  if (obs_decoder_) {
+    for (auto& t : obs_decoder_->parameters()) p.push_back(t);
+  }
+  return p;
+}
+
+torch::Tensor PredictiveNetImpl::decode_reward(const torch::Tensor& m, const torch::Tensor& action) {
+  return reward_decoder_->forward(torch::cat({m, action}, -1));
+}
+
+torch::Tensor PredictiveNetImpl::decode_obs(const torch::Tensor& m, const torch::Tensor& action) {
+  if (!obs_decoder_) return {};
+  return obs_decoder_->forward(torch::cat({m, action}, -1));
+}
+
+}  // namespace metarl

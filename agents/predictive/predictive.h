@@ -1,0 +1,66 @@
+#pragma once
+// Meta-RL with predictive modules (SPEC §3.3, the paper's model): a VAE whose RNN encoder
+// gives a diagonal Gaussian posterior q_t = N(mu_t, exp(logvar_t)) over a latent m_t; the
+// belief b_t = (mu_t, logvar_t) is the bottleneck, the policy MLP sees only b_t, and the
+// decoders predict from (m_t, a_t) the reward r_t and the observation o_{t+1} that a_t
+// brings. The policy gradient stops at b_t unless `policy_gradient_to_encoder` (joint_rl).
+#include "metarl/env.h"
+#include "policy/recurrent_agent.h"
+
+namespace metarl {
+
+struct PredictiveOptions {
+  int input_dim = 0;
+  int num_actions = 0;      // discrete: number of actions; continuous: action dimension
+  int action_width = 0;     // width of the action encoding in the input (one-hot or raw)
+  bool continuous = false;  // Gaussian policy with a state-independent log-std
+  double init_log_std = -0.5;
+  int hidden_size = 64;
+  int latent = 2;  // L; the bottleneck is 2L wide
+  int mlp_hidden = 32;
+  int decoder_hidden = 32;
+  bool gru = false;
+  bool policy_gradient_to_encoder = false;
+  Likelihood reward_likelihood = Likelihood::Gaussian;
+  int reward_classes = 0;  // categorical rewards
+  Likelihood obs_likelihood = Likelihood::None;
+  int obs_dim = 0;
+};
+
+// Outputs per decoder: Bernoulli 1 logit, categorical one logit per class, Gaussian the means.
+int decoder_outputs(Likelihood likelihood, int classes_or_dim);
+
+class PredictiveNetImpl : public RecurrentAgentImpl {
+ public:
+  explicit PredictiveNetImpl(const PredictiveOptions& options);
+  // bottleneck = (mu, logvar) with the encoder's graph attached (the VAE loss reuses it);
+  // logits and values come from the policy on b_t, detached unless joint_rl.
+  AgentOutput forward(const torch::Tensor& inputs, const torch::Tensor& h0) override;
+  torch::Tensor initial_state(int64_t batch) const override;
+  bool continuous() const override { return options_.continuous; }
+  int num_actions() const override { return options_.num_actions; }
+  torch::Tensor log_std() const override { return log_std_; }
+  std::vector<torch::Tensor> policy_parameters() override;
+  std::vector<torch::Tensor> vae_parameters();  // encoder and decoders
+  std::vector<torch::Tensor> encoder_parameters();
+  const PredictiveOptions& options() const { return options_; }
+
+  // Decoder outputs for latents m [.., L] and action encodings [.., action_width].
+  torch::Tensor decode_reward(const torch::Tensor& m, const torch::Tensor& action);
+  torch::Tensor decode_obs(const torch::Tensor& m, const torch::Tensor& action);  // undefined: no obs
+  torch::Tensor mu(const torch::Tensor& bottleneck) const { return bottleneck.narrow(-1, 0, options_.latent); }
+  torch::Tensor logvar(const torch::Tensor& bottleneck) const {
+    return bottleneck.narrow(-1, options_.latent, options_.latent);
+  }
+
+ private:
+  PredictiveOptions options_;
+  torch::nn::RNN rnn_{nullptr};
+  torch::nn::GRU gru_{nullptr};
+  torch::nn::Linear bottleneck_{nullptr}, hidden_{nullptr}, actor_{nullptr}, critic_{nullptr};
+  torch::Tensor log_std_;
+  torch::nn::Sequential reward_decoder_{nullptr}, obs_decoder_{nullptr};
+};
+TORCH_MODULE(PredictiveNet);
+
+}  // namespace metarl

@@ -1,0 +1,101 @@
+#include "predictive/vae_loss.h"
+
+#include <cmath>
+
+namespace metarl {
+
+torch::Tensor gaussian_kl(const torch::Tensor& mu_q, const torch::Tensor& logvar_q, const torch::Tensor& mu_p,
+                          const torch::Tensor& logvar_p) {
+  return 0.5 * (logvar_p - logvar_q + (logvar_q.exp() + (mu_q - mu_p).pow(2)) * torch::exp(-logvar_p) - 1.0).sum(-1);
+}
+
+torch::Tensor sequential_kl(const torch::Tensor& mu, const torch::Tensor& logvar) {
+  const int64_t T = mu.size(0);
+  const torch::Tensor prior_mu = torch::cat({torch::zeros_like(mu.narrow(0, 0, 1)), mu.narrow(0, 0, T - 1)}, 0);
+  const torch::Tensor prior_logvar =
+      torch::cat({torch::zeros_like(logvar.narrow(0, 0, 1)), logvar.narrow(0, 0, T - 1)}, 0);
+  return gaussian_kl(mu, logvar, prior_mu, prior_logvar);
+}
+
+torch::Tensor outcome_nll(Likelihood likelihood, const torch::Tensor& outputs, const torch::Tensor& target,
+                          double gaussian_std) {
+  switch (likelihood) {
+    case Likelihood::Bernoulli: {
+      const torch::Tensor logit = outputs.squeeze(-1);
+      // -[y log sigma(l) + (1 - y) log(1 - sigma(l))] = softplus(l) - y l, stable for any l.
+      return torch::nn::functional::softplus(logit) - target * logit;
+    }
+    case Likelihood::Categorical:
+      return -torch::log_softmax(outputs, -1).gather(-1, target.unsqueeze(-1)).squeeze(-1);
+    case Likelihood::Gaussian: {
+      const double log_norm = std::log(gaussian_std) + 0.5 * std::log(2.0 * M_PI);
+      return (0.5 * ((target - outputs) / gaussian_std).pow(2) + log_norm).sum(-1);
+    }
+    case Likelihood::None:
+      break;
+  }
+  return torch::zeros(outputs.sizes().slice(0, outputs.dim() - 1));
+}
+
+torch::Tensor standard_normal(Rng& rng, at::IntArrayRef shape) {
+  torch::Tensor eps = torch::empty(shape);
+  float* p = eps.data_ptr<float>();
+  for (int64_t k = 0, n = eps.numel(); k < n; ++k) p[k] = static_cast<float>(rng.normal());
+  return eps;
+}
+
+VAESettings make_vae_settings(const TaskSpec& spec, double kl_coef, double gaussian_std) {
+  VAESettings s;
+  s.kl_coef = kl_coef;
+  s.gaussian_std = gaussian_std;
+  s.obs_dim = spec.obs_dim;
+  s.action_width = spec.action.input_width();
+  s.reward_likelihood = spec.reward_likelihood;
+  s.obs_likelihood = spec.obs_likelihood;
+  std::vector<float> values(spec.reward_values.begin(), spec.reward_values.end());
+  s.reward_values = torch::tensor(values);
+  return s;
+}
+
+VAELoss vae_loss(PredictiveNetImpl& net, const torch::Tensor& bottleneck, const torch::Tensor& inputs,
+                 const torch::Tensor& mask, const torch::Tensor& eps, const VAESettings& s) {
+  const int64_t T = bottleneck.size(0);
+  const torch::Tensor mu = net.mu(bottleneck), logvar = net.logvar(bottleneck);
+  const torch::Tensor m = mu + torch::exp(0.5 * logvar) * eps;
+  // x_{t+1} = (o_{t+1}, a_t, r_t): outcome and action of step t.
+  const torch::Tensor next = inputs.narrow(0, 1, T);
+  const torch::Tensor action = next.narrow(-1, s.obs_dim, s.action_width);
+  const torch::Tensor reward = next.select(-1, s.obs_dim + s.action_width);
+
+  torch::Tensor reward_target;
+  if (s.reward_likelihood == Likelihood::Bernoulli || s.reward_likelihood == Likelihood::Categorical) {
+    const torch::Tensor cls = (reward.unsqueeze(-1) - s.reward_values).abs().argmin(-1);
+    reward_target = s.reward_likelihood == Likelihood::Bernoulli ? cls.to(torch::kFloat32) : cls;
+  } else {
+    reward_target = reward.unsqueeze(-1);
+  }
+  const torch::Tensor reward_nll =
+      outcome_nll(s.reward_likelihood, net.decode_reward(m, action), reward_target, s.gaussian_std);
+
+  torch::Tensor obs_nll = torch::zeros_like(reward_nll);
+  if (s.obs_likelihood != Likelihood::None) {
+    const torch::Tensor obs = next.narrow(-1, 0, s.obs_dim);
+    torch::Tensor obs_target = obs;
+    if (s.obs_likelihood == Likelihood::Categorical) {
+      // Class obs_dim is the all-zero "no observation" (e.g. Tiger after opening a door).
+      obs_target = torch::where(obs.sum(-1) == 0, torch::full_like(obs.argmax(-1), s.obs_dim), obs.argmax(-1));
+    }
+    obs_nll = outcome_nll(s.obs_likelihood, net.decode_obs(m, action), obs_target, s.gaussian_std);
+  }
+  const torch::Tensor kl = sequential_kl(mu, logvar);
+
+  const torch::Tensor count = mask.sum().clamp_min(1.0);
+  VAELoss loss;
+  loss.reward_nll = (reward_nll * mask).sum() / count;
+  loss.obs_nll = (obs_nll * mask).sum() / count;
+  loss.kl = (kl * mask).sum() / count;
+  loss.total = loss.reward_nll + loss.obs_nll + s.kl_coef * loss.kl;
+  return loss;
+}
+
+}  // namespace metarl

@@ -1,0 +1,53 @@
+#pragma once
+// The VAE objective of SPEC §3.3, per valid step t of an episode:
+//   -ELBO_t = -log p(r_t | m_t, a_t) - log p(o_{t+1} | m_t, a_t) + beta_KL KL(q_t || q_{t-1}),
+// with m_t ~ q_t reparameterized, q_{-1} = N(0, I) and the prior q_{t-1} not detached.
+// Everything the loss needs is in the stored network inputs: x_{t+1} = (o_{t+1}, a_t, r_t),
+// so the latent that chose a_t (from x_0..x_t) is the one that predicts its outcome.
+#include <torch/torch.h>
+
+#include "metarl/core/rng.h"
+#include "metarl/env.h"
+#include "predictive/predictive.h"
+
+namespace metarl {
+
+// KL(N(mu_q, exp(logvar_q)) || N(mu_p, exp(logvar_p))) summed over the last dimension.
+torch::Tensor gaussian_kl(const torch::Tensor& mu_q, const torch::Tensor& logvar_q, const torch::Tensor& mu_p,
+                          const torch::Tensor& logvar_p);
+// [T, B]: KL(q_t || q_{t-1}) for mu, logvar [T, B, L], with q_{-1} = N(0, I).
+torch::Tensor sequential_kl(const torch::Tensor& mu, const torch::Tensor& logvar);
+
+// Negative log-likelihood per element ([..]) of an outcome under a decoder's outputs [.., K]:
+// Bernoulli (target 0/1 floats), categorical (int64 class indices), Gaussian with standard
+// deviation `gaussian_std` (targets [.., K], summed over K).
+torch::Tensor outcome_nll(Likelihood likelihood, const torch::Tensor& outputs, const torch::Tensor& target,
+                          double gaussian_std);
+
+struct VAESettings {
+  double kl_coef = 0.01;
+  double gaussian_std = 1.0;
+  int obs_dim = 0;
+  int action_width = 0;
+  Likelihood reward_likelihood = Likelihood::Gaussian;
+  Likelihood obs_likelihood = Likelihood::None;
+  torch::Tensor reward_values;  // [K] for Bernoulli / categorical rewards
+};
+VAESettings make_vae_settings(const TaskSpec& spec, double kl_coef, double gaussian_std);
+
+struct VAELoss {
+  torch::Tensor total;       // -ELBO per valid step: what the VAE optimizer minimizes
+  torch::Tensor reward_nll;  // per valid step
+  torch::Tensor obs_nll;     // per valid step (0 without observations)
+  torch::Tensor kl;          // KL(q_t || q_{t-1}) per valid step, before beta_KL
+};
+
+// Standard normal draws from the run's own stream (so a checkpoint holds all the VAE's randomness).
+torch::Tensor standard_normal(Rng& rng, at::IntArrayRef shape);
+
+// bottleneck [T, B, 2L] = (mu, logvar) from the encoder over inputs[0..T-1]; inputs
+// [T + 1, B, D]; mask [T, B] marks valid steps; eps [T, B, L] standard normal draws.
+VAELoss vae_loss(PredictiveNetImpl& net, const torch::Tensor& bottleneck, const torch::Tensor& inputs,
+                 const torch::Tensor& mask, const torch::Tensor& eps, const VAESettings& settings);
+
+}  // namespace metarl
