@@ -96,16 +96,20 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
   const auto task = make_task(config.task);
   const TaskSpec& spec = task->spec();
   RecurrentAgent net = make_agent(config, spec);
-  torch::optim::Adam optimizer(net->policy_parameters(), torch::optim::AdamOptions(config.lr).eps(config.adam_eps));
+  // The parameter groups are fixed for the run: build them once, not every update.
+  const std::vector<torch::Tensor> policy_params = net->policy_parameters();
+  torch::optim::Adam optimizer(policy_params, torch::optim::AdamOptions(config.lr).eps(config.adam_eps));
   // Predictive kinds: the VAE (encoder and decoders) has its own optimizer, noise and buffer.
   auto* vae = dynamic_cast<PredictiveNetImpl*>(net.get());
   std::unique_ptr<torch::optim::Adam> vae_optimizer;
   std::unique_ptr<EpisodeBuffer> buffer;
   Rng vae_rng(config.seed, "vae", 0);
   VAESettings vae_settings;
+  std::vector<torch::Tensor> vae_params;
   if (vae) {
+    vae_params = vae->vae_parameters();
     vae_optimizer = std::make_unique<torch::optim::Adam>(
-        vae->vae_parameters(), torch::optim::AdamOptions(config.vae_lr).eps(config.vae_adam_eps));
+        vae_params, torch::optim::AdamOptions(config.vae_lr).eps(config.vae_adam_eps));
     vae_settings = make_vae_settings(spec, config.kl_coef, config.gaussian_std);
     if (config.buffer_episodes > 0)
       buffer = std::make_unique<EpisodeBuffer>(config.buffer_episodes, spec.horizon, spec.input_dim());
@@ -256,12 +260,12 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
         vae_optimizer->zero_grad();
         if (step == 0) {
           (objective + vl.total).backward();
-          l_grad.add(torch::nn::utils::clip_grad_norm_(net->policy_parameters(), policy_clip));
+          l_grad.add(torch::nn::utils::clip_grad_norm_(policy_params, policy_clip));
           optimizer.step();
         } else {
           vl.total.backward();
         }
-        l_vae_grad.add(torch::nn::utils::clip_grad_norm_(vae->vae_parameters(), vae_clip));
+        l_vae_grad.add(torch::nn::utils::clip_grad_norm_(vae_params, vae_clip));
         vae_optimizer->step();
         l_elbo.add(vl.total.item<double>());
         l_reward_nll.add(vl.reward_nll.item<double>());
@@ -270,7 +274,7 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
       }
     } else {
       objective.backward();
-      l_grad.add(torch::nn::utils::clip_grad_norm_(net->policy_parameters(), policy_clip));
+      l_grad.add(torch::nn::utils::clip_grad_norm_(policy_params, policy_clip));
       optimizer.step();
     }
     state.update = update;
