@@ -33,6 +33,7 @@ target_link_libraries(metarl_envs PUBLIC metarl_core Eigen3::Eigen)
 
 # Layer 2a: comparisons and statistics over evaluations (no LibTorch yet).
 file(GLOB_RECURSE METARL_ANALYSIS_SOURCES CONFIGURE_DEPENDS analysis/*.cpp)
+list(FILTER METARL_ANALYSIS_SOURCES EXCLUDE REGEX "/analysis/sms/")
 add_library(metarl_analysis STATIC ${METARL_ANALYSIS_SOURCES})
 target_include_directories(metarl_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/analysis)
 target_link_libraries(metarl_analysis PUBLIC metarl_envs)
@@ -46,10 +47,16 @@ target_link_libraries(metarl_agents PUBLIC metarl_analysis ${TORCH_LIBRARIES})
 target_compile_options(metarl_agents PUBLIC ${TORCH_CXX_FLAGS_LIST})
 target_precompile_headers(metarl_agents PRIVATE <torch/torch.h>)
 
+# Layer 3: state machine simulation (LibTorch for the mapping MLPs and the agents).
+file(GLOB METARL_SMS_SOURCES CONFIGURE_DEPENDS analysis/sms/*.cpp)
+add_library(metarl_sms STATIC ${METARL_SMS_SOURCES})
+target_link_libraries(metarl_sms PUBLIC metarl_agents)
+target_precompile_headers(metarl_sms REUSE_FROM metarl_agents)
+
 # The CLI: argument parsing and printing only.
 file(GLOB METARL_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(metarl ${METARL_CLI_SOURCES})
-target_link_libraries(metarl PRIVATE metarl_agents CLI11::CLI11)
+target_link_libraries(metarl PRIVATE metarl_sms CLI11::CLI11)
 target_precompile_headers(metarl REUSE_FROM metarl_agents)
 
 if(METARL_BUILD_TESTS)

@@ -7,7 +7,7 @@ target_link_libraries(test_core PRIVATE metarl_envs GTest::gtest_main)
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)
 
 add_executable(test_envs envs/test_tiger.cpp envs/test_bandits.cpp envs/test_registry.cpp envs/test_vec_env.cpp
-                         conformance/test_conformance.cpp)
+                         conformance/test_conformance.cpp analysis/test_pictures.cpp)
 target_link_libraries(test_envs PRIVATE metarl_analysis GTest::gtest_main)
 gtest_discover_tests(test_envs DISCOVERY_TIMEOUT 60)
 
@@ -18,10 +18,17 @@ target_precompile_headers(test_agents REUSE_FROM metarl_agents)
 target_compile_definitions(test_agents PRIVATE METARL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_agents DISCOVERY_TIMEOUT 120)
 
+add_executable(test_sms analysis/test_sms.cpp)
+target_link_libraries(test_sms PRIVATE metarl_sms GTest::gtest_main)
+target_precompile_headers(test_sms REUSE_FROM metarl_agents)
+gtest_discover_tests(test_sms DISCOVERY_TIMEOUT 120)
+
 # The CLI's error cases and the docs that must match the code, run against the built binary.
 add_test(NAME cli.errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_errors.sh $<TARGET_FILE:metarl>
                                       ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.train_eval COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_train_eval.sh
                                           $<TARGET_FILE:metarl> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.analyse COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_analyse.sh $<TARGET_FILE:metarl>
+                                       ${PROJECT_SOURCE_DIR})
 add_test(NAME docs.config_table COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_config_docs.sh
                                            $<TARGET_FILE:metarl> ${PROJECT_SOURCE_DIR})

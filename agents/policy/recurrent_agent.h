@@ -26,6 +26,11 @@ class RecurrentAgentImpl : public torch::nn::Module {
   virtual torch::Tensor log_std() const = 0;  // [A] for a Gaussian policy, undefined otherwise
   // What the A2C optimizer trains (RL²: everything; predictive: the policy MLP).
   virtual std::vector<torch::Tensor> policy_parameters() = 0;
+  // What the policy outputs (logits, or Gaussian means) from a given state of one of the
+  // layers the analysis reads, [..., B] or [..., H]: the agent's readout of a state mapped
+  // onto that layer (SPEC §4.5).
+  virtual torch::Tensor policy_from_bottleneck(const torch::Tensor& bottleneck) = 0;
+  virtual torch::Tensor policy_from_recurrent(const torch::Tensor& recurrent) = 0;
 };
 
 using RecurrentAgent = std::shared_ptr<RecurrentAgentImpl>;

@@ -62,6 +62,14 @@ AgentOutput PredictiveNetImpl::forward(const torch::Tensor& inputs, const torch:
   return out;
 }
 
+torch::Tensor PredictiveNetImpl::policy_from_bottleneck(const torch::Tensor& bottleneck) {
+  return actor_->forward(torch::tanh(hidden_->forward(bottleneck)));
+}
+
+torch::Tensor PredictiveNetImpl::policy_from_recurrent(const torch::Tensor& recurrent) {
+  return policy_from_bottleneck(bottleneck_->forward(recurrent));
+}
+
 std::vector<torch::Tensor> PredictiveNetImpl::policy_parameters() {
   std::vector<torch::Tensor> p;
   for (auto* m : std::vector<torch::nn::Module*>{hidden_.get(), actor_.get(), critic_.get()})

@@ -36,6 +36,8 @@ class PredictiveNetImpl : public RecurrentAgentImpl {
   // bottleneck = (mu, logvar) with the encoder's graph attached (the VAE loss reuses it);
   // logits and values come from the policy on b_t, detached unless joint_rl.
   AgentOutput forward(const torch::Tensor& inputs, const torch::Tensor& h0) override;
+  torch::Tensor policy_from_bottleneck(const torch::Tensor& bottleneck) override;
+  torch::Tensor policy_from_recurrent(const torch::Tensor& recurrent) override;
   torch::Tensor initial_state(int64_t batch) const override;
   bool continuous() const override { return options_.continuous; }
   int num_actions() const override { return options_.num_actions; }

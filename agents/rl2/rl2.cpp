@@ -32,4 +32,12 @@ AgentOutput RL2NetImpl::forward(const torch::Tensor& inputs, const torch::Tensor
   return out;
 }
 
+torch::Tensor RL2NetImpl::policy_from_bottleneck(const torch::Tensor& bottleneck) {
+  return actor_->forward(torch::tanh(hidden_->forward(bottleneck)));
+}
+
+torch::Tensor RL2NetImpl::policy_from_recurrent(const torch::Tensor& recurrent) {
+  return policy_from_bottleneck(torch::tanh(bottleneck_->forward(recurrent)));
+}
+
 }  // namespace metarl

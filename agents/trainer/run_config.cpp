@@ -81,6 +81,26 @@ const ConfigSchema& run_config_schema() {
       num("vae.max_grad_norm", 0, 0, kInf, "Predictive kinds: gradient-norm clipping of the VAE; 0 disables it."),
       integer("eval.episodes", 50000, 1, 1.0e12, "Evaluation episodes for `metarl eval` (SPEC §1.8)."),
       integer("eval.num_envs", 1000, 1, 1000000, "Environments stepped in lockstep during evaluation."),
+      integer("analysis.train_episodes", 300, 2, 1.0e7,
+              "`metarl analyse`: Bayes-optimal reference episodes the mapping functions are fitted on (SPEC §4.1; "
+              "authors: 300-1000)."),
+      integer("analysis.test_episodes", 200, 1, 1.0e7,
+              "`metarl analyse`: reference episodes, on other tasks, the dissimilarities are measured on."),
+      ConfigField{"analysis.mapper_hidden", FieldType::String, "64,128,64",
+                  "`metarl analyse`: hidden ReLU layer widths of each mapping MLP, comma-separated (SPEC §4.3)."},
+      num("analysis.lr", 1e-3, 0, 1, "`metarl analyse`: Adam learning rate of the mapping MLPs.", true),
+      integer("analysis.batch_size", 64, 1, 1000000, "`metarl analyse`: minibatch size of the mapping MLPs."),
+      integer("analysis.max_epochs", 500, 1, 1000000, "`metarl analyse`: epoch limit of each mapping MLP."),
+      integer("analysis.patience", 10, 1, 1000000,
+              "`metarl analyse`: epochs without a better validation loss before a mapping MLP stops early."),
+      num("analysis.validation_fraction", 0.2, 0, 0.9,
+          "`metarl analyse`: fraction of the training episodes held out for early stopping.", true),
+      integer("analysis.seed", -1, -1, 9.0e15,
+              "`metarl analyse`: seed of the reference tasks and the mapping MLPs; -1 uses the run's seed."),
+      integer("analysis.workers", 2, 1, 256,
+              "`metarl analyse`: mapping MLPs fitted at once, a thread each (results do not depend on it)."),
+      integer("analysis.picture_points", 3000, 1, 1000000,
+              "`metarl analyse`: points drawn per state-space picture (test steps, evenly subsampled)."),
   });
   return schema;
 }

@@ -55,6 +55,7 @@ class BanditFilter final : public BeliefFilter {
   Eigen::VectorXd expected_rewards() const override {
     return Eigen::Vector2d(bandit_posterior_mean(counts_, 0), bandit_posterior_mean(counts_, 1));
   }
+  BeliefLayout layout() const override { return {{BeliefSegment::Kind::BanditCounts, 0, 4}}; }
 
  private:
   Eigen::Vector4d counts_ = Eigen::Vector4d::Zero();

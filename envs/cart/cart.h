@@ -66,6 +66,9 @@ class CartFilter final : public BeliefFilter {
   void update(const Action& action, const float* obs, double reward) override;
   Eigen::VectorXd belief() const override { return Eigen::Vector2d(b_, x_); }
   Eigen::VectorXd expected_rewards() const override { return {}; }
+  BeliefLayout layout() const override {
+    return {{BeliefSegment::Kind::Probability, 0, 1}, {BeliefSegment::Kind::Observed, 1, 1}};
+  }
   // P(g = +1) after reward r at position x_next with action a, from prior b.
   static double posterior(const CartParams& p, double b, double x_next, double a, double r);
 

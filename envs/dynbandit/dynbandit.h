@@ -55,6 +55,7 @@ class DynBanditFilter final : public BeliefFilter {
   void update(const Action& action, const float* obs, double reward) override;
   Eigen::VectorXd belief() const override { return b_; }
   Eigen::VectorXd expected_rewards() const override;
+  BeliefLayout layout() const override { return {{BeliefSegment::Kind::Probability, 0, 2}}; }
   // One transition of the belief: Bayes on the pulled arm's reward, then every arm's move.
   static Eigen::Vector2d next(const DynBanditParams& p, const Eigen::Vector2d& b, int arm, bool rewarded);
   static double prob_reward(const DynBanditParams& p, const Eigen::Vector2d& b, int arm);

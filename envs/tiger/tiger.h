@@ -61,6 +61,7 @@ class TigerFilter final : public BeliefFilter {
   void update(const Action& action, const float* obs, double reward) override;
   Eigen::VectorXd belief() const override { return Eigen::VectorXd::Constant(1, p_left_); }
   Eigen::VectorXd expected_rewards() const override;
+  BeliefLayout layout() const override { return {{BeliefSegment::Kind::Probability, 0, 1}}; }
   // Listen update: Bayes on the observation, then the tiger's move.
   static double listen_update(const TigerParams& p, double p_left, bool heard_left);
   static double prob_heard_left(const TigerParams& p, double p_left);

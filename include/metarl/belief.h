@@ -5,10 +5,32 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "metarl/env.h"
 
 namespace metarl {
+
+// What each entry of a belief vector is, so a state mapped onto beliefs by the analysis
+// (SPEC §4.5) can be projected back onto valid beliefs.
+struct BeliefSegment {
+  enum class Kind {
+    Probability,   // independent probabilities: clipped to [0, 1]
+    Simplex,       // one distribution: clipped to [0, 1] and renormalized
+    BanditCounts,  // (pulls, successes) per arm: integers, successes <= pulls, the pulls
+                   // summing to the reference belief's total (the steps taken)
+    Observed,      // seen directly (the cart's position): taken from the reference belief
+  };
+  Kind kind;
+  int begin;
+  int size;
+};
+using BeliefLayout = std::vector<BeliefSegment>;
+
+// The valid belief nearest (entrywise, per segment) to `mapped`; `reference` is a valid belief
+// of the same step, which supplies what is observed rather than inferred.
+Eigen::VectorXd project_belief(const BeliefLayout& layout, const Eigen::VectorXd& mapped,
+                               const Eigen::VectorXd& reference);
 
 class BeliefFilter {
  public:
@@ -21,6 +43,8 @@ class BeliefFilter {
   virtual Eigen::VectorXd belief() const = 0;
   // E[r | belief, a] for every action: what the greedy posterior-mean baseline maximizes.
   virtual Eigen::VectorXd expected_rewards() const = 0;
+  // The meaning of each entry of belief(); one segment list covers the whole vector.
+  virtual BeliefLayout layout() const = 0;
 };
 
 class BayesSolver {

@@ -10,6 +10,7 @@
 #include "metarl/core/error.h"
 #include "metarl/registry.h"
 #include "report/bayes_report.h"
+#include "sms/analyse.h"
 #include "trainer/evaluation.h"
 #include "trainer/run_config.h"
 #include "trainer/threads.h"
@@ -85,6 +86,17 @@ int main(int argc, char** argv) {
   eval->add_option("--seed", eval_seed, "Seed for a reference agent's evaluation (a run uses its own)");
   eval->add_flag("--json", eval_json, "Print the result as one JSON object");
 
+  auto* analyse = app.add_subcommand(
+      "analyse", "State machine simulation of a run against the Bayes-optimal agent, and state-space pictures");
+  std::string analyse_run;
+  std::vector<std::string> analyse_checkpoints, analyse_overrides;
+  bool analyse_json = false;
+  analyse->add_option("--run", analyse_run, "Run directory to analyse")->required();
+  analyse->add_option("--checkpoint", analyse_checkpoints,
+                      "untrained | final | PATH (repeatable; default: untrained and final)");
+  analyse->add_option("--set", analyse_overrides, "Override an analysis setting: analysis.key=value (repeatable)");
+  analyse->add_flag("--json", analyse_json, "Print analysis/sms.json instead of the summary");
+
   auto* bayes = app.add_subcommand("bayes", "Solve a task's Bayes-optimal agent and estimate its returns");
   std::string bayes_task;
   int64_t bayes_episodes = 20000;
@@ -111,7 +123,7 @@ int main(int argc, char** argv) {
   }
 
   if (app.get_subcommands().empty()) {
-    std::fprintf(stderr, "%s\nerror: a subcommand is required (train, eval, bayes, tasks, config)\n",
+    std::fprintf(stderr, "%s\nerror: a subcommand is required (train, eval, analyse, bayes, tasks, config)\n",
                  app.help().c_str());
     return 2;
   }
@@ -150,6 +162,21 @@ int main(int argc, char** argv) {
       else
         print_eval(r);
       if (!written.empty()) spdlog::info("wrote {}", written.string());
+    } else if (*analyse) {
+      const fs::path cfg_path = fs::path(analyse_run) / "config.json";
+      if (fs::exists(cfg_path))
+        metarl::configure_threads(
+            metarl::RunConfig::from_json(metarl::load_json_file(cfg_path.string()), cfg_path.string()).threads);
+      metarl::AnalyseRequest req;
+      req.run_dir = analyse_run;
+      if (!analyse_checkpoints.empty()) req.checkpoints = analyse_checkpoints;
+      req.overrides = analyse_overrides;
+      const json r = metarl::run_analysis(req);
+      if (analyse_json)
+        std::cout << r.dump(2) << "\n";
+      else
+        std::cout << metarl::format_sms_summary(r);
+      spdlog::info("wrote {}", (fs::path(analyse_run) / "analysis" / "sms.json").string());
     } else if (*bayes) {
       const auto task = metarl::make_task(bayes_task);
       const json r = metarl::bayes_report(*task, bayes_episodes, bayes_seed);

@@ -171,6 +171,74 @@ TEST_P(Conformance, ExpectedRewardsMatchSampledRewards) {
   }
 }
 
+// The analysis projects mapped states onto valid beliefs by the filter's layout (SPEC §4.5):
+// the layout must cover the belief exactly, every belief the filter produces must be left
+// alone by the projection, and a perturbed belief must come back valid.
+TEST_P(Conformance, BeliefLayoutCoversTheBeliefAndValidBeliefsAreFixedPoints) {
+  const auto task = make_task(GetParam());
+  const TaskSpec& spec = task->spec();
+  const auto solvers = task->make_solvers();
+  ASSERT_FALSE(solvers.empty());
+  auto filter = solvers.front()->make_filter();
+  auto env = task->make_env();
+  Rng rng(5, "conformance", 0), act_rng(5, "conformance_actions", 0), noise(5, "conformance_noise", 0);
+  RandomAction random;
+  std::vector<float> obs(std::max(spec.obs_dim, 1));
+  for (int episode = 0; episode < 5; ++episode) {
+    env->reset(rng, obs.data());
+    filter->reset();
+    filter->observe_initial(obs.data());
+    for (int t = 0; t < spec.horizon; ++t) {
+      const Eigen::VectorXd b = filter->belief();
+      const BeliefLayout layout = filter->layout();
+      int next = 0;
+      for (const BeliefSegment& seg : layout) {
+        ASSERT_EQ(seg.begin, next) << "segments must tile the belief in order";
+        ASSERT_GT(seg.size, 0);
+        next += seg.size;
+      }
+      ASSERT_EQ(next, b.size());
+      ASSERT_LT((project_belief(layout, b, b) - b).cwiseAbs().maxCoeff(), 1e-12) << "t " << t;
+      Eigen::VectorXd perturbed = b;
+      for (Eigen::Index i = 0; i < b.size(); ++i) perturbed(i) += 0.7 * noise.normal() * (1 + std::abs(b(i)));
+      const Eigen::VectorXd q = project_belief(layout, perturbed, b);
+      for (const BeliefSegment& seg : layout) {
+        const auto v = q.segment(seg.begin, seg.size);
+        switch (seg.kind) {
+          case BeliefSegment::Kind::Probability:
+            EXPECT_GE(v.minCoeff(), 0.0);
+            EXPECT_LE(v.maxCoeff(), 1.0);
+            break;
+          case BeliefSegment::Kind::Simplex:
+            EXPECT_GE(v.minCoeff(), 0.0);
+            EXPECT_NEAR(v.sum(), 1.0, 1e-12);
+            break;
+          case BeliefSegment::Kind::BanditCounts: {
+            double pulls = 0, reference_pulls = 0;
+            for (int a = 0; a < seg.size / 2; ++a) {
+              EXPECT_EQ(v(2 * a), std::round(v(2 * a)));
+              EXPECT_EQ(v(2 * a + 1), std::round(v(2 * a + 1)));
+              EXPECT_GE(v(2 * a + 1), 0.0);
+              EXPECT_LE(v(2 * a + 1), v(2 * a));
+              pulls += v(2 * a);
+              reference_pulls += b(seg.begin + 2 * a);
+            }
+            EXPECT_EQ(pulls, reference_pulls);
+            break;
+          }
+          case BeliefSegment::Kind::Observed:
+            EXPECT_EQ(v, b.segment(seg.begin, seg.size));
+            break;
+        }
+      }
+      const Action a = random.draw(spec.action, act_rng);
+      const StepResult r = env->step(a, rng, obs.data());
+      filter->update(a, obs.data(), r.reward);
+      if (r.terminated || r.truncated) break;
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(AllTasks, Conformance, ::testing::ValuesIn(all_tasks()), [](const auto& info) {
   std::string n = info.param;
   for (auto& c : n)

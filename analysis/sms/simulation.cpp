@@ -1,0 +1,51 @@
+#include "sms/simulation.h"
+
+#include <cmath>
+
+#include "metarl/core/error.h"
+
+namespace metarl {
+
+namespace {
+int validation_begin(const ReferenceSet& train, double fraction) {
+  const int episodes = train.episodes();
+  if (episodes < 2)
+    throw Error("state machine simulation: need at least 2 training episodes, got " + std::to_string(episodes));
+  const int held_out = std::clamp(static_cast<int>(std::ceil(fraction * episodes)), 1, episodes - 1);
+  return train.episode_start[episodes - held_out];
+}
+void check_rows(const MachineView& m, const ReferenceSet& train, const ReferenceSet& test) {
+  if (m.train_states.rows() != train.steps() || m.test_states.rows() != test.steps())
+    throw Error("state machine simulation: machine '" + m.name + "' has " + std::to_string(m.train_states.rows()) +
+                "/" + std::to_string(m.test_states.rows()) + " states for " + std::to_string(train.steps()) + "/" +
+                std::to_string(test.steps()) + " reference steps");
+}
+}  // namespace
+
+DirectionResult simulate(const MachineView& from, const MachineView& to, const ReferenceSet& train,
+                         const ReferenceSet& test, const SimulationSettings& settings) {
+  check_rows(from, train, test);
+  check_rows(to, train, test);
+  Mapper mapper(settings.mapper);
+  DirectionResult r;
+  r.fit = mapper.fit(from.train_states, to.train_states, validation_begin(train, settings.validation_fraction));
+  const Eigen::MatrixXf mapped = mapper.predict(from.test_states);
+  r.state = state_dissimilarity(mapped, to.test_states);
+  r.output = output_dissimilarity(test, to.test_readout(to.test_states), to.test_readout(mapped));
+  return r;
+}
+
+nlohmann::json to_json(const DirectionResult& r) {
+  nlohmann::json j;
+  j["D_s"] = std::isfinite(r.state.normalized) ? nlohmann::json(r.state.normalized) : nlohmann::json(nullptr);
+  j["D_s_raw"] = r.state.mse;
+  j["D_o"] = r.output.D_o;
+  j["disagreement"] = r.output.disagreement;
+  j["mapper"] = {{"epochs", r.fit.epochs},
+                 {"best_epoch", r.fit.best_epoch},
+                 {"train_loss", r.fit.train_loss},
+                 {"validation_loss", r.fit.validation_loss}};
+  return j;
+}
+
+}  // namespace metarl

@@ -1,0 +1,44 @@
+#pragma once
+// State machine simulation between two machines (SPEC §4.3-4.5), whatever they are: the
+// Bayes-optimal agent, a layer of a meta-RL agent, or a synthetic machine in a test.
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "sms/dissimilarity.h"
+#include "sms/mapper.h"
+#include "sms/reference.h"
+
+namespace metarl {
+
+// One machine as the simulation sees it: its state at every step of the training and the
+// test reference sets, and its readout: the greedy actions it takes from given states of its
+// own kind at the test steps (its own states, or states mapped onto it).
+struct MachineView {
+  std::string name;
+  Eigen::MatrixXf train_states, test_states;
+  std::function<MachineActions(const Eigen::MatrixXf& states)> test_readout;
+};
+
+struct SimulationSettings {
+  MapperSettings mapper;
+  double validation_fraction = 0.2;  // of the training episodes, the last ones
+};
+
+struct DirectionResult {
+  StateDissimilarity state;
+  OutputDissimilarity output;
+  MapperFit fit;
+};
+
+// Fits a map from `from`'s states onto `to`'s on the training set; on the test set, D_s of the
+// mapped states against `to`'s, and D_o of `to`'s readout of them against its readout of its
+// own states.
+DirectionResult simulate(const MachineView& from, const MachineView& to, const ReferenceSet& train,
+                         const ReferenceSet& test, const SimulationSettings& settings);
+
+// {"D_s", "D_s_raw", "D_o", "disagreement", "mapper": {...}}; a D_s that is undefined (a
+// constant target) is null.
+nlohmann::json to_json(const DirectionResult& r);
+
+}  // namespace metarl

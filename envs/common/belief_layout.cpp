@@ -1,0 +1,65 @@
+#include <algorithm>
+#include <cmath>
+
+#include "metarl/belief.h"
+#include "metarl/core/error.h"
+
+namespace metarl {
+
+namespace {
+double clip01(double p) { return std::clamp(std::isfinite(p) ? p : 0.0, 0.0, 1.0); }
+double round_clamped(double v, double lo, double hi) {
+  return std::clamp(std::isfinite(v) ? std::round(v) : lo, lo, hi);
+}
+}  // namespace
+
+Eigen::VectorXd project_belief(const BeliefLayout& layout, const Eigen::VectorXd& mapped,
+                               const Eigen::VectorXd& reference) {
+  if (mapped.size() != reference.size())
+    throw Error("project_belief: mapped size " + std::to_string(mapped.size()) + " != reference size " +
+                std::to_string(reference.size()));
+  Eigen::VectorXd out = mapped;
+  for (const BeliefSegment& seg : layout) {
+    if (seg.begin < 0 || seg.begin + seg.size > mapped.size())
+      throw Error("project_belief: segment [" + std::to_string(seg.begin) + ", " +
+                  std::to_string(seg.begin + seg.size) + ") outside a belief of size " + std::to_string(mapped.size()));
+    auto m = out.segment(seg.begin, seg.size);
+    const auto ref = reference.segment(seg.begin, seg.size);
+    switch (seg.kind) {
+      case BeliefSegment::Kind::Probability:
+        for (Eigen::Index i = 0; i < m.size(); ++i) m(i) = clip01(m(i));
+        break;
+      case BeliefSegment::Kind::Simplex: {
+        for (Eigen::Index i = 0; i < m.size(); ++i) m(i) = clip01(m(i));
+        const double total = m.sum();
+        // Nothing left after clipping: no information, so the uniform distribution.
+        if (total > 0)
+          m /= total;
+        else
+          m.setConstant(1.0 / static_cast<double>(m.size()));
+        break;
+      }
+      case BeliefSegment::Kind::BanditCounts: {
+        const Eigen::Index arms = m.size() / 2;
+        double pulls_left = 0;
+        for (Eigen::Index a = 0; a < arms; ++a) pulls_left += ref(2 * a);
+        pulls_left = std::round(pulls_left);
+        // Arms in order take their rounded pulls within what is left; the last takes the rest,
+        // so the pulls sum to the reference total.
+        for (Eigen::Index a = 0; a < arms; ++a) {
+          const double pulls = a + 1 == arms ? pulls_left : round_clamped(m(2 * a), 0, pulls_left);
+          pulls_left -= pulls;
+          m(2 * a) = pulls;
+          m(2 * a + 1) = round_clamped(m(2 * a + 1), 0, pulls);
+        }
+        break;
+      }
+      case BeliefSegment::Kind::Observed:
+        m = ref;
+        break;
+    }
+  }
+  return out;
+}
+
+}  // namespace metarl
