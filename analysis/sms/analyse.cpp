@@ -193,7 +193,8 @@ json run_analysis(const AnalyseRequest& req) {
   if (!sms.contains("pictures")) sms["pictures"] = json::object();
 
   const MachineView bayes{"bayes", train.bayes_states.cast<float>(), test.bayes_states.cast<float>(),
-                          [&](const Eigen::MatrixXf& states) { return bayes_readout(*solver, states, test); }};
+                          [&](const Eigen::MatrixXf& states) { return bayes_readout(*solver, states, test); },
+                          train.belief_dim()};
   const fs::path bayes_picture =
       write_picture(out_dir, "state_space_bayes.svg", "Bayes-optimal belief (" + spec.id + ")", bayes.test_states, test,
                     nullptr, test.bayes_actions, settings.picture_points);
@@ -298,14 +299,15 @@ std::string format_sms_summary(const json& sms) {
   };
   for (const auto& [ckpt, layers] : sms.at("checkpoints").items()) {
     s << "  checkpoint " << ckpt << "\n";
-    std::snprintf(line, sizeof line, "    %-11s %-14s %8s %10s %9s %12s\n", "layer", "direction", "D_s", "D_s_raw",
-                  "D_o", "disagreement");
+    std::snprintf(line, sizeof line, "    %-11s %-14s %8s %10s %9s %12s %11s\n", "layer", "direction", "D_s", "D_s_raw",
+                  "D_o", "disagreement", "D_s(belief)");
     s << line;
     for (const auto& [layer, dirs] : layers.items())
       for (const auto& [dir, r] : dirs.items()) {
-        std::snprintf(line, sizeof line, "    %-11s %-14s %8s %10.4g %9.4f %12.3f\n", layer.c_str(), dir.c_str(),
+        std::snprintf(line, sizeof line, "    %-11s %-14s %8s %10.4g %9.4f %12.3f %11s\n", layer.c_str(), dir.c_str(),
                       num(r.at("D_s")).c_str(), r.at("D_s_raw").get<double>(), r.at("D_o").get<double>(),
-                      r.at("disagreement").get<double>());
+                      r.at("disagreement").get<double>(),
+                      r.contains("D_s_belief") ? num(r.at("D_s_belief")).c_str() : "-");
         s << line;
       }
   }

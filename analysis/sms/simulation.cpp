@@ -31,6 +31,9 @@ DirectionResult simulate(const MachineView& from, const MachineView& to, const R
   r.fit = mapper.fit(from.train_states, to.train_states, validation_begin(train, settings.validation_fraction));
   const Eigen::MatrixXf mapped = mapper.predict(from.test_states);
   r.state = state_dissimilarity(mapped, to.test_states);
+  if (to.belief_columns > 0 && to.belief_columns < to.test_states.cols())
+    r.belief_state =
+        state_dissimilarity(mapped.leftCols(to.belief_columns), to.test_states.leftCols(to.belief_columns));
   r.output = output_dissimilarity(test, to.test_readout(to.test_states), to.test_readout(mapped));
   return r;
 }
@@ -39,6 +42,9 @@ nlohmann::json to_json(const DirectionResult& r) {
   nlohmann::json j;
   j["D_s"] = std::isfinite(r.state.normalized) ? nlohmann::json(r.state.normalized) : nlohmann::json(nullptr);
   j["D_s_raw"] = r.state.mse;
+  if (r.belief_state)
+    j["D_s_belief"] = std::isfinite(r.belief_state->normalized) ? nlohmann::json(r.belief_state->normalized)
+                                                                : nlohmann::json(nullptr);
   j["D_o"] = r.output.D_o;
   j["disagreement"] = r.output.disagreement;
   j["mapper"] = {{"epochs", r.fit.epochs},

@@ -3,6 +3,7 @@
 // Bayes-optimal agent, a layer of a meta-RL agent, or a synthetic machine in a test.
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "sms/dissimilarity.h"
@@ -18,6 +19,9 @@ struct MachineView {
   std::string name;
   Eigen::MatrixXf train_states, test_states;
   std::function<MachineActions(const Eigen::MatrixXf& states)> test_readout;
+  // The Bayes machine: its first columns are the belief proper (the rest, the steps-to-go,
+  // is observed, not inferred); D_s is also reported on them alone. 0: not split.
+  int belief_columns = 0;
 };
 
 struct SimulationSettings {
@@ -27,6 +31,7 @@ struct SimulationSettings {
 
 struct DirectionResult {
   StateDissimilarity state;
+  std::optional<StateDissimilarity> belief_state;  // on the target's belief columns only
   OutputDissimilarity output;
   MapperFit fit;
 };
@@ -37,8 +42,8 @@ struct DirectionResult {
 DirectionResult simulate(const MachineView& from, const MachineView& to, const ReferenceSet& train,
                          const ReferenceSet& test, const SimulationSettings& settings);
 
-// {"D_s", "D_s_raw", "D_o", "disagreement", "mapper": {...}}; a D_s that is undefined (a
-// constant target) is null.
+// {"D_s", "D_s_raw", "D_o", "disagreement", "mapper": {...}}, and "D_s_belief" when the target
+// is split; a D_s that is undefined (a constant target) is null.
 nlohmann::json to_json(const DirectionResult& r);
 
 }  // namespace metarl
