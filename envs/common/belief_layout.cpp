@@ -1,5 +1,7 @@
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include "metarl/belief.h"
 #include "metarl/core/error.h"
@@ -37,6 +39,25 @@ Eigen::VectorXd project_belief(const BeliefLayout& layout, const Eigen::VectorXd
           m /= total;
         else
           m.setConstant(1.0 / static_cast<double>(m.size()));
+        break;
+      }
+      case BeliefSegment::Kind::UniformSubset: {
+        // For support size k the nearest is uniform on the k largest entries; try every k.
+        std::vector<Eigen::Index> order(static_cast<size_t>(m.size()));
+        for (Eigen::Index i = 0; i < m.size(); ++i) order[static_cast<size_t>(i)] = i;
+        const Eigen::VectorXd v = m.unaryExpr([](double x) { return std::isfinite(x) ? x : 0.0; });
+        std::stable_sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) { return v(a) > v(b); });
+        const double total_sq = v.squaredNorm();
+        double best = std::numeric_limits<double>::infinity(), top_sum = 0;
+        Eigen::Index best_k = 1;
+        for (Eigen::Index k = 1; k <= v.size(); ++k) {
+          top_sum += v(order[static_cast<size_t>(k - 1)]);
+          // sum over the support of (v_i - 1/k)^2 plus the rest's v_i^2.
+          const double d = total_sq - 2.0 * top_sum / static_cast<double>(k) + 1.0 / static_cast<double>(k);
+          if (d < best - 1e-15) best = d, best_k = k;
+        }
+        m.setZero();
+        for (Eigen::Index k = 0; k < best_k; ++k) m(order[static_cast<size_t>(k)]) = 1.0 / static_cast<double>(best_k);
         break;
       }
       case BeliefSegment::Kind::BanditCounts: {

@@ -59,7 +59,7 @@ class OracleFilter final : public BeliefFilter {
   Eigen::VectorXd belief() const override { return b_; }
   Eigen::VectorXd expected_rewards() const override;
   BeliefLayout layout() const override {
-    return {{BeliefSegment::Kind::Simplex, 0, OracleParams::kArms}};
+    return {{BeliefSegment::Kind::UniformSubset, 0, OracleParams::kArms}};
   }
 
  private:

@@ -15,11 +15,13 @@ namespace metarl {
 // (SPEC §4.5) can be projected back onto valid beliefs.
 struct BeliefSegment {
   enum class Kind {
-    Probability,   // independent probabilities: clipped to [0, 1]
-    Simplex,       // one distribution: clipped to [0, 1] and renormalized
-    BanditCounts,  // (pulls, successes) per arm: integers, successes <= pulls, the pulls
-                   // summing to the reference belief's total (the steps taken)
-    Observed,      // seen directly (the cart's position): taken from the reference belief
+    Probability,    // independent probabilities: clipped to [0, 1]
+    Simplex,        // one distribution: clipped to [0, 1] and renormalized
+    UniformSubset,  // one distribution, uniform on its support (deterministic outcomes, as in
+                    // the oracle bandit): the nearest such distribution in Euclidean distance
+    BanditCounts,   // (pulls, successes) per arm: integers, successes <= pulls, the pulls
+                    // summing to the reference belief's total (the steps taken)
+    Observed,       // seen directly (the cart's position): taken from the reference belief
   };
   Kind kind;
   int begin;

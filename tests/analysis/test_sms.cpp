@@ -247,3 +247,41 @@ TEST(AgentStates, TeacherForcingAndReadoutsAgreeWithTheAgentsOwnForward) {
 
 }  // namespace
 }  // namespace metarl
+
+namespace metarl {
+namespace {
+
+// For every task: the Bayes machine's readout of its own states is what it did, and stays so
+// when the states are slightly off (the projection onto valid beliefs must absorb a good map's
+// small errors; the oracle's solver, for one, reads a belief by its support).
+TEST(Reference, BayesReadoutIsRobustToSmallErrorsOnEveryTask) {
+  for (const auto& v : task_variants()) {
+    const auto task = make_task(v.id);
+    auto solvers = task->make_solvers();
+    std::shared_ptr<BayesSolver> solver = std::move(solvers.front());
+    solver->solve();
+    const ReferenceSet ref = collect_reference(*task, solver, 6, 2, "sms_test", 3);
+    ASSERT_EQ(ref.episodes(), 6) << v.id;
+    Rng rng(2, "readout_noise", 0);
+    Eigen::MatrixXf noisy = ref.bayes_states.cast<float>();
+    for (Eigen::Index i = 0; i < noisy.size(); ++i) noisy.data()[i] += static_cast<float>(1e-4 * rng.normal());
+    // Exact states: every action; perturbed ones: all but the few steps that sit on a
+    // decision boundary (dynbandit_sym's symmetric beliefs, the cart's action grid).
+    for (const bool perturbed : {false, true}) {
+      const MachineActions a =
+          bayes_readout(*solver, perturbed ? noisy : Eigen::MatrixXf(ref.bayes_states.cast<float>()), ref);
+      int differ = 0;
+      for (int r = 0; r < ref.steps(); ++r)
+        differ += task->spec().action.discrete
+                      ? a.index[r] != ref.bayes_actions.index[r]
+                      : (a.values.row(r) - ref.bayes_actions.values.row(r)).cwiseAbs().maxCoeff() > 1e-6;
+      if (perturbed)
+        EXPECT_LE(differ, 0.02 * ref.steps()) << v.id;
+      else
+        EXPECT_EQ(differ, 0) << v.id;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace metarl

@@ -213,6 +213,12 @@ TEST_P(Conformance, BeliefLayoutCoversTheBeliefAndValidBeliefsAreFixedPoints) {
             EXPECT_GE(v.minCoeff(), 0.0);
             EXPECT_NEAR(v.sum(), 1.0, 1e-12);
             break;
+          case BeliefSegment::Kind::UniformSubset: {
+            EXPECT_NEAR(v.sum(), 1.0, 1e-12);
+            const double top = v.maxCoeff();
+            for (Eigen::Index i = 0; i < v.size(); ++i) EXPECT_TRUE(v(i) == 0.0 || std::abs(v(i) - top) < 1e-12);
+            break;
+          }
           case BeliefSegment::Kind::BanditCounts: {
             double pulls = 0, reference_pulls = 0;
             for (int a = 0; a < seg.size / 2; ++a) {

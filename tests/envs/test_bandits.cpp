@@ -6,6 +6,7 @@
 #include "bandit/bandit.h"
 #include "cart/cart.h"
 #include "dynbandit/dynbandit.h"
+#include "metarl/core/error.h"
 #include "metarl/registry.h"
 #include "oracle/oracle.h"
 
@@ -261,4 +262,33 @@ TEST(Cart, ValueConvergesUnderGridRefinement) {
   EXPECT_NEAR(coarse.initial_value(), fine.initial_value(), 2e-3 * std::abs(fine.initial_value()));
 }
 
+}  // namespace metarl
+
+namespace metarl {
+namespace {
+
+// The analysis's projection onto valid beliefs (SPEC §4.5), by hand.
+TEST(ProjectBelief, EachSegmentKindByHand) {
+  using K = BeliefSegment::Kind;
+  const Eigen::Vector2d ref2(0.5, 0.5);
+  EXPECT_EQ(project_belief({{K::Probability, 0, 2}}, Eigen::Vector2d(-0.2, 1.3), ref2), Eigen::Vector2d(0, 1));
+  EXPECT_TRUE(project_belief({{K::Simplex, 0, 2}}, Eigen::Vector2d(-0.2, 0.6), ref2).isApprox(Eigen::Vector2d(0, 1)));
+  EXPECT_TRUE(
+      project_belief({{K::Simplex, 0, 2}}, Eigen::Vector2d(0.3, 0.9), ref2).isApprox(Eigen::Vector2d(0.25, 0.75)));
+  // Near-uniform on arms 1 and 3 of 4 (plus noise): uniform on exactly those.
+  EXPECT_TRUE(
+      project_belief({{K::UniformSubset, 0, 4}}, Eigen::Vector4d(0.49, 0.02, 0.52, -0.01), Eigen::Vector4d(1, 0, 0, 0))
+          .isApprox(Eigen::Vector4d(0.5, 0, 0.5, 0)));
+  // Pulls and successes: the reference has 5 pulls in all; successes never exceed pulls.
+  const Eigen::Vector4d counts_ref(2, 1, 3, 3);
+  EXPECT_EQ(project_belief({{K::BanditCounts, 0, 4}}, Eigen::Vector4d(1.6, 2.4, 2.2, -0.3), counts_ref),
+            Eigen::Vector4d(2, 2, 3, 0));
+  EXPECT_EQ(project_belief({{K::BanditCounts, 0, 4}}, Eigen::Vector4d(7.0, 1.0, 0.0, 0.0), counts_ref),
+            Eigen::Vector4d(5, 1, 0, 0));
+  EXPECT_EQ(project_belief({{K::Probability, 0, 1}, {K::Observed, 1, 1}}, Eigen::Vector2d(0.4, 9.0), ref2),
+            Eigen::Vector2d(0.4, 0.5));
+  EXPECT_THROW(project_belief({{K::Probability, 0, 3}}, Eigen::Vector2d(0, 0), ref2), Error);
+}
+
+}  // namespace
 }  // namespace metarl
