@@ -1,45 +1,188 @@
-// RL² and predictive-agent A2C training throughput on tiger_s08: env steps/s and updates/s of the real trainer
-// (`metarl::train`, with its metrics and checkpoints), at the paper's size (256-unit RNN,
-// bottleneck 4) and at 64 units, 16 envs, 1 thread. Run:
-//   ./build/bench/bench_train [--updates N] [--threads T]
+// Training throughput of the real trainer (`metarl::train`, with its metrics and checkpoints)
+// for RL² and the predictive agent at the paper's size (256-unit RNN) and at 64 units,
+// 16 envs, from initial weights; and, in the same invocation, the frozen Python reference
+// (bench/python/rl2_tiger.py, Debian's python3-torch on the same BLAS and one thread) with
+// the ratio. FLOPs per env step are the matrix-multiply FLOPs of acting, the replayed forward
+// and the backward (an estimate: element-wise work is left out), against this core's peak.
+// Run:
+//   ./build/bench/bench_train [--updates N] [--repeats R] [--threads T] [--task tiger_s08] [--no-python]
 #include <sys/resource.h>
 #include <torch/torch.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
 
 #include "metarl/core/system.h"
+#include "metarl/registry.h"
+#include "trainer/threads.h"
 #include "trainer/trainer.h"
 
+namespace {
+
+struct Sizes {
+  int input, hidden, bottleneck, mlp, actions, decoder_hidden, reward_outputs, obs_outputs;
+  bool gru;
+};
+
+// Multiply-adds x 2 of one step through each part of the network.
+double flops_per_env_step(const std::string& kind, const Sizes& s) {
+  const double gates = s.gru ? 3.0 : 1.0;
+  const double rnn = 2.0 * gates * (s.input * s.hidden + s.hidden * s.hidden);
+  const double head = 2.0 * (s.hidden * s.bottleneck + s.bottleneck * s.mlp + s.mlp * (s.actions + 1));
+  const double forward = rnn + head;
+  if (kind == "rl2") return forward /*acting*/ + forward /*replay*/ + 2 * forward /*backward*/;
+  const double latent = s.bottleneck / 2.0;
+  const double decoders =
+      2.0 * ((latent + s.actions) * s.decoder_hidden * 2 + s.decoder_hidden * (s.reward_outputs + s.obs_outputs));
+  return forward + forward + 2 * forward + 3 * decoders;  // + the decoders' forward and backward
+}
+
+// Single-precision FLOPs per cycle of one core: two 8-wide FMA pipes with AVX2/FMA.
+double peak_flops_one_core() {
+  std::ifstream cpu("/proc/cpuinfo");
+  std::string line;
+  double mhz = 0;
+  bool fma = false;
+  while (std::getline(cpu, line)) {
+    if (mhz == 0 && line.rfind("cpu MHz", 0) == 0) mhz = std::stod(line.substr(line.find(':') + 1));
+    if (line.rfind("flags", 0) == 0) fma = line.find(" fma") != std::string::npos;
+  }
+  return mhz * 1e6 * (fma ? 32.0 : 8.0);
+}
+
+struct PythonResult {
+  bool ok = false;
+  double updates_per_s = 0, env_steps_per_s = 0, steps_per_episode = 0;
+};
+
+PythonResult run_python(const std::string& python, int hidden, int64_t updates) {
+  const std::string script = std::string(METARL_SOURCE_DIR) + "/bench/python/rl2_tiger.py";
+  const std::string cmd = "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 " + python + " " + script + " --hidden " +
+                          std::to_string(hidden) + " --updates " + std::to_string(updates) + " 2>&1";
+  PythonResult r;
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
+  if (!pipe) return r;
+  std::string out;
+  char buf[4096];
+  while (fgets(buf, sizeof buf, pipe.get())) out += buf;
+  try {
+    const auto j = metarl::json::parse(out.substr(out.rfind('{')));
+    r.updates_per_s = j.at("updates_per_s").get<double>();
+    r.env_steps_per_s = j.at("env_steps_per_s").get<double>();
+    r.steps_per_episode = j.at("env_steps").get<double>() / (16.0 * j.at("updates").get<double>());
+    r.ok = true;
+  } catch (const std::exception&) {
+    std::fprintf(stderr, "python reference failed (%s):\n%s\n", cmd.c_str(), out.c_str());
+  }
+  return r;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  CLI::App app{"RL2 and predictive training throughput"};
+  CLI::App app{"RL2 and predictive training throughput, against the Python reference"};
   int64_t updates = 2000;
   int threads = 1;
-  std::string task = "tiger_s08";
+  std::string task = "tiger_s08", python = "/usr/bin/python3";
+  bool no_python = false;
+  int repeats = 3;
   app.add_option("--updates", updates, "Updates per measurement");
-  app.add_option("--threads", threads, "LibTorch threads");
-  app.add_option("--task", task, "Task");
+  app.add_option("--threads", threads, "LibTorch (and BLAS) threads");
+  app.add_option("--task", task, "Task (the Python reference exists for tiger_s08 only)");
+  app.add_option("--python", python, "Python with Debian's python3-torch");
+  app.add_flag("--no-python", no_python, "Skip the Python reference");
+  app.add_option("--repeats", repeats, "Alternating C++/Python RL² pairs per size (medians reported)")
+      ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
-  at::set_num_threads(threads);
-  std::printf("BLAS: %s | threads %d | task %s | 16 envs | %lld updates per row\n", metarl::loaded_blas().c_str(),
-              at::get_num_threads(), task.c_str(), static_cast<long long>(updates));
-  std::printf("%-11s %-8s %-10s %12s %12s %10s %14s\n", "agent", "hidden", "bottleneck", "env_steps/s", "updates/s",
-              "seconds", "steps/episode");
-  for (const char* kind : {"rl2", "predictive"})
-    for (int hidden : {256, 64}) {
-      metarl::json user = {
-          {"task", task},
-          {"agent", {{"kind", kind}, {"hidden_size", hidden}, {"bottleneck", 4}}},
-          {"train", {{"updates", updates}, {"num_envs", 16}, {"log_interval", updates}, {"checkpoint_interval", 0}}},
-          {"threads", threads}};
-      const auto config = metarl::RunConfig::from_json(user, "bench");
-      const auto dir = std::filesystem::temp_directory_path() / ("metarl_bench_" + std::to_string(::getpid()));
-      std::filesystem::remove_all(dir);
-      const auto s = metarl::train(config, dir);
-      std::filesystem::remove_all(dir);
-      std::printf("%-11s %-8d %-10d %12.0f %12.1f %10.2f %14.2f\n", kind, hidden, 4, s.env_steps / s.wall_seconds,
-                  s.updates / s.wall_seconds, s.wall_seconds, static_cast<double>(s.env_steps) / (16.0 * s.updates));
+  metarl::configure_threads(threads);
+  const double peak = peak_flops_one_core() * threads;
+  const auto spec = metarl::make_task(task)->spec();
+  std::printf("BLAS: %s | threads %d | task %s | 16 envs | %lld updates per row | peak %.1f GFLOP/s (fp32)\n",
+              metarl::loaded_blas().c_str(), threads, task.c_str(), static_cast<long long>(updates), peak / 1e9);
+  std::printf("%-11s %-7s %12s %11s %9s %9s %13s %9s\n", "agent", "hidden", "env_steps/s", "updates/s", "seconds",
+              "steps/ep", "MFLOP/step", "of peak");
+  struct CppResult {
+    double steps_per_s, updates_per_s, seconds, steps_per_episode, flops;
+  };
+  auto run_cpp = [&](const std::string& kind, int hidden) {
+    metarl::json user = {
+        {"task", task},
+        {"agent", {{"kind", kind}, {"hidden_size", hidden}, {"bottleneck", 4}}},
+        {"train", {{"updates", updates}, {"num_envs", 16}, {"log_interval", updates}, {"checkpoint_interval", 0}}},
+        {"threads", threads}};
+    const auto config = metarl::RunConfig::from_json(user, "bench");
+    const auto dir = std::filesystem::temp_directory_path() / ("metarl_bench_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir);
+    const auto s = metarl::train(config, dir);
+    std::filesystem::remove_all(dir);
+    const Sizes sizes{spec.input_dim(),
+                      hidden,
+                      4,
+                      config.mlp_hidden,
+                      spec.action.input_width(),
+                      config.decoder_hidden,
+                      static_cast<int>(std::max<size_t>(1, spec.reward_values.size())),
+                      spec.obs_dim > 0 ? spec.obs_classes() : 0,
+                      config.gru};
+    return CppResult{s.env_steps / s.wall_seconds, s.updates / s.wall_seconds, s.wall_seconds,
+                     static_cast<double>(s.env_steps) / (16.0 * s.updates), flops_per_env_step(kind, sizes)};
+  };
+  auto print_cpp = [&](const char* kind, int hidden, const CppResult& r, const char* note) {
+    std::printf("%-11s %-7d %12.0f %11.1f %9.2f %9.2f %13.3f %8.2f%% %s\n", kind, hidden, r.steps_per_s,
+                r.updates_per_s, r.seconds, r.steps_per_episode, r.flops / 1e6, 100 * r.flops * r.steps_per_s / peak,
+                note);
+  };
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  const bool with_python = !no_python && task == "tiger_s08";
+  struct Comparison {
+    int hidden;
+    PythonResult python;
+    double ratio_updates, ratio_steps;
+  };
+  std::vector<Comparison> comparisons;
+  for (int hidden : {256, 64}) {
+    // The C++ and Python runs alternate, so a slow spell of a shared machine hits both; the
+    // median of the per-pair ratios is reported.
+    std::vector<double> ru, rs;
+    std::vector<CppResult> cpp;
+    std::vector<PythonResult> py;
+    for (int r = 0; r < repeats; ++r) {
+      cpp.push_back(run_cpp("rl2", hidden));
+      if (!with_python) continue;
+      py.push_back(run_python(python, hidden, updates));
+      if (!py.back().ok) return 1;
+      ru.push_back(cpp.back().updates_per_s / py.back().updates_per_s);
+      rs.push_back(cpp.back().steps_per_s / py.back().env_steps_per_s);
     }
+    std::sort(cpp.begin(), cpp.end(),
+              [](const CppResult& a, const CppResult& b) { return a.updates_per_s < b.updates_per_s; });
+    print_cpp("rl2", hidden, cpp[cpp.size() / 2], repeats > 1 ? "(median)" : "");
+    print_cpp("predictive", hidden, run_cpp("predictive", hidden), "");
+    if (with_python) {
+      std::sort(py.begin(), py.end(),
+                [](const PythonResult& a, const PythonResult& b) { return a.updates_per_s < b.updates_per_s; });
+      comparisons.push_back({hidden, py[py.size() / 2], median(ru), median(rs)});
+    }
+  }
+  if (with_python) {
+    std::printf(
+        "\nPython reference (bench/python/rl2_tiger.py, %s, OPENBLAS_NUM_THREADS=1, 1 thread), RL² only,\n"
+        "%d alternating C++/Python pairs, medians:\n",
+        python.c_str(), repeats);
+    std::printf("%-7s %12s %11s %9s %22s %22s\n", "hidden", "env_steps/s", "updates/s", "steps/ep",
+                "C++/Python updates/s", "C++/Python steps/s");
+    for (const Comparison& c : comparisons)
+      std::printf("%-7d %12.0f %11.1f %9.2f %21.2fx %21.2fx\n", c.hidden, c.python.env_steps_per_s,
+                  c.python.updates_per_s, c.python.steps_per_episode, c.ratio_updates, c.ratio_steps);
+  }
   struct rusage ru {};
   getrusage(RUSAGE_SELF, &ru);
   std::printf("peak RSS %.1f MiB\n", ru.ru_maxrss / 1024.0);

@@ -22,6 +22,7 @@ void set_openblas_threads(int threads) {
 void configure_threads(int threads) {
   at::set_num_threads(threads);
   set_openblas_threads(threads);
+  keep_freed_memory();
   spdlog::info("BLAS: {} | torch intra-op threads: {} (BLAS threads set to the same)", loaded_blas(),
                at::get_num_threads());
 }

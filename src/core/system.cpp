@@ -4,6 +4,7 @@
 
 #include <dlfcn.h>
 #include <link.h>
+#include <malloc.h>
 
 #include <string>
 
@@ -35,6 +36,11 @@ std::string loaded_blas() {
     dlclose(h);
   }
   return provider + (libs.empty() ? "" : " [" + libs + "]");
+}
+
+void keep_freed_memory() {
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
 }
 
 }  // namespace metarl

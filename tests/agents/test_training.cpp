@@ -3,6 +3,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "a2c/a2c.h"
 #include "metarl/core/config.h"
 #include "metarl/core/error.h"
 #include "metarl/registry.h"
@@ -127,6 +128,52 @@ TEST(RL2, SequenceForwardEqualsStepByStep) {
       EXPECT_TRUE(torch::allclose(step.logits[0], whole.logits[t], 1e-5, 1e-6));
       EXPECT_TRUE(torch::allclose(step.values[0], whole.values[t], 1e-5, 1e-6));
     }
+  }
+}
+
+// The update replays whole episodes through the fused RNN; the loss and every gradient must
+// be those of the same episodes stepped one input at a time (what acting computes).
+TEST(RL2, ReplayedLossAndGradientsEqualStepByStep) {
+  for (bool gru : {false, true}) {
+    torch::manual_seed(1);
+    RL2Options o;
+    o.input_dim = 6;
+    o.num_actions = 3;
+    o.hidden_size = 16;
+    o.gru = gru;
+    RL2Net net(o);
+    const int T = 6, N = 5;
+    const torch::Tensor x = torch::randn({T, N, 6});
+    const torch::Tensor actions = torch::randint(0, 3, {T, N}, torch::kInt64);
+    const torch::Tensor returns = torch::randn({T, N});
+    torch::Tensor mask = torch::ones({T, N});
+    mask.narrow(0, 4, 2).narrow(1, 0, 2).zero_();  // two episodes end after 4 steps
+    auto loss_of = [&](const torch::Tensor& logits, const torch::Tensor& values) {
+      return a2c_loss(logits, values, actions, returns, mask, 0.5, 0.01, torch::Tensor()).total;
+    };
+    auto grads = [&](const torch::Tensor& loss) {
+      net->zero_grad();
+      loss.backward();
+      std::vector<torch::Tensor> g;
+      for (const auto& p : net->parameters()) g.push_back(p.grad().clone());
+      return g;
+    };
+    const AgentOutput whole = net->forward(x, net->initial_state(N));
+    const torch::Tensor replayed = loss_of(whole.logits, whole.values);
+    const auto g_replayed = grads(replayed);
+    std::vector<torch::Tensor> logits, values;
+    torch::Tensor h = net->initial_state(N);
+    for (int t = 0; t < T; ++t) {
+      const AgentOutput step = net->forward(x.narrow(0, t, 1), h);
+      h = step.h_last;
+      logits.push_back(step.logits);
+      values.push_back(step.values);
+    }
+    const torch::Tensor stepped = loss_of(torch::cat(logits), torch::cat(values));
+    const auto g_stepped = grads(stepped);
+    EXPECT_NEAR(replayed.item<double>(), stepped.item<double>(), 1e-6);
+    for (size_t i = 0; i < g_replayed.size(); ++i)
+      EXPECT_TRUE(torch::allclose(g_replayed[i], g_stepped[i], 1e-4, 1e-6)) << "parameter " << i << " gru " << gru;
   }
 }
 
