@@ -12,6 +12,7 @@ PACKAGES=(
   libtorch-dev libeigen3-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   googletest libgtest-dev libbenchmark-dev
   libopenblas0-pthread
+  python3-torch python3-numpy  # the Python reference bench/python/rl2_tiger.py (same LibTorch)
 )
 
 missing=()

@@ -15,6 +15,9 @@ print(f"| variant | agent | seed | first holds ≥ threshold (mean of {window} l
       "| final eval return | solved at the end | total train s |")
 print("|---|---|---|---|---|---|---|---|---|---|")
 for run in sys.argv[2:]:
+    for f in ("config.json", "metrics.csv", "eval.json"):
+        if not os.path.exists(os.path.join(run, f)):
+            sys.exit(f"time_to_solve: {run}: no {f} (train it, then `metarl eval --run {run}`)")
     cfg = json.load(open(os.path.join(run, "config.json")))
     ev = json.load(open(os.path.join(run, "eval.json")))
     thr = ev.get("solved_threshold")
