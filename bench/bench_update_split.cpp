@@ -1,0 +1,71 @@
+// Where one RL² A2C update's time goes at a given size: one acting step (inference mode,
+// softmax read back), the replayed forward over the episode, the loss, zero_grad, backward,
+// gradient clipping and the Adam step, each timed over many repetitions on synthetic
+// episodes (T steps, N envs, tiger_s08's input and action sizes). For deciding what to make
+// faster; the real trainer's throughput is bench_train's.
+//   ./build/bench/bench_update_split [--hidden 64] [--steps 5] [--repeats 3000]
+#include <torch/torch.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+
+#include "a2c/a2c.h"
+#include "rl2/rl2.h"
+#include "trainer/threads.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Time split of one RL2 A2C update"};
+  int hidden = 64, steps = 5, repeats = 3000;
+  app.add_option("--hidden", hidden, "Recurrent units");
+  app.add_option("--steps", steps, "Steps per episode (T)");
+  app.add_option("--repeats", repeats, "Repetitions");
+  CLI11_PARSE(app, argc, argv);
+  metarl::configure_threads(1);
+  metarl::RL2Options o;
+  o.input_dim = 6;
+  o.num_actions = 3;
+  o.hidden_size = hidden;
+  metarl::RL2Net net(o);
+  torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(7e-4));
+  const int N = 16;
+  const torch::Tensor x = torch::randn({steps + 1, N, 6});
+  const torch::Tensor actions = torch::randint(0, 3, {steps, N}, torch::kInt64);
+  const torch::Tensor returns = torch::randn({steps, N}), mask = torch::ones({steps, N});
+  using clock = std::chrono::steady_clock;
+  double t[7] = {0, 0, 0, 0, 0, 0, 0};
+  const torch::Tensor h = net->initial_state(N);
+  for (int r = 0; r < repeats; ++r) {
+    clock::time_point c[8];
+    c[0] = clock::now();
+    {
+      c10::InferenceMode inference;
+      const auto out = net->forward(x.narrow(0, 0, 1), h);
+      const auto p = torch::softmax(out.logits[0], -1).contiguous();
+      (void)p.data_ptr<float>();
+    }
+    c[1] = clock::now();
+    const auto out = net->forward(x, net->initial_state(N));
+    c[2] = clock::now();
+    const auto loss = metarl::a2c_loss(out.logits.narrow(0, 0, steps), out.values.narrow(0, 0, steps), actions, returns,
+                                       mask, 0.5, 0.01, torch::Tensor());
+    c[3] = clock::now();
+    opt.zero_grad();
+    c[4] = clock::now();
+    loss.total.backward();
+    c[5] = clock::now();
+    torch::nn::utils::clip_grad_norm_(net->parameters(), 0.5);
+    c[6] = clock::now();
+    opt.step();
+    c[7] = clock::now();
+    for (int k = 0; k < 7; ++k) t[k] += std::chrono::duration<double, std::micro>(c[k + 1] - c[k]).count();
+  }
+  const char* names[7] = {"acting step", "replay forward", "loss", "zero_grad", "backward", "clip", "adam"};
+  std::printf("hidden %d, T %d, %d envs, %d repetitions: microseconds per call\n", hidden, steps, N, repeats);
+  double update = 0;
+  for (int k = 1; k < 7; ++k) update += t[k] / repeats;
+  for (int k = 0; k < 7; ++k) std::printf("  %-15s %8.1f\n", names[k], t[k] / repeats);
+  std::printf("  update (all but acting) %.1f; with T acting steps %.1f -> %.0f updates/s\n", update,
+              update + steps * t[0] / repeats, 1e6 / (update + steps * t[0] / repeats));
+  return 0;
+}
