@@ -12,6 +12,7 @@
 
 #include "a2c/a2c.h"
 #include "rl2/rl2.h"
+#include "trainer/flat_parameters.h"
 #include "trainer/threads.h"
 
 int main(int argc, char** argv) {
@@ -26,46 +27,53 @@ int main(int argc, char** argv) {
   o.input_dim = 6;
   o.num_actions = 3;
   o.hidden_size = hidden;
-  metarl::RL2Net net(o);
-  torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(7e-4));
-  const int N = 16;
-  const torch::Tensor x = torch::randn({steps + 1, N, 6});
-  const torch::Tensor actions = torch::randint(0, 3, {steps, N}, torch::kInt64);
-  const torch::Tensor returns = torch::randn({steps, N}), mask = torch::ones({steps, N});
-  using clock = std::chrono::steady_clock;
-  double t[7] = {0, 0, 0, 0, 0, 0, 0};
-  const torch::Tensor h = net->initial_state(N);
-  for (int r = 0; r < repeats; ++r) {
-    clock::time_point c[8];
-    c[0] = clock::now();
-    {
-      c10::InferenceMode inference;
-      const auto out = net->forward(x.narrow(0, 0, 1), h);
-      const auto p = torch::softmax(out.logits[0], -1).contiguous();
-      (void)p.data_ptr<float>();
+  for (const bool flat : {false, true}) {
+    metarl::RL2Net net(o);
+    // As the trainer does (flat): one buffer for every parameter and one for the gradients.
+    std::unique_ptr<metarl::FlatParameters> packed;
+    if (flat) packed = std::make_unique<metarl::FlatParameters>(net->parameters());
+    const std::vector<torch::Tensor> params = flat ? packed->as_list() : net->parameters();
+    torch::optim::Adam opt(params, torch::optim::AdamOptions(7e-4));
+    const int N = 16;
+    const torch::Tensor x = torch::randn({steps + 1, N, 6});
+    const torch::Tensor actions = torch::randint(0, 3, {steps, N}, torch::kInt64);
+    const torch::Tensor returns = torch::randn({steps, N}), mask = torch::ones({steps, N});
+    using clock = std::chrono::steady_clock;
+    double t[7] = {0, 0, 0, 0, 0, 0, 0};
+    const torch::Tensor h = net->initial_state(N);
+    for (int r = 0; r < repeats; ++r) {
+      clock::time_point c[8];
+      c[0] = clock::now();
+      {
+        c10::InferenceMode inference;
+        const auto out = net->forward(x.narrow(0, 0, 1), h);
+        const auto p = torch::softmax(out.logits[0], -1).contiguous();
+        (void)p.data_ptr<float>();
+      }
+      c[1] = clock::now();
+      const auto out = net->forward(x, net->initial_state(N));
+      c[2] = clock::now();
+      const auto loss = metarl::a2c_loss(out.logits.narrow(0, 0, steps), out.values.narrow(0, 0, steps), actions,
+                                         returns, mask, 0.5, 0.01, torch::Tensor());
+      c[3] = clock::now();
+      opt.zero_grad();
+      c[4] = clock::now();
+      loss.total.backward();
+      c[5] = clock::now();
+      torch::nn::utils::clip_grad_norm_(params, 0.5);
+      c[6] = clock::now();
+      opt.step();
+      c[7] = clock::now();
+      for (int k = 0; k < 7; ++k) t[k] += std::chrono::duration<double, std::micro>(c[k + 1] - c[k]).count();
     }
-    c[1] = clock::now();
-    const auto out = net->forward(x, net->initial_state(N));
-    c[2] = clock::now();
-    const auto loss = metarl::a2c_loss(out.logits.narrow(0, 0, steps), out.values.narrow(0, 0, steps), actions, returns,
-                                       mask, 0.5, 0.01, torch::Tensor());
-    c[3] = clock::now();
-    opt.zero_grad();
-    c[4] = clock::now();
-    loss.total.backward();
-    c[5] = clock::now();
-    torch::nn::utils::clip_grad_norm_(net->parameters(), 0.5);
-    c[6] = clock::now();
-    opt.step();
-    c[7] = clock::now();
-    for (int k = 0; k < 7; ++k) t[k] += std::chrono::duration<double, std::micro>(c[k + 1] - c[k]).count();
+    const char* names[7] = {"acting step", "replay forward", "loss", "zero_grad", "backward", "clip", "adam"};
+    std::printf("hidden %d, T %d, %d envs, %d repetitions, %s: microseconds per call\n", hidden, steps, N, repeats,
+                flat ? "flat parameter buffers (the trainer)" : "one tensor per parameter");
+    double update = 0;
+    for (int k = 1; k < 7; ++k) update += t[k] / repeats;
+    for (int k = 0; k < 7; ++k) std::printf("  %-15s %8.1f\n", names[k], t[k] / repeats);
+    std::printf("  update (all but acting) %.1f; with T acting steps %.1f -> %.0f updates/s\n", update,
+                update + steps * t[0] / repeats, 1e6 / (update + steps * t[0] / repeats));
   }
-  const char* names[7] = {"acting step", "replay forward", "loss", "zero_grad", "backward", "clip", "adam"};
-  std::printf("hidden %d, T %d, %d envs, %d repetitions: microseconds per call\n", hidden, steps, N, repeats);
-  double update = 0;
-  for (int k = 1; k < 7; ++k) update += t[k] / repeats;
-  for (int k = 0; k < 7; ++k) std::printf("  %-15s %8.1f\n", names[k], t[k] / repeats);
-  std::printf("  update (all but acting) %.1f; with T acting steps %.1f -> %.0f updates/s\n", update,
-              update + steps * t[0] / repeats, 1e6 / (update + steps * t[0] / repeats));
   return 0;
 }

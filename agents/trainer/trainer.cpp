@@ -18,6 +18,7 @@
 #include "predictive/vae_loss.h"
 #include "rl2/rl2.h"
 #include "trainer/checkpoint.h"
+#include "trainer/flat_parameters.h"
 #include "trainer/metrics.h"
 
 namespace metarl {
@@ -97,7 +98,9 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
   const TaskSpec& spec = task->spec();
   RecurrentAgent net = make_agent(config, spec);
   // The parameter groups are fixed for the run: build them once, not every update.
-  const std::vector<torch::Tensor> policy_params = net->policy_parameters();
+  // Packed into one buffer each: the optimizer step and clipping are then a few ops in all.
+  FlatParameters policy_flat(net->policy_parameters());
+  const std::vector<torch::Tensor> policy_params = policy_flat.as_list();
   torch::optim::Adam optimizer(policy_params, torch::optim::AdamOptions(config.lr).eps(config.adam_eps));
   // Predictive kinds: the VAE (encoder and decoders) has its own optimizer, noise and buffer.
   auto* vae = dynamic_cast<PredictiveNetImpl*>(net.get());
@@ -106,8 +109,10 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
   Rng vae_rng(config.seed, "vae", 0);
   VAESettings vae_settings;
   std::vector<torch::Tensor> vae_params;
+  std::unique_ptr<FlatParameters> vae_flat;
   if (vae) {
-    vae_params = vae->vae_parameters();
+    vae_flat = std::make_unique<FlatParameters>(vae->vae_parameters());
+    vae_params = vae_flat->as_list();
     vae_optimizer = std::make_unique<torch::optim::Adam>(
         vae_params, torch::optim::AdamOptions(config.vae_lr).eps(config.vae_adam_eps));
     vae_settings = make_vae_settings(spec, config.kl_coef, config.gaussian_std);

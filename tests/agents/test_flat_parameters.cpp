@@ -1,0 +1,87 @@
+// Packing parameters into one buffer changes where they live, not what training computes.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "rl2/rl2.h"
+#include "trainer/flat_parameters.h"
+
+namespace metarl {
+namespace {
+
+RL2Net small_net(bool gru) {
+  torch::manual_seed(4);
+  RL2Options o;
+  o.input_dim = 6;
+  o.num_actions = 3;
+  o.hidden_size = 8;
+  o.gru = gru;
+  return RL2Net(o);
+}
+
+torch::Tensor objective(RL2Net& net, const torch::Tensor& x) {
+  const AgentOutput out = net->forward(x, net->initial_state(x.size(1)));
+  return out.logits.pow(2).mean() + out.values.mean();
+}
+
+TEST(FlatParameters, SameOutputsGradientsAndAdamStepsAsSeparateTensors) {
+  for (bool gru : {false, true}) {
+    RL2Net a = small_net(gru), b = small_net(gru);
+    const torch::Tensor x = torch::randn({5, 3, 6});
+    FlatParameters flat(b->parameters());
+    int64_t total = 0;
+    for (const auto& p : a->parameters()) total += p.numel();
+    ASSERT_EQ(flat.numel(), total);
+    torch::optim::Adam opt_a(a->parameters(), torch::optim::AdamOptions(1e-2));
+    torch::optim::Adam opt_b(flat.as_list(), torch::optim::AdamOptions(1e-2));
+    for (int step = 0; step < 3; ++step) {
+      opt_a.zero_grad();
+      opt_b.zero_grad();
+      const torch::Tensor la = objective(a, x), lb = objective(b, x);
+      EXPECT_EQ(la.item<float>(), lb.item<float>());
+      la.backward();
+      lb.backward();
+      // The gradients landed in the flat buffer, in parameter order.
+      std::vector<torch::Tensor> grads;
+      for (const auto& p : a->parameters()) grads.push_back(p.grad().reshape(-1));
+      EXPECT_TRUE(torch::equal(torch::cat(grads), flat.tensor().grad()));
+      const double na = torch::nn::utils::clip_grad_norm_(a->parameters(), 0.1);
+      const double nb = torch::nn::utils::clip_grad_norm_(flat.as_list(), 0.1);
+      EXPECT_NEAR(na, nb, 1e-6 * na);
+      opt_a.step();
+      opt_b.step();
+      const auto pa = a->parameters(), pb = b->parameters();
+      for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::allclose(pa[i], pb[i], 1e-6, 1e-7)) << i;
+    }
+  }
+}
+
+TEST(FlatParameters, RepackAfterLoadKeepsTheLoadedValuesAndTrainsThem) {
+  RL2Net a = small_net(false), b = small_net(false);
+  {
+    torch::NoGradGuard no_grad;
+    for (auto& p : a->parameters()) p.add_(1.0);
+  }
+  const auto path = std::filesystem::temp_directory_path() / ("metarl_flat_" + std::to_string(::getpid()) + ".pt");
+  torch::save(a, path.string());
+  FlatParameters flat(b->parameters());
+  torch::load(b, path.string());  // re-points b's parameters to the loaded storage
+  std::filesystem::remove(path);
+  flat.repack();
+  const auto pa = a->parameters(), pb = b->parameters();
+  std::vector<torch::Tensor> values;
+  for (size_t i = 0; i < pa.size(); ++i) {
+    EXPECT_TRUE(torch::equal(pa[i], pb[i]));
+    values.push_back(pb[i].reshape(-1));
+  }
+  EXPECT_TRUE(torch::equal(torch::cat(values), flat.tensor()));
+  // A step on the flat tensor moves the module's parameters.
+  torch::optim::SGD sgd(flat.as_list(), torch::optim::SGDOptions(0.5));
+  sgd.zero_grad();
+  objective(b, torch::randn({4, 2, 6})).backward();
+  sgd.step();
+  EXPECT_FALSE(torch::equal(b->parameters()[0], a->parameters()[0]));
+}
+
+}  // namespace
+}  // namespace metarl
