@@ -17,13 +17,11 @@ fs::path resolve_checkpoint(const fs::path& run_dir, const std::string& which) {
   return which;
 }
 
-namespace {
 std::string file_safe(const std::string& s) {
   std::string out;
   for (char c : s) out += std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' ? c : '_';
   return out;
 }
-}  // namespace
 
 nlohmann::json run_evaluation(const EvalRequest& req, fs::path* written) {
   nlohmann::json result;

@@ -22,6 +22,9 @@ struct EvalRequest {
 // eval.json for the final checkpoint on the training task, else eval_<checkpoint>[_<task>].json.
 nlohmann::json run_evaluation(const EvalRequest& request, std::filesystem::path* written = nullptr);
 
+// `s` with every character but letters, digits, '.' and '-' replaced by '_', for file names.
+std::string file_safe(const std::string& s);
+
 // Resolves untrained | final | PATH against a run directory.
 std::filesystem::path resolve_checkpoint(const std::filesystem::path& run_dir, const std::string& which);
 

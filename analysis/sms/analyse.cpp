@@ -72,14 +72,6 @@ AnalysisSettings read_settings(const RunConfig& config) {
   return s;
 }
 
-std::string file_tag(const std::string& checkpoint) {
-  std::string stem =
-      checkpoint == "untrained" || checkpoint == "final" ? checkpoint : fs::path(checkpoint).stem().string();
-  std::string out;
-  for (char c : stem) out += std::isalnum(static_cast<unsigned char>(c)) || c == '-' ? c : '_';
-  return out;
-}
-
 // Rows drawn in a picture: all of them, or `limit` evenly spaced.
 std::vector<int> picture_rows(int rows, int limit) {
   std::vector<int> out;
@@ -192,9 +184,7 @@ json run_analysis(const AnalyseRequest& req) {
   if (!sms.contains("checkpoint_info")) sms["checkpoint_info"] = json::object();
   if (!sms.contains("pictures")) sms["pictures"] = json::object();
 
-  const MachineView bayes{"bayes", train.bayes_states.cast<float>(), test.bayes_states.cast<float>(),
-                          [&](const Eigen::MatrixXf& states) { return bayes_readout(*solver, states, test); },
-                          train.belief_dim()};
+  const MachineView bayes = bayes_machine_view(*solver, train, test);
   const fs::path bayes_picture =
       write_picture(out_dir, "state_space_bayes.svg", "Bayes-optimal belief (" + spec.id + ")", bayes.test_states, test,
                     nullptr, test.bayes_actions, settings.picture_points);
@@ -206,7 +196,7 @@ json run_analysis(const AnalyseRequest& req) {
     const TrainingState state = load_checkpoint(ckpt, *net, {});
     net->eval();
     const AgentStates agent_train = teacher_force(*net, train), agent_test = teacher_force(*net, test);
-    const std::string key = file_tag(which);
+    const std::string key = file_safe(fs::path(which).stem().string());
     json& result = sms["checkpoints"][key];
     result = json::object();
     sms["checkpoint_info"][key] = {{"path", ckpt.string()}, {"update", state.update}, {"env_steps", state.env_steps}};

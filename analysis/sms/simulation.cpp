@@ -22,6 +22,12 @@ void check_rows(const MachineView& m, const ReferenceSet& train, const Reference
 }
 }  // namespace
 
+MachineView bayes_machine_view(const BayesSolver& solver, const ReferenceSet& train, const ReferenceSet& test) {
+  return {"bayes", train.bayes_states.cast<float>(), test.bayes_states.cast<float>(),
+          [&solver, &test](const Eigen::MatrixXf& states) { return bayes_readout(solver, states, test); },
+          train.belief_dim()};
+}
+
 DirectionResult simulate(const MachineView& from, const MachineView& to, const ReferenceSet& train,
                          const ReferenceSet& test, const SimulationSettings& settings) {
   check_rows(from, train, test);

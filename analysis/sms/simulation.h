@@ -24,6 +24,10 @@ struct MachineView {
   int belief_columns = 0;
 };
 
+// The Bayes-optimal agent as a machine: its recorded states, read out by its own policy (with
+// the projection onto valid beliefs); keeps references to `solver` and `test`.
+MachineView bayes_machine_view(const BayesSolver& solver, const ReferenceSet& train, const ReferenceSet& test);
+
 struct SimulationSettings {
   MapperSettings mapper;
   double validation_fraction = 0.2;  // of the training episodes, the last ones

@@ -58,9 +58,7 @@ class OracleFilter final : public BeliefFilter {
   void update(const Action& action, const float* obs, double reward) override;
   Eigen::VectorXd belief() const override { return b_; }
   Eigen::VectorXd expected_rewards() const override;
-  BeliefLayout layout() const override {
-    return {{BeliefSegment::Kind::UniformSubset, 0, OracleParams::kArms}};
-  }
+  BeliefLayout layout() const override { return {{BeliefSegment::Kind::UniformSubset, 0, OracleParams::kArms}}; }
 
  private:
   OracleParams params_;

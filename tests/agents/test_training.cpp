@@ -110,15 +110,22 @@ TEST(Training, BayesAgentScoresOne) {
   EXPECT_TRUE(r["solved"].get<bool>());
 }
 
+namespace {
+// A 16-unit RL² net for Tiger-sized inputs (6) and actions (3).
+RL2Net small_rl2(bool gru, uint64_t seed) {
+  torch::manual_seed(seed);
+  RL2Options o;
+  o.input_dim = 6;
+  o.num_actions = 3;
+  o.hidden_size = 16;
+  o.gru = gru;
+  return RL2Net(o);
+}
+}  // namespace
+
 TEST(RL2, SequenceForwardEqualsStepByStep) {
   for (bool gru : {false, true}) {
-    torch::manual_seed(0);
-    RL2Options o;
-    o.input_dim = 6;
-    o.num_actions = 3;
-    o.hidden_size = 16;
-    o.gru = gru;
-    RL2Net net(o);
+    RL2Net net = small_rl2(gru, 0);
     const torch::Tensor x = torch::randn({7, 4, 6});
     const AgentOutput whole = net->forward(x, net->initial_state(4));
     torch::Tensor h = net->initial_state(4);
@@ -135,13 +142,7 @@ TEST(RL2, SequenceForwardEqualsStepByStep) {
 // be those of the same episodes stepped one input at a time (what acting computes).
 TEST(RL2, ReplayedLossAndGradientsEqualStepByStep) {
   for (bool gru : {false, true}) {
-    torch::manual_seed(1);
-    RL2Options o;
-    o.input_dim = 6;
-    o.num_actions = 3;
-    o.hidden_size = 16;
-    o.gru = gru;
-    RL2Net net(o);
+    RL2Net net = small_rl2(gru, 1);
     const int T = 6, N = 5;
     const torch::Tensor x = torch::randn({T, N, 6});
     const torch::Tensor actions = torch::randint(0, 3, {T, N}, torch::kInt64);

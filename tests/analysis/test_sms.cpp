@@ -41,10 +41,7 @@ SimulationSettings settings(uint64_t seed = 3) {
   return s;
 }
 
-MachineView bayes_view(const Reference& r) {
-  return {"bayes", r.train.bayes_states.cast<float>(), r.test.bayes_states.cast<float>(),
-          [&r](const Eigen::MatrixXf& s) { return bayes_readout(*r.solver, s, r.test); }};
-}
+MachineView bayes_view(const Reference& r) { return bayes_machine_view(*r.solver, r.train, r.test); }
 
 double reward_range(const TaskSpec& spec) { return spec.reward_max - spec.reward_min; }
 
