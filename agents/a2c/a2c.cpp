@@ -1,6 +1,9 @@
 #include "a2c/a2c.h"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <vector>
 
 namespace metarl {
 
@@ -44,6 +47,98 @@ A2CLoss a2c_loss(const torch::Tensor& logits, const torch::Tensor& values, const
   loss.entropy = (entropy * mask).sum() / count;
   loss.total = loss.policy + value_coef * loss.value - entropy_coef * loss.entropy;
   return loss;
+}
+
+A2CGradients a2c_gradients(const torch::Tensor& logits, const torch::Tensor& values, const torch::Tensor& actions,
+                           const torch::Tensor& returns, const torch::Tensor& mask, int64_t steps, double value_coef,
+                           double entropy_coef, const torch::Tensor& log_std) {
+  if (!logits.is_contiguous() || !values.is_contiguous() || logits.scalar_type() != torch::kFloat ||
+      values.scalar_type() != torch::kFloat || logits.size(0) < steps || values.size(0) < steps)
+    throw std::invalid_argument("a2c_gradients: logits and values must be contiguous float with >= steps rows");
+  const bool gaussian = log_std.defined();
+  const int64_t N = values.size(1), A = logits.size(2), K = steps * N;
+  // The first `steps` rows of returns, mask and actions, contiguous (no copy when they are).
+  const torch::Tensor R = returns.narrow(0, 0, steps).contiguous(), M = mask.narrow(0, 0, steps).contiguous();
+  const torch::Tensor act = actions.narrow(0, 0, steps).contiguous();
+  const float* lg = logits.data_ptr<float>();
+  const float* v = values.data_ptr<float>();
+  const float* ret = R.data_ptr<float>();
+  const float* m = M.data_ptr<float>();
+  A2CGradients g;
+  g.logits = torch::zeros_like(logits, torch::MemoryFormat::Contiguous);
+  g.values = torch::zeros_like(values, torch::MemoryFormat::Contiguous);
+  float* gl = g.logits.data_ptr<float>();
+  float* gv = g.values.data_ptr<float>();
+  double count = 0;
+  for (int64_t k = 0; k < K; ++k) count += m[k];
+  count = std::max(count, 1.0);
+  double policy = 0, value = 0, entropy = 0;
+  if (gaussian) {
+    const float* a = act.data_ptr<float>();
+    const torch::Tensor ls = log_std.detach().contiguous();
+    const float* log_s = ls.data_ptr<float>();
+    const double half_log_2pi = 0.5 * std::log(2.0 * M_PI);
+    std::vector<double> inv_s(A), d_log_s(A, 0.0);
+    double step_entropy = 0;
+    for (int64_t d = 0; d < A; ++d) {
+      inv_s[d] = std::exp(-static_cast<double>(log_s[d]));
+      step_entropy += 0.5 + half_log_2pi + log_s[d];
+    }
+    for (int64_t k = 0; k < K; ++k) {
+      if (m[k] == 0) continue;
+      const double w = m[k] / count, delta = static_cast<double>(ret[k]) - v[k];
+      double log_pi = 0;
+      for (int64_t d = 0; d < A; ++d) {
+        const double z = (static_cast<double>(a[k * A + d]) - lg[k * A + d]) * inv_s[d];
+        log_pi += -0.5 * z * z - log_s[d] - half_log_2pi;
+        gl[k * A + d] = static_cast<float>(-w * delta * z * inv_s[d]);  // d log N / d mu = z / sigma
+        d_log_s[d] += -w * delta * (z * z - 1.0);                       // d log N / d log sigma = z^2 - 1
+      }
+      policy -= w * log_pi * delta;
+      value += w * 0.5 * delta * delta;
+      entropy += w * step_entropy;
+      gv[k] = static_cast<float>(-value_coef * w * delta);
+    }
+    double mass = 0;  // d entropy / d log sigma_d = sum of the weights
+    for (int64_t k = 0; k < K; ++k) mass += m[k] / count;
+    g.log_std = torch::empty_like(ls);
+    float* gs = g.log_std.data_ptr<float>();
+    for (int64_t d = 0; d < A; ++d) gs[d] = static_cast<float>(d_log_s[d] - entropy_coef * mass);
+  } else {
+    const int64_t* a = act.data_ptr<int64_t>();
+    std::vector<double> log_p(A);
+    for (int64_t k = 0; k < K; ++k) {
+      if (m[k] == 0) continue;
+      const double w = m[k] / count, delta = static_cast<double>(ret[k]) - v[k];
+      const float* z = lg + k * A;
+      double top = z[0];
+      for (int64_t j = 1; j < A; ++j) top = std::max(top, static_cast<double>(z[j]));
+      double sum = 0;
+      for (int64_t j = 0; j < A; ++j) sum += std::exp(z[j] - top);
+      const double log_sum = top + std::log(sum);
+      double h = 0;
+      for (int64_t j = 0; j < A; ++j) {
+        log_p[j] = z[j] - log_sum;
+        h -= std::exp(log_p[j]) * log_p[j];
+      }
+      const int64_t taken = a[k];
+      policy -= w * log_p[taken] * delta;
+      value += w * 0.5 * delta * delta;
+      entropy += w * h;
+      // d(-log p_a)/dz_j = p_j - [j = a];  dH/dz_j = -p_j (log p_j + H).
+      for (int64_t j = 0; j < A; ++j) {
+        const double p = std::exp(log_p[j]);
+        gl[k * A + j] =
+            static_cast<float>(w * delta * (p - (j == taken ? 1.0 : 0.0)) + entropy_coef * w * p * (log_p[j] + h));
+      }
+      gv[k] = static_cast<float>(-value_coef * w * delta);
+    }
+  }
+  g.policy = policy;
+  g.value = value;
+  g.entropy = entropy;
+  g.total = policy + value_coef * value - entropy_coef * entropy;
+  return g;
 }
 
 }  // namespace metarl

@@ -29,4 +29,19 @@ A2CLoss a2c_loss(const torch::Tensor& logits, const torch::Tensor& values, const
                  const torch::Tensor& returns, const torch::Tensor& mask, double value_coef, double entropy_coef,
                  const torch::Tensor& log_std = {});
 
+// The same loss with its gradient written out, which is what the trainer runs: a2c_loss's
+// autograd graph is ~20 small nodes whose per-op cost (not arithmetic) dominated a 64-unit
+// update. Feed the gradients to torch::autograd::backward on the network's outputs.
+struct A2CGradients {
+  double total = 0, policy = 0, value = 0, entropy = 0;  // as A2CLoss's terms
+  torch::Tensor logits, values, log_std;                 // d total / d each input (log_std: Gaussian only)
+};
+
+// Inputs as a2c_loss's, except that `logits` and `values` may have more rows than `steps`
+// (the trainer's outputs include the bootstrap row): only the first `steps` rows enter the
+// loss and the rest get zero gradient. logits/values must be contiguous float.
+A2CGradients a2c_gradients(const torch::Tensor& logits, const torch::Tensor& values, const torch::Tensor& actions,
+                           const torch::Tensor& returns, const torch::Tensor& mask, int64_t steps, double value_coef,
+                           double entropy_coef, const torch::Tensor& log_std = {});
+
 }  // namespace metarl

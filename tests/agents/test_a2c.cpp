@@ -65,6 +65,12 @@ TEST_F(A2CHandCase, LossTermsAndGradients) {
   EXPECT_NEAR(logits.grad()[0][0][0].item<double>(), -0.5 * 2.5 / 5, 1e-6);
   EXPECT_NEAR(logits.grad()[0][0][1].item<double>(), 0.5 * 2.5 / 5, 1e-6);
   EXPECT_EQ(logits.grad()[2][1][0].item<double>(), 0.0);
+  // The trainer's written-out gradient gives the same hand numbers.
+  const A2CGradients g = a2c_gradients(logits.detach(), v.detach(), actions, returns, mask, 3, 0.5, 0.1);
+  EXPECT_NEAR(g.policy, log2 * mean_delta, 1e-5);
+  EXPECT_NEAR(g.values[0][0].item<double>(), -0.5 * 2.5 / 5, 1e-6);
+  EXPECT_NEAR(g.logits[0][0][1].item<double>(), 0.5 * 2.5 / 5, 1e-6);
+  EXPECT_EQ(g.values[2][1].item<double>(), 0.0);
 }
 
 }  // namespace metarl
@@ -94,6 +100,52 @@ TEST(A2CGaussian, LogProbEntropyAndGradients) {
   // d/d log_std: policy term -(z^2 - 1) delta / 2 summed, entropy term -0.1.
   const double z0 = 0.25, z1 = 0.25;  // z^2 at both steps
   EXPECT_NEAR(log_std.grad()[0].item<double>(), -((z0 - 1) * 1.0 + (z1 - 1) * -0.5) / 2 - 0.1, 1e-6);
+}
+
+}  // namespace metarl
+
+namespace metarl {
+
+// The trainer's written-out gradient against autograd through a2c_loss, on random inputs with
+// ragged episodes, a fully masked env and the extra bootstrap row the trainer's outputs carry.
+void expect_gradients_match_autograd(bool gaussian) {
+  torch::manual_seed(7);
+  const int64_t T = 5, N = 4, A = gaussian ? 2 : 3;
+  const torch::Tensor logits = (2 * torch::randn({T + 1, N, A})).requires_grad_(true);
+  const torch::Tensor values = torch::randn({T + 1, N}).requires_grad_(true);
+  const torch::Tensor log_std = gaussian ? torch::randn({A}).mul(0.5).requires_grad_(true) : torch::Tensor();
+  const torch::Tensor actions = gaussian ? torch::randn({T, N, A}) : torch::randint(0, A, {T, N}, torch::kInt64);
+  const torch::Tensor returns = 3 * torch::randn({T, N});
+  torch::Tensor mask = torch::ones({T, N});
+  mask.narrow(0, 2, T - 2).select(1, 1).zero_();  // env 1: 2 steps
+  mask.narrow(0, 4, 1).select(1, 2).zero_();      // env 2: 4 steps
+  mask.select(1, 3).zero_();                      // env 3: nothing valid
+  const A2CLoss reference =
+      a2c_loss(logits.narrow(0, 0, T), values.narrow(0, 0, T), actions, returns, mask, 0.5, 0.05, log_std);
+  reference.total.backward();
+  const A2CGradients g = a2c_gradients(logits, values, actions, returns, mask, T, 0.5, 0.05, log_std);
+  EXPECT_NEAR(g.total, reference.total.item<double>(), 1e-5);
+  EXPECT_NEAR(g.policy, reference.policy.item<double>(), 1e-5);
+  EXPECT_NEAR(g.value, reference.value.item<double>(), 1e-5);
+  EXPECT_NEAR(g.entropy, reference.entropy.item<double>(), 1e-5);
+  EXPECT_TRUE(torch::allclose(g.logits, logits.grad(), 1e-5, 1e-6)) << (g.logits - logits.grad()).abs().max();
+  EXPECT_TRUE(torch::allclose(g.values, values.grad(), 1e-5, 1e-6)) << (g.values - values.grad()).abs().max();
+  EXPECT_EQ(g.logits[T].abs().sum().item<double>(), 0.0);  // the bootstrap row
+  EXPECT_EQ(g.logits.select(1, 3).abs().sum().item<double>(), 0.0);
+  if (gaussian)
+    EXPECT_TRUE(torch::allclose(g.log_std, log_std.grad(), 1e-5, 1e-6)) << g.log_std << log_std.grad();
+  else
+    EXPECT_FALSE(g.log_std.defined());
+}
+
+TEST(A2CGradients, CategoricalEqualsAutograd) { expect_gradients_match_autograd(false); }
+TEST(A2CGradients, GaussianEqualsAutograd) { expect_gradients_match_autograd(true); }
+
+TEST(A2CGradients, RejectsNonContiguousOutputs) {
+  const torch::Tensor logits = torch::zeros({2, 3, 4}).transpose(0, 1);
+  EXPECT_THROW(a2c_gradients(logits, torch::zeros({3, 2}), torch::zeros({3, 2}, torch::kInt64), torch::zeros({3, 2}),
+                             torch::ones({3, 2}), 3, 0.5, 0.01),
+               std::invalid_argument);
 }
 
 }  // namespace metarl
