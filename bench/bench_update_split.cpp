@@ -1,8 +1,11 @@
 // Where one RL² A2C update's time goes at a given size: one acting step (inference mode,
 // softmax read back), the replayed forward over the episode, the loss, zero_grad, backward,
 // gradient clipping and the Adam step, each timed over many repetitions on synthetic
-// episodes (T steps, N envs, tiger_s08's input and action sizes). For deciding what to make
-// faster; the real trainer's throughput is bench_train's.
+// episodes (T steps, N envs, tiger_s08's input and action sizes). Three layouts in one run,
+// each step of the way to the trainer's: one tensor per parameter with the autograd loss,
+// flat parameter buffers, then the loss's gradient written out (a2c_gradients) and the Eigen
+// acting step. For deciding
+// what to make faster; the real trainer's throughput is bench_train's.
 //   ./build/bench/bench_update_split [--hidden 64] [--steps 5] [--repeats 3000]
 #include <torch/torch.h>
 
@@ -11,6 +14,7 @@
 #include <cstdio>
 
 #include "a2c/a2c.h"
+#include "policy/acting_step.h"
 #include "rl2/rl2.h"
 #include "trainer/flat_parameters.h"
 #include "trainer/threads.h"
@@ -27,7 +31,8 @@ int main(int argc, char** argv) {
   o.input_dim = 6;
   o.num_actions = 3;
   o.hidden_size = hidden;
-  for (const bool flat : {false, true}) {
+  for (const int layout : {0, 1, 2}) {
+    const bool flat = layout >= 1, written_out = layout == 2;
     metarl::RL2Net net(o);
     // As the trainer does (flat): one buffer for every parameter and one for the gradients.
     std::unique_ptr<metarl::FlatParameters> packed;
@@ -41,10 +46,17 @@ int main(int argc, char** argv) {
     using clock = std::chrono::steady_clock;
     double t[7] = {0, 0, 0, 0, 0, 0, 0};
     const torch::Tensor h = net->initial_state(N);
+    metarl::ActingStep acting(net->acting_weights());
+    const torch::Tensor x0_t = x[0].contiguous();
+    const metarl::ActingStep::Matrix x0 = Eigen::Map<const metarl::ActingStep::Matrix>(x0_t.data_ptr<float>(), N, 6);
+    metarl::ActingStep::Matrix h_eigen = metarl::ActingStep::Matrix::Zero(N, hidden);
     for (int r = 0; r < repeats; ++r) {
       clock::time_point c[8];
       c[0] = clock::now();
-      {
+      if (written_out) {  // the trainer's: the Eigen acting step
+        const metarl::ActingStep::Matrix& logits = acting(x0, h_eigen);
+        (void)logits;
+      } else {
         c10::InferenceMode inference;
         const auto out = net->forward(x.narrow(0, 0, 1), h);
         const auto p = torch::softmax(out.logits[0], -1).contiguous();
@@ -53,12 +65,20 @@ int main(int argc, char** argv) {
       c[1] = clock::now();
       const auto out = net->forward(x, net->initial_state(N));
       c[2] = clock::now();
-      const auto loss = metarl::a2c_loss(out.logits.narrow(0, 0, steps), out.values.narrow(0, 0, steps), actions,
-                                         returns, mask, 0.5, 0.01, torch::Tensor());
+      metarl::A2CLoss loss;
+      metarl::A2CGradients grads;
+      if (written_out)
+        grads = metarl::a2c_gradients(out.logits, out.values, actions, returns, mask, steps, 0.5, 0.01);
+      else
+        loss = metarl::a2c_loss(out.logits.narrow(0, 0, steps), out.values.narrow(0, 0, steps), actions, returns, mask,
+                                0.5, 0.01, torch::Tensor());
       c[3] = clock::now();
       opt.zero_grad();
       c[4] = clock::now();
-      loss.total.backward();
+      if (written_out)
+        torch::autograd::backward({out.logits, out.values}, {grads.logits, grads.values});
+      else
+        loss.total.backward();
       c[5] = clock::now();
       torch::nn::utils::clip_grad_norm_(params, 0.5);
       c[6] = clock::now();
@@ -68,7 +88,9 @@ int main(int argc, char** argv) {
     }
     const char* names[7] = {"acting step", "replay forward", "loss", "zero_grad", "backward", "clip", "adam"};
     std::printf("hidden %d, T %d, %d envs, %d repetitions, %s: microseconds per call\n", hidden, steps, N, repeats,
-                flat ? "flat parameter buffers (the trainer)" : "one tensor per parameter");
+                written_out ? "flat buffers, loss gradient written out, Eigen acting step (the trainer)"
+                : flat      ? "flat parameter buffers, autograd loss"
+                            : "one tensor per parameter, autograd loss");
     double update = 0;
     for (int k = 1; k < 7; ++k) update += t[k] / repeats;
     for (int k = 0; k < 7; ++k) std::printf("  %-15s %8.1f\n", names[k], t[k] / repeats);

@@ -7,6 +7,8 @@
 
 #include <vector>
 
+#include "policy/acting_step.h"
+
 namespace metarl {
 
 struct AgentOutput {
@@ -31,6 +33,9 @@ class RecurrentAgentImpl : public torch::nn::Module {
   // onto that layer (SPEC §4.5).
   virtual torch::Tensor policy_from_bottleneck(const torch::Tensor& bottleneck) = 0;
   virtual torch::Tensor policy_from_recurrent(const torch::Tensor& recurrent) = 0;
+  // The layers one acting step runs through (AgentPolicy computes it in Eigen); the same
+  // function of (input, state) as forward's logits for T = 1.
+  virtual ActingWeights acting_weights() = 0;
 };
 
 using RecurrentAgent = std::shared_ptr<RecurrentAgentImpl>;

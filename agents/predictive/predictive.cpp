@@ -102,4 +102,9 @@ torch::Tensor PredictiveNetImpl::decode_obs(const torch::Tensor& m, const torch:
   return obs_decoder_->forward(torch::cat({m, action}, -1));
 }
 
+ActingWeights PredictiveNetImpl::acting_weights() {
+  torch::nn::Module& recurrent = options_.gru ? static_cast<torch::nn::Module&>(*gru_) : *rnn_;
+  return acting_weights_of(recurrent, options_.gru, bottleneck_, false, hidden_, actor_);
+}
+
 }  // namespace metarl

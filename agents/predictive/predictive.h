@@ -38,6 +38,7 @@ class PredictiveNetImpl : public RecurrentAgentImpl {
   AgentOutput forward(const torch::Tensor& inputs, const torch::Tensor& h0) override;
   torch::Tensor policy_from_bottleneck(const torch::Tensor& bottleneck) override;
   torch::Tensor policy_from_recurrent(const torch::Tensor& recurrent) override;
+  ActingWeights acting_weights() override;
   torch::Tensor initial_state(int64_t batch) const override;
   bool continuous() const override { return options_.continuous; }
   int num_actions() const override { return options_.num_actions; }

@@ -40,4 +40,9 @@ torch::Tensor RL2NetImpl::policy_from_recurrent(const torch::Tensor& recurrent) 
   return policy_from_bottleneck(torch::tanh(bottleneck_->forward(recurrent)));
 }
 
+ActingWeights RL2NetImpl::acting_weights() {
+  torch::nn::Module& recurrent = options_.gru ? static_cast<torch::nn::Module&>(*gru_) : *rnn_;
+  return acting_weights_of(recurrent, options_.gru, bottleneck_, true, hidden_, actor_);
+}
+
 }  // namespace metarl

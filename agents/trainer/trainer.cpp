@@ -237,11 +237,13 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
     const double lr = config.lr + progress * (config.lr_final - config.lr);
     const double entropy_coef = config.entropy_coef + progress * (config.entropy_coef_final - config.entropy_coef);
     for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-    A2CLoss loss = a2c_loss(out.logits.narrow(0, 0, t), out.values.narrow(0, 0, t), actions.narrow(0, 0, t),
-                            returns.narrow(0, 0, t), mask.narrow(0, 0, t), config.value_coef, entropy_coef,
-                            continuous ? net->log_std() : torch::Tensor());
+    // The loss's gradient w.r.t. the outputs is written out (a2c_gradients); autograd takes it
+    // from there through the network. Rows past the last step get zero gradient.
+    const A2CGradients loss = a2c_gradients(out.logits, out.values, actions, returns, mask, t, config.value_coef,
+                                            entropy_coef, continuous ? net->log_std() : torch::Tensor());
+    std::vector<torch::Tensor> roots = {out.logits, out.values}, root_grads = {loss.logits, loss.values};
+    if (continuous) roots.push_back(net->log_std()), root_grads.push_back(loss.log_std);
     optimizer.zero_grad();
-    torch::Tensor objective = loss.total;
     if (vae) {
       if (buffer) buffer->add(episode_inputs, lengths);
       // The VAE's first step shares the backward pass with A2C; its gradients reach only the
@@ -264,7 +266,8 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
         }
         vae_optimizer->zero_grad();
         if (step == 0) {
-          (objective + vl.total).backward();
+          roots.push_back(vl.total), root_grads.push_back(torch::ones_like(vl.total));
+          torch::autograd::backward(roots, root_grads);
           l_grad.add(torch::nn::utils::clip_grad_norm_(policy_params, policy_clip));
           optimizer.step();
         } else {
@@ -278,16 +281,16 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
         l_kl.add(vl.kl.item<double>());
       }
     } else {
-      objective.backward();
+      torch::autograd::backward(roots, root_grads);
       l_grad.add(torch::nn::utils::clip_grad_norm_(policy_params, policy_clip));
       optimizer.step();
     }
     state.update = update;
 
-    l_policy.add(loss.policy.item<double>());
-    l_value.add(loss.value.item<double>());
-    l_entropy.add(loss.entropy.item<double>());
-    l_total.add(loss.total.item<double>());
+    l_policy.add(loss.policy);
+    l_value.add(loss.value);
+    l_entropy.add(loss.entropy);
+    l_total.add(loss.total);
 
     if (update % config.log_interval == 0 || update == config.updates) {
       const auto now = std::chrono::steady_clock::now();

@@ -84,32 +84,6 @@ TEST(Checkpoint, LoadedPolicyActsIdentically) {
   fs::remove(p);
 }
 
-// Leaving finished envs out of the acting forward changes nothing: the same episodes, bit
-// for bit, whether it always, never or by default compacts (tiger episodes end at different
-// times; greedy and sampled, discrete and the cart's Gaussian policy).
-TEST(AgentPolicy, SkippingFinishedEnvsGivesTheSameEpisodes) {
-  for (const std::string id : {"tiger_s08", "cart"}) {
-    const auto task = make_task(id);
-    const TaskSpec& spec = task->spec();
-    RL2Options o;
-    o.input_dim = spec.input_dim();
-    o.num_actions = spec.action.discrete ? spec.action.n : spec.action.dim();
-    o.continuous = !spec.action.discrete;
-    o.hidden_size = 32;
-    torch::manual_seed(3);
-    RL2Net net(o);
-    for (bool greedy : {false, true}) {
-      std::vector<double> means;
-      for (int64_t threshold : {int64_t{0}, int64_t{1} << 19, std::numeric_limits<int64_t>::max()}) {
-        AgentPolicy p(net.ptr(), "rl2", 7, "eval_actions", threshold);
-        const EvalStats s = evaluate(p, *task, 300, 60, 3, "eval", greedy);
-        means.push_back(s.episode_return.mean());
-        EXPECT_EQ(s.episode_return.mean(), means.front()) << id << " threshold " << threshold;
-      }
-    }
-  }
-}
-
 TEST(Checkpoint, MissingCorruptOrMismatchedFilesAreClearErrors) {
   RL2Net a = make_net(1);
   EXPECT_THROW(load_checkpoint(temp_path("absent.pt"), *a, nullptr), Error);

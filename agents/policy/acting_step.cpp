@@ -1,0 +1,72 @@
+#include "policy/acting_step.h"
+
+#include "metarl/core/error.h"
+
+namespace metarl {
+namespace {
+
+using ConstMap = Eigen::Map<const ActingStep::Matrix>;
+using ConstVector = Eigen::Map<const Eigen::RowVectorXf>;
+
+ConstMap as_matrix(const torch::Tensor& t) { return {t.data_ptr<float>(), t.size(0), t.size(1)}; }
+ConstVector as_row(const torch::Tensor& t) { return {t.data_ptr<float>(), t.size(0)}; }
+
+// out = in W^T + b, one env per row.
+void affine(const ActingStep::Matrix& in, const torch::Tensor& w, const torch::Tensor& b, ActingStep::Matrix& out) {
+  out.noalias() = in * as_matrix(w).transpose();
+  out.rowwise() += as_row(b);
+}
+
+}  // namespace
+
+ActingWeights acting_weights_of(torch::nn::Module& recurrent, bool gru, const torch::nn::Linear& bottleneck,
+                                bool bottleneck_tanh, const torch::nn::Linear& hidden, const torch::nn::Linear& actor) {
+  const auto params = recurrent.named_parameters(false);
+  ActingWeights w;
+  w.gru = gru;
+  w.w_ih = params["weight_ih_l0"];
+  w.w_hh = params["weight_hh_l0"];
+  w.b_ih = params["bias_ih_l0"];
+  w.b_hh = params["bias_hh_l0"];
+  w.w_bottleneck = bottleneck->weight;
+  w.b_bottleneck = bottleneck->bias;
+  w.bottleneck_tanh = bottleneck_tanh;
+  w.w_hidden = hidden->weight;
+  w.b_hidden = hidden->bias;
+  w.w_actor = actor->weight;
+  w.b_actor = actor->bias;
+  return w;
+}
+
+ActingStep::ActingStep(ActingWeights weights) : w_(std::move(weights)) {
+  for (const torch::Tensor* t : {&w_.w_ih, &w_.w_hh, &w_.b_ih, &w_.b_hh, &w_.w_bottleneck, &w_.b_bottleneck,
+                                 &w_.w_hidden, &w_.b_hidden, &w_.w_actor, &w_.b_actor})
+    if (!t->defined() || t->scalar_type() != torch::kFloat || !t->is_contiguous() || t->device() != torch::kCPU)
+      throw Error("ActingStep: every weight must be a contiguous float CPU tensor");
+  if (w_.w_ih.size(0) != (w_.gru ? 3 : 1) * w_.w_hh.size(1))
+    throw Error("ActingStep: recurrent weights do not match the cell type");
+}
+
+const ActingStep::Matrix& ActingStep::operator()(const Matrix& x, Matrix& h) {
+  const int64_t H = hidden_size();
+  affine(x, w_.w_ih, w_.b_ih, input_gates_);
+  affine(h, w_.w_hh, w_.b_hh, hidden_gates_);
+  if (!w_.gru) {
+    h = (input_gates_ + hidden_gates_).array().tanh().matrix();
+  } else {
+    // torch's GRU: r, z = sigmoid(.), n = tanh(x_n + r * h_n), h' = (1 - z) n + z h.
+    const auto sigmoid = [](const auto& a) { return (1.0F + (-a).exp()).inverse(); };
+    const auto r = sigmoid(input_gates_.leftCols(H).array() + hidden_gates_.leftCols(H).array()).eval();
+    const auto z = sigmoid(input_gates_.middleCols(H, H).array() + hidden_gates_.middleCols(H, H).array()).eval();
+    const auto n = (input_gates_.rightCols(H).array() + r * hidden_gates_.rightCols(H).array()).tanh().eval();
+    h = ((1.0F - z) * n + z * h.array()).matrix();
+  }
+  affine(h, w_.w_bottleneck, w_.b_bottleneck, bottleneck_);
+  if (w_.bottleneck_tanh) bottleneck_ = bottleneck_.array().tanh().matrix();
+  affine(bottleneck_, w_.w_hidden, w_.b_hidden, mlp_);
+  mlp_ = mlp_.array().tanh().matrix();
+  affine(mlp_, w_.w_actor, w_.b_actor, out_);
+  return out_;
+}
+
+}  // namespace metarl

@@ -1,0 +1,42 @@
+#pragma once
+// One acting step of a recurrent agent (RNN or GRU -> bottleneck -> tanh MLP -> actor), in
+// Eigen over the network's own parameter tensors. While acting, LibTorch's cost is per op
+// (dispatch, allocation, ~25 ops a step), not arithmetic: 16 envs x 64 units is ~0.1 MFLOP.
+// The update still goes through the network's forward; a test shows the two agree.
+#include <torch/torch.h>
+
+#include <Eigen/Core>
+
+namespace metarl {
+
+// The parameters one acting step reads, in torch's layouts: Linear weights [out, in]; the
+// recurrent layer's weight_ih [G H, in], weight_hh [G H, H] and biases [G H], with G = 1
+// (tanh RNN) or 3 (GRU, gates r, z, n). The tensors alias the network's parameters, so they
+// follow optimizer steps and loads.
+struct ActingWeights {
+  bool gru = false;
+  torch::Tensor w_ih, w_hh, b_ih, b_hh;
+  torch::Tensor w_bottleneck, b_bottleneck;
+  bool bottleneck_tanh = false;  // RL²: tanh after the bottleneck; predictive: (mu, logvar) as is
+  torch::Tensor w_hidden, b_hidden, w_actor, b_actor;
+};
+
+// The weights of a torch::nn::RNN or GRU (one layer) and the Linear layers after it.
+ActingWeights acting_weights_of(torch::nn::Module& recurrent, bool gru, const torch::nn::Linear& bottleneck,
+                                bool bottleneck_tanh, const torch::nn::Linear& hidden, const torch::nn::Linear& actor);
+
+class ActingStep {
+ public:
+  using Matrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  explicit ActingStep(ActingWeights weights);
+  // x [m, input] and h [m, H] (row-major, one env per row); h is replaced by the next state
+  // and the outputs (logits, or Gaussian means) [m, A] are returned.
+  const Matrix& operator()(const Matrix& x, Matrix& h);
+  int64_t hidden_size() const { return w_.w_hh.size(1); }
+
+ private:
+  ActingWeights w_;
+  Matrix input_gates_, hidden_gates_, bottleneck_, mlp_, out_;  // scratch, reused every step
+};
+
+}  // namespace metarl

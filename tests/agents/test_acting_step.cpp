@@ -1,0 +1,73 @@
+// The Eigen acting step against the network's own forward (T = 1): the same logits and next
+// state for every agent kind and cell, discrete and Gaussian policies, including weights
+// packed into FlatParameters and changed by an optimizer step after the step was built.
+#include <gtest/gtest.h>
+
+#include "metarl/core/error.h"
+#include "metarl/registry.h"
+#include "policy/acting_step.h"
+#include "trainer/flat_parameters.h"
+#include "trainer/trainer.h"
+
+namespace metarl {
+
+namespace {
+
+ActingStep::Matrix to_matrix(const torch::Tensor& t) {  // [1, m, k] or [m, k]
+  const torch::Tensor c = t.reshape({-1, t.size(-1)}).contiguous();
+  return Eigen::Map<const ActingStep::Matrix>(c.data_ptr<float>(), c.size(0), c.size(1));
+}
+
+void expect_step_matches_forward(const std::string& task_id, const std::string& kind, bool gru) {
+  SCOPED_TRACE(task_id + " " + kind + (gru ? " gru" : " rnn"));
+  const auto task = make_task(task_id);
+  const json user = {{"task", task_id}, {"agent", {{"kind", kind}, {"hidden_size", 24}, {"bottleneck", 4}}}};
+  RunConfig config = RunConfig::from_json(user, "test");
+  config.gru = gru;
+  RecurrentAgent net = make_agent(config, task->spec());
+  FlatParameters flat(net->parameters());
+  ActingStep step(net->acting_weights());
+  // An optimizer step after the acting step was built: it must see the new weights.
+  torch::optim::SGD sgd(flat.as_list(), 0.1);
+  for (auto& p : flat.as_list()) p.mutable_grad() = torch::randn_like(p);
+  sgd.step();
+
+  torch::manual_seed(11);
+  const int64_t m = 5, D = task->spec().input_dim();
+  torch::Tensor h = 0.5 * torch::randn({1, m, 24});
+  ActingStep::Matrix h_eigen = to_matrix(h);
+  for (int t = 0; t < 4; ++t) {
+    const torch::Tensor x = torch::randn({1, m, D});
+    const ActingStep::Matrix x_eigen = to_matrix(x);
+    const ActingStep::Matrix& out = step(x_eigen, h_eigen);
+    torch::NoGradGuard no_grad;
+    const AgentOutput ref = net->forward(x, h);
+    h = ref.h_last;
+    EXPECT_TRUE(out.isApprox(to_matrix(ref.logits), 1e-5F)) << "step " << t;
+    EXPECT_LT((out - to_matrix(ref.logits)).cwiseAbs().maxCoeff(), 1e-5F);
+    EXPECT_LT((h_eigen - to_matrix(ref.h_last)).cwiseAbs().maxCoeff(), 1e-5F);
+  }
+}
+
+}  // namespace
+
+TEST(ActingStep, MatchesForwardForEveryAgentAndCell) {
+  for (const std::string kind : {"rl2", "predictive", "joint_rl"})
+    for (const bool gru : {false, true}) {
+      expect_step_matches_forward("tiger_s08", kind, gru);
+      expect_step_matches_forward("cart", kind, gru);
+    }
+}
+
+TEST(ActingStep, RejectsMismatchedWeights) {
+  const auto task = make_task("tiger_s08");
+  RunConfig config = RunConfig::from_json({{"task", "tiger_s08"}, {"agent", {{"kind", "rl2"}}}}, "test");
+  ActingWeights w = make_agent(config, task->spec())->acting_weights();
+  w.gru = true;  // tanh-RNN weights read as a GRU's
+  EXPECT_THROW(ActingStep{w}, Error);
+  w.gru = false;
+  w.w_actor = w.w_actor.t();  // not contiguous
+  EXPECT_THROW(ActingStep{w}, Error);
+}
+
+}  // namespace metarl
