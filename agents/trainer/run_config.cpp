@@ -67,6 +67,9 @@ const ConfigSchema& run_config_schema() {
                   "Bootstrap the return with V(x_T) when an episode ends by the horizon (never after termination)."},
       num("vae.lr", 1e-3, 0, 1, "Predictive kinds: Adam learning rate of the VAE (encoder and decoders; paper: 7e-5).",
           true),
+      num("vae.lr_final", -1, -1, 1,
+          "Predictive kinds: VAE learning rate reached by linear annealing at the last update; -1 keeps vae.lr "
+          "constant. Annealing stops the encoder's late drift, which the policy otherwise keeps chasing."),
       num("vae.adam_eps", 1e-8, 0, 1, "Predictive kinds: Adam epsilon of the VAE optimizer.", true),
       num("vae.kl_coef", 0.01, 0, kInf,
           "Predictive kinds: beta_KL on KL(q_t || q_{t-1}) (paper: 0.01). `no_kl` fixes it at 0."),
@@ -147,6 +150,8 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   c.bootstrap_truncation = g.at("bootstrap_truncation").get<bool>();
   const json& v = r.at("vae");
   c.vae_lr = v.at("lr").get<double>();
+  c.vae_lr_final = v.at("lr_final").get<double>();
+  if (c.vae_lr_final < 0) c.vae_lr_final = c.vae_lr;
   c.vae_adam_eps = v.at("adam_eps").get<double>();
   c.kl_coef = v.at("kl_coef").get<double>();
   if (c.agent_kind == "no_kl") {

@@ -30,7 +30,8 @@ struct RunConfig {
   double entropy_coef = 0, entropy_coef_final = 0, value_coef = 0, max_grad_norm = 0, reward_scale = 1;
   bool bootstrap_truncation = true;
   // vae (predictive kinds)
-  double vae_lr = 0, vae_adam_eps = 0, kl_coef = 0, gaussian_std = 1, vae_max_grad_norm = 0;  // kl_coef: 0 for no_kl
+  double vae_lr = 0, vae_lr_final = 0, vae_adam_eps = 0, kl_coef = 0, gaussian_std = 1,
+         vae_max_grad_norm = 0;  // kl_coef: 0 for no_kl
   int buffer_episodes = 0, batch_episodes = 0, vae_steps_per_update = 1;
   // eval
   int64_t eval_episodes = 0;

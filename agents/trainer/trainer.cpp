@@ -157,9 +157,11 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
                                       "losses/value",
                                       "losses/entropy",
                                       "losses/total",
-                                      "losses/grad_norm"};
+                                      "losses/grad_norm",
+                                      "charts/learning_rate"};
   if (vae)
-    for (const char* c : {"losses/elbo", "losses/reward_nll", "losses/obs_nll", "losses/kl", "losses/vae_grad_norm"})
+    for (const char* c : {"losses/elbo", "losses/reward_nll", "losses/obs_nll", "losses/kl", "losses/vae_grad_norm",
+                          "charts/vae_learning_rate"})
       columns.emplace_back(c);
   MetricsWriter metrics(run_dir / "metrics.csv", columns);
 
@@ -235,8 +237,12 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
     // Linear schedules from the first to the last update.
     const double progress = config.updates > 1 ? static_cast<double>(update - 1) / (config.updates - 1) : 1.0;
     const double lr = config.lr + progress * (config.lr_final - config.lr);
+    const double vae_lr = config.vae_lr + progress * (config.vae_lr_final - config.vae_lr);
     const double entropy_coef = config.entropy_coef + progress * (config.entropy_coef_final - config.entropy_coef);
     for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    if (vae_optimizer)
+      for (auto& group : vae_optimizer->param_groups())
+        static_cast<torch::optim::AdamOptions&>(group.options()).lr(vae_lr);
     // The loss's gradient w.r.t. the outputs is written out (a2c_gradients); autograd takes it
     // from there through the network. Rows past the last step get zero gradient.
     const A2CGradients loss = a2c_gradients(out.logits, out.values, actions, returns, mask, t, config.value_coef,
@@ -308,9 +314,10 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
                                  l_value.mean(),
                                  l_entropy.mean(),
                                  l_total.mean(),
-                                 l_grad.mean()};
+                                 l_grad.mean(),
+                                 lr};
       if (vae)
-        for (double v : {l_elbo.mean(), l_reward_nll.mean(), l_obs_nll.mean(), l_kl.mean(), l_vae_grad.mean()})
+        for (double v : {l_elbo.mean(), l_reward_nll.mean(), l_obs_nll.mean(), l_kl.mean(), l_vae_grad.mean(), vae_lr})
           row.push_back(v);
       metrics.add_row(row);
       const double eta = wall / static_cast<double>(update) * static_cast<double>(config.updates - update);

@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 
 #include "a2c/a2c.h"
 #include "metarl/core/error.h"
@@ -247,6 +249,40 @@ TEST(PredictiveCheckpoint, RoundTripGivesIdenticalActionsValuesAndOptimizers) {
   save_checkpoint(p, *a, {&pa}, st);
   EXPECT_THROW(load_checkpoint(p, *b, {&pb, &vb}), Error);
   fs::remove(p);
+}
+
+// Both learning rates follow their linear schedules from the first update to the last:
+// metrics.csv's rows (one per update here) show them.
+TEST(PredictiveTraining, LearningRatesAnnealToTheirFinalValues) {
+  const fs::path dir = temp_path("lr_schedule");
+  fs::remove_all(dir);
+  RunConfig config = predictive_config(
+      "tiger_s08", "predictive",
+      {{"train", {{"updates", 3}, {"lr", 1e-3}, {"lr_final", 2e-4}, {"log_interval", 1}, {"checkpoint_interval", 0}}},
+       {"vae", {{"lr", 3e-3}, {"lr_final", 5e-4}}}});
+  train(config, dir);
+  std::ifstream csv(dir / "metrics.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::string> header;
+  for (std::stringstream ss(line); std::getline(ss, line, ',');) header.push_back(line);
+  const auto column = [&](const std::string& name) {
+    return static_cast<size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const size_t lr = column("charts/learning_rate"), vae_lr = column("charts/vae_learning_rate");
+  ASSERT_LT(lr, header.size());
+  ASSERT_LT(vae_lr, header.size());
+  const std::vector<std::pair<double, double>> expected = {{1e-3, 3e-3}, {6e-4, 1.75e-3}, {2e-4, 5e-4}};
+  for (const auto& [want_lr, want_vae_lr] : expected) {
+    ASSERT_TRUE(std::getline(csv, line));
+    std::vector<double> row;
+    for (std::stringstream ss(line); std::getline(ss, line, ',');) row.push_back(std::stod(line));
+    EXPECT_NEAR(row.at(lr), want_lr, 1e-12);
+    EXPECT_NEAR(row.at(vae_lr), want_vae_lr, 1e-12);
+  }
+  fs::remove_all(dir);
+  // -1 (the default) keeps vae.lr constant.
+  EXPECT_EQ(predictive_config("tiger_s08", "predictive", {{"vae", {{"lr", 3e-3}}}}).vae_lr_final, 3e-3);
 }
 
 TEST(EpisodeBuffer, KeepsTheMostRecentEpisodesAndMasksTheirLengths) {
