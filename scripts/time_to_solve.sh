@@ -2,18 +2,41 @@
 # Time to solve (SPEC §1.8) from training runs: for each run directory, the first logging
 # row at which the mean training return (sampled policy, like the threshold) over the last
 # WINDOW rows (default 5) reaches the variant's solved threshold; its update, env steps and
-# wall time; and the run's final evaluation (eval.json). One Markdown row per run.
-# Usage: scripts/time_to_solve.sh [--window N] RUN_DIR ...   (runs from scripts/train_table.sh)
+# wall time; the first intermediate checkpoint whose evaluation (eval_update_<N>.json, the
+# run's eval.episodes of the sampled policy, as SPEC §1.8 asks) is solved; and the run's final
+# evaluation (eval.json). One Markdown row per run. With --eval-checkpoints, checkpoints
+# without an evaluation are evaluated first (`metarl eval --checkpoint`; $METARL or
+# build/metarl); without it, only existing evaluations are read.
+# Usage: scripts/time_to_solve.sh [--window N] [--eval-checkpoints] RUN_DIR ...
+#   (runs from scripts/train_table.sh)
 set -euo pipefail
 window=5
-if [ "${1:-}" = "--window" ]; then window=$2; shift 2; fi
-[ $# -gt 0 ] || { echo "usage: scripts/time_to_solve.sh [--window N] RUN_DIR ..."; exit 2; }
+eval_checkpoints=0
+while [ $# -gt 0 ]; do
+  case $1 in
+    --window) window=$2; shift 2 ;;
+    --eval-checkpoints) eval_checkpoints=1; shift ;;
+    *) break ;;
+  esac
+done
+[ $# -gt 0 ] || { echo "usage: scripts/time_to_solve.sh [--window N] [--eval-checkpoints] RUN_DIR ..."; exit 2; }
+metarl=${METARL:-$(dirname "$0")/../build/metarl}
+if [ $eval_checkpoints = 1 ]; then
+  for run in "$@"; do
+    for ckpt in "$run"/checkpoints/update_*.pt; do
+      [ -e "$ckpt" ] || continue
+      name=$(basename "$ckpt" .pt)
+      [ -f "$run/eval_$name.json" ] || "$metarl" eval --run "$run" --checkpoint "$ckpt" >/dev/null
+    done
+  done
+fi
 python3 - "$window" "$@" <<'PY'
-import csv, json, os, sys
+import csv, glob, json, os, re, sys
 window = int(sys.argv[1])
 print(f"| variant | agent | seed | first holds ≥ threshold (mean of {window} log rows) | update | env steps | wall s "
+      "| first solved checkpoint (eval) | update | env steps | wall s "
       "| final eval return | solved at the end | total train s |")
-print("|---|---|---|---|---|---|---|---|---|---|")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for run in sys.argv[2:]:
     for f in ("config.json", "metrics.csv", "eval.json"):
         if not os.path.exists(os.path.join(run, f)):
@@ -30,9 +53,24 @@ for run in sys.argv[2:]:
                 hit = rows[i]
                 break
     where = ("never" if hit is None else "yes") if thr is not None else "no threshold"
+    # Intermediate checkpoints' evaluations, in update order; the log row of the same update
+    # gives its env steps and wall time.
+    evals = sorted((int(re.search(r"eval_update_(\d+)\.json$", f).group(1)), f)
+                   for f in glob.glob(os.path.join(run, "eval_update_*.json")))
+    by_update = {int(float(r["update"])): r for r in rows}
+    first = next((u for u, f in evals if json.load(open(f)).get("solved")), None)
+    if not evals:
+        ckpt_where = "not evaluated"
+    elif first is None:
+        ckpt_where = f"none of {len(evals)}"
+    else:
+        ckpt_where = f"yes ({len(evals)} evaluated)"
+    row = by_update.get(first) if first is not None else None
     cells = [ev["task"], cfg["agent"]["kind"], str(cfg["seed"]), f"{where} (≥ {thr})",
              hit["update"] if hit else "–", hit["env_steps"] if hit else "–",
              f"{float(hit['wall_s']):.1f}" if hit else "–",
+             ckpt_where, str(first) if first is not None else "–", row["env_steps"] if row else "–",
+             f"{float(row['wall_s']):.1f}" if row else "–",
              f"{ev['return_mean']:.2f} ± {ev['return_sem']:.2f}", "yes" if ev.get("solved") else "no",
              f"{float(rows[-1]['wall_s']):.1f}"]
     print("| " + " | ".join(cells) + " |")

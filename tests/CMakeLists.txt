@@ -31,6 +31,6 @@ add_test(NAME cli.train_eval COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_c
 add_test(NAME cli.analyse COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_analyse.sh $<TARGET_FILE:metarl>
                                        ${PROJECT_SOURCE_DIR})
 add_test(NAME scripts.time_to_solve COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_time_to_solve.sh
-                                                ${PROJECT_SOURCE_DIR})
+                                                ${PROJECT_SOURCE_DIR} $<TARGET_FILE:metarl>)
 add_test(NAME docs.config_table COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_config_docs.sh
                                            $<TARGET_FILE:metarl> ${PROJECT_SOURCE_DIR})
