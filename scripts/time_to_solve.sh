@@ -6,7 +6,8 @@
 # run's eval.episodes of the sampled policy, as SPEC §1.8 asks) is solved; and the run's final
 # evaluation (eval.json). One Markdown row per run. With --eval-checkpoints, checkpoints
 # without an evaluation are evaluated first (`metarl eval --checkpoint`; $METARL or
-# build/metarl); without it, only existing evaluations are read.
+# build/metarl; their logs go to RUN/eval_checkpoints.log); without it, only existing
+# evaluations are read.
 # Usage: scripts/time_to_solve.sh [--window N] [--eval-checkpoints] RUN_DIR ...
 #   (runs from scripts/train_table.sh)
 set -euo pipefail
@@ -26,7 +27,7 @@ if [ $eval_checkpoints = 1 ]; then
     for ckpt in "$run"/checkpoints/update_*.pt; do
       [ -e "$ckpt" ] || continue
       name=$(basename "$ckpt" .pt)
-      [ -f "$run/eval_$name.json" ] || "$metarl" eval --run "$run" --checkpoint "$ckpt" >/dev/null
+      [ -f "$run/eval_$name.json" ] || "$metarl" eval --run "$run" --checkpoint "$ckpt" >/dev/null 2>>"$run/eval_checkpoints.log"
     done
   done
 fi
