@@ -54,9 +54,15 @@ target_link_libraries(metarl_sms PUBLIC metarl_agents)
 target_precompile_headers(metarl_sms REUSE_FROM metarl_agents)
 
 # The CLI: argument parsing and printing only.
+# Sweeps: orchestration only (spec files, a process pool, Slurm scripts); no LibTorch include.
+file(GLOB METARL_SWEEP_SOURCES CONFIGURE_DEPENDS src/sweep/*.cpp)
+add_library(metarl_sweep STATIC ${METARL_SWEEP_SOURCES})
+target_include_directories(metarl_sweep PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(metarl_sweep PUBLIC metarl_agents)
+
 file(GLOB METARL_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(metarl ${METARL_CLI_SOURCES})
-target_link_libraries(metarl PRIVATE metarl_sms CLI11::CLI11)
+target_link_libraries(metarl PRIVATE metarl_sms metarl_sweep CLI11::CLI11)
 target_precompile_headers(metarl REUSE_FROM metarl_agents)
 
 if(METARL_BUILD_TESTS)

@@ -13,6 +13,7 @@ PACKAGES=(
   googletest libgtest-dev libbenchmark-dev
   libopenblas0-pthread
   python3-torch python3-numpy  # the Python reference bench/python/rl2_tiger.py (same LibTorch)
+  slurm-wlm munge  # `metarl sweep --backend slurm`; the tests start a one-node cluster (scripts/slurm_local.sh)
 )
 
 missing=()

@@ -23,11 +23,25 @@ target_link_libraries(test_sms PRIVATE metarl_sms GTest::gtest_main)
 target_precompile_headers(test_sms REUSE_FROM metarl_agents)
 gtest_discover_tests(test_sms DISCOVERY_TIMEOUT 120)
 
+# Sweeps and their report: no LibTorch include (links the agents for config validation).
+add_executable(test_sweep sweep/test_sweep.cpp)
+target_link_libraries(test_sweep PRIVATE metarl_sweep GTest::gtest_main)
+target_compile_definitions(test_sweep PRIVATE METARL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_sweep DISCOVERY_TIMEOUT 60)
+
 # The CLI's error cases and the docs that must match the code, run against the built binary.
 add_test(NAME cli.errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_errors.sh $<TARGET_FILE:metarl>
                                       ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.train_eval COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_train_eval.sh
                                           $<TARGET_FILE:metarl> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_resume.sh $<TARGET_FILE:metarl>
+                                      ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_sweep.sh $<TARGET_FILE:metarl>
+                                     ${PROJECT_SOURCE_DIR})
+# A real single-node Slurm cluster (needs root for slurmd and munged; skipped otherwise).
+add_test(NAME cli.slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_slurm.sh $<TARGET_FILE:metarl>
+                                     ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.slurm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 add_test(NAME cli.analyse COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_analyse.sh $<TARGET_FILE:metarl>
                                        ${PROJECT_SOURCE_DIR})
 add_test(NAME scripts.time_to_solve COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_time_to_solve.sh

@@ -26,6 +26,27 @@ void EpisodeBuffer::add(const torch::Tensor& inputs, const std::vector<int>& len
   }
 }
 
+EpisodeBuffer::State EpisodeBuffer::state() const {
+  State s;
+  s.inputs = inputs_.clone();
+  s.lengths = torch::tensor(std::vector<int64_t>(lengths_.begin(), lengths_.end()), torch::kInt64);
+  s.size = size_;
+  s.next = next_;
+  return s;
+}
+
+void EpisodeBuffer::restore(const State& s) {
+  if (!s.inputs.defined() || s.inputs.sizes() != inputs_.sizes() || s.lengths.numel() != capacity_ || s.size < 0 ||
+      s.size > capacity_ || s.next < 0 || s.next >= capacity_)
+    throw Error("episode buffer: the saved buffer has another capacity, horizon or input width than this run's");
+  inputs_.copy_(s.inputs);
+  const torch::Tensor lengths = s.lengths.to(torch::kInt64).contiguous();
+  for (int k = 0; k < capacity_; ++k)
+    lengths_[static_cast<size_t>(k)] = static_cast<int>(lengths.data_ptr<int64_t>()[k]);
+  size_ = static_cast<int>(s.size);
+  next_ = static_cast<int>(s.next);
+}
+
 EpisodeBatch EpisodeBuffer::sample(int batch, Rng& rng) const {
   if (size_ == 0) throw Error("episode buffer: sample from an empty buffer");
   const int b = std::min(batch, size_);

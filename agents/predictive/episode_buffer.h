@@ -24,6 +24,15 @@ class EpisodeBuffer {
   // trimmed to the longest episode drawn.
   EpisodeBatch sample(int batch, Rng& rng) const;
   int size() const { return size_; }
+  // Everything the buffer holds, for checkpoints (a resumed run samples the same batches).
+  struct State {
+    torch::Tensor inputs;   // [capacity, horizon + 1, D]
+    torch::Tensor lengths;  // [capacity] int64
+    int64_t size = 0, next = 0;
+  };
+  State state() const;
+  // Throws if the state was written for another capacity, horizon or input width.
+  void restore(const State& state);
   int capacity() const { return capacity_; }
 
  private:

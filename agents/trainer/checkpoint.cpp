@@ -43,6 +43,22 @@ void save_checkpoint(const std::filesystem::path& path, torch::nn::Module& model
   archive.write("env_rngs", pack_states(state.env_rngs));
   archive.write("policy_rng", pack_states({state.policy_rng}));
   archive.write("vae_rng", pack_states({state.vae_rng}));
+  torch::Tensor stats = torch::empty({static_cast<int64_t>(state.interval_stats.size()), 3}, torch::kFloat64);
+  for (size_t i = 0; i < state.interval_stats.size(); ++i) {
+    const RunningStats& r = state.interval_stats[i];
+    stats[static_cast<int64_t>(i)][0] = static_cast<double>(r.count());
+    stats[static_cast<int64_t>(i)][1] = r.mean();
+    stats[static_cast<int64_t>(i)][2] = r.m2();
+  }
+  archive.write("interval_stats", stats);
+  archive.write("timing", torch::tensor({state.wall_seconds, state.last_row_wall_seconds, state.last_logged_return},
+                                        torch::kFloat64));
+  archive.write("last_row_env_steps", torch::tensor(state.last_row_env_steps));
+  if (state.buffer) {
+    archive.write("buffer_inputs", state.buffer->inputs);
+    archive.write("buffer_lengths", state.buffer->lengths);
+    archive.write("buffer_cursor", torch::tensor({state.buffer->size, state.buffer->next}, torch::kInt64));
+  }
   write_atomic_with(path, [&](const std::filesystem::path& tmp) { archive.save_to(tmp.string()); });
 }
 
@@ -88,12 +104,57 @@ TrainingState load_checkpoint(const std::filesystem::path& path, torch::nn::Modu
     archive.read("policy_rng", t);
     state.policy_rng = unpack_states(t).at(0);
     if (archive.try_read("vae_rng", t)) state.vae_rng = unpack_states(t).at(0);
+    // A fresh tensor for each read: reading into a defined tensor keeps its dtype and
+    // reinterprets the bytes.
+    if (torch::Tensor stats; archive.try_read("interval_stats", stats)) {
+      if (stats.dim() != 2 || stats.size(1) != 3)
+        throw Error("checkpoint " + path.string() + ": 'interval_stats' is not a [k, 3] table (corrupt?)");
+      const torch::Tensor c = stats.to(torch::kFloat64).contiguous();
+      const double* p = c.data_ptr<double>();
+      for (int64_t i = 0; i < c.size(0); ++i)
+        state.interval_stats.push_back(
+            RunningStats::from_parts(static_cast<int64_t>(p[i * 3]), p[i * 3 + 1], p[i * 3 + 2]));
+    }
+    if (torch::Tensor timing; archive.try_read("timing", timing)) {
+      if (timing.numel() != 3)
+        throw Error("checkpoint " + path.string() + ": 'timing' holds " + std::to_string(timing.numel()) +
+                    " values, expected 3 (corrupt?)");
+      const torch::Tensor c = timing.to(torch::kFloat64).contiguous();
+      state.wall_seconds = c.data_ptr<double>()[0];
+      state.last_row_wall_seconds = c.data_ptr<double>()[1];
+      state.last_logged_return = c.data_ptr<double>()[2];
+    }
+    if (torch::Tensor steps; archive.try_read("last_row_env_steps", steps))
+      state.last_row_env_steps = steps.item<int64_t>();
+    if (torch::Tensor cursor; archive.try_read("buffer_cursor", cursor)) {
+      if (cursor.numel() != 2) throw Error("checkpoint " + path.string() + ": 'buffer_cursor' is corrupt");
+      EpisodeBuffer::State b;
+      b.size = cursor[0].item<int64_t>();
+      b.next = cursor[1].item<int64_t>();
+      archive.read("buffer_inputs", b.inputs);
+      archive.read("buffer_lengths", b.lengths);
+      state.buffer = b;
+    }
   } catch (const c10::Error& e) {
     std::string what = e.what_without_backtrace();
     throw Error("checkpoint " + path.string() +
                 ": cannot load (corrupt, or written for another model): " + what.substr(0, what.find('\n')));
   }
   return state;
+}
+
+int64_t checkpoint_update(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) throw Error("checkpoint " + path.string() + ": no such file");
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(path.string());
+    torch::Tensor t;
+    archive.read("update", t);
+    return t.item<int64_t>();
+  } catch (const c10::Error& e) {
+    std::string what = e.what_without_backtrace();
+    throw Error("checkpoint " + path.string() + ": cannot read (corrupt?): " + what.substr(0, what.find('\n')));
+  }
 }
 
 }  // namespace metarl

@@ -5,9 +5,12 @@
 #include <torch/torch.h>
 
 #include <filesystem>
+#include <optional>
 #include <vector>
 
 #include "metarl/core/rng.h"
+#include "metarl/core/stats.h"
+#include "predictive/episode_buffer.h"
 
 namespace metarl {
 
@@ -17,6 +20,14 @@ struct TrainingState {
   std::vector<Rng::State> env_rngs;
   Rng::State policy_rng{};
   Rng::State vae_rng{};  // predictive agents: replay sampling and reparameterization noise
+  // What a resumed run needs to continue bit for bit between logging rows (absent from
+  // checkpoints written before resume existed: they load with these empty).
+  std::vector<RunningStats> interval_stats;  // the open logging interval's accumulators
+  double wall_seconds = 0;                   // training time up to this checkpoint
+  double last_row_wall_seconds = 0;          // ... up to the last metrics row
+  int64_t last_row_env_steps = 0;
+  double last_logged_return = 0;
+  std::optional<EpisodeBuffer::State> buffer;  // the VAE's replay buffer
 };
 
 // The optimizers a checkpoint holds; either may be null (not saved / not loaded).
@@ -31,5 +42,7 @@ void save_checkpoint(const std::filesystem::path& path, torch::nn::Module& model
                      const TrainingState& state);
 // Loads into `model` (and the optimizers given); returns the counters and RNG states.
 TrainingState load_checkpoint(const std::filesystem::path& path, torch::nn::Module& model, Optimizers optimizers);
+// The update count a checkpoint was written at (reads the file; names it in errors).
+int64_t checkpoint_update(const std::filesystem::path& path);
 
 }  // namespace metarl

@@ -23,6 +23,11 @@ std::string file_safe(const std::string& s) {
   return out;
 }
 
+std::string eval_file_name(const std::string& checkpoint, const std::optional<std::string>& task) {
+  if (checkpoint == "final" && !task) return "eval.json";
+  return "eval_" + file_safe(fs::path(checkpoint).stem().string()) + (task ? "_" + file_safe(*task) : "") + ".json";
+}
+
 nlohmann::json run_evaluation(const EvalRequest& req, fs::path* written) {
   nlohmann::json result;
   std::shared_ptr<const Task> task;
@@ -84,11 +89,7 @@ nlohmann::json run_evaluation(const EvalRequest& req, fs::path* written) {
   result.update(cmp);
 
   if (!req.run_dir.empty()) {
-    const bool default_eval = req.checkpoint == "final" && !req.task;
-    const std::string ckpt_tag = fs::path(req.checkpoint).stem().string();
-    const fs::path out = req.run_dir / (default_eval ? std::string("eval.json")
-                                                     : "eval_" + file_safe(ckpt_tag) +
-                                                           (req.task ? "_" + file_safe(*req.task) : "") + ".json");
+    const fs::path out = req.run_dir / eval_file_name(req.checkpoint, req.task);
     write_file_atomic(out, result.dump(2) + "\n");
     if (written) *written = out;
   }

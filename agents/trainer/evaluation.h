@@ -22,6 +22,9 @@ struct EvalRequest {
 // eval.json for the final checkpoint on the training task, else eval_<checkpoint>[_<task>].json.
 nlohmann::json run_evaluation(const EvalRequest& request, std::filesystem::path* written = nullptr);
 
+// The file run_evaluation writes into the run directory for this checkpoint and task.
+std::string eval_file_name(const std::string& checkpoint, const std::optional<std::string>& task);
+
 // `s` with every character but letters, digits, '.' and '-' replaced by '_', for file names.
 std::string file_safe(const std::string& s);
 

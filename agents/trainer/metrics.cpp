@@ -1,6 +1,8 @@
 #include "trainer/metrics.h"
 
 #include <cstdio>
+#include <cstdlib>
+#include <sstream>
 
 #include "metarl/core/error.h"
 #include "metarl/core/files.h"
@@ -12,6 +14,31 @@ MetricsWriter::MetricsWriter(std::filesystem::path path, std::vector<std::string
   for (size_t i = 0; i < columns_.size(); ++i) text_ += (i ? "," : "") + columns_[i];
   text_ += "\n";
   write_file_atomic(path_, text_);
+}
+
+MetricsWriter MetricsWriter::resume(std::filesystem::path path, std::vector<std::string> columns,
+                                    int64_t up_to_update) {
+  MetricsWriter w;
+  w.path_ = std::move(path);
+  w.columns_ = std::move(columns);
+  std::string header;
+  for (size_t i = 0; i < w.columns_.size(); ++i) header += (i ? "," : "") + w.columns_[i];
+  const std::string text = read_file(w.path_, "metrics file");
+  std::istringstream lines(text);
+  std::string line;
+  if (!std::getline(lines, line) || line != header)
+    throw Error("metrics file " + w.path_.string() + ": its header is not this run's columns; cannot resume");
+  w.text_ = header + "\n";
+  while (std::getline(lines, line)) {
+    if (line.empty()) continue;
+    char* end = nullptr;
+    const double update = std::strtod(line.c_str(), &end);
+    if (end == line.c_str()) throw Error("metrics file " + w.path_.string() + ": a row without an update number");
+    if (update > static_cast<double>(up_to_update)) break;
+    w.text_ += line + "\n";
+  }
+  write_file_atomic(w.path_, w.text_);
+  return w;
 }
 
 void MetricsWriter::add_row(const std::vector<double>& values) {

@@ -84,12 +84,41 @@ std::shared_ptr<spdlog::logger> make_train_logger(const fs::path& log_path, bool
 
 }  // namespace
 
-TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
-  if (fs::exists(run_dir / "config.json"))
-    throw Error("run directory " + run_dir.string() +
-                " already holds a run (config.json exists); choose another --out");
-  fs::create_directories(run_dir / "checkpoints");
-  write_file_atomic(run_dir / "config.json", config.resolved.dump(2) + "\n");
+fs::path resume_checkpoint(const fs::path& run_dir) {
+  const fs::path dir = run_dir / "checkpoints";
+  if (fs::exists(dir / "final.pt"))
+    throw Error("run " + run_dir.string() + " has finished (checkpoints/final.pt exists): nothing to resume");
+  fs::path best;
+  int64_t best_update = -1;
+  if (fs::is_directory(dir)) {
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      const std::string name = entry.path().filename().string();
+      const bool periodic = name.rfind("update_", 0) == 0 && entry.path().extension() == ".pt";
+      if (name != "resume.pt" && name != "untrained.pt" && !periodic) continue;
+      const int64_t u = checkpoint_update(entry.path());
+      if (u > best_update) best_update = u, best = entry.path();
+    }
+  }
+  if (best.empty()) throw Error("run " + run_dir.string() + " holds no checkpoint to resume from (checkpoints/*.pt)");
+  return best;
+}
+
+TrainSummary train(const RunConfig& config, const fs::path& run_dir, const TrainOptions& options) {
+  fs::path resume_from;
+  if (options.resume) {
+    const fs::path config_path = run_dir / "config.json";
+    if (!fs::exists(config_path))
+      throw Error("cannot resume " + run_dir.string() + ": it holds no run (no config.json)");
+    if (load_json_file(config_path.string()) != config.resolved)
+      throw Error("cannot resume " + run_dir.string() + ": its config.json differs from the config given");
+    resume_from = resume_checkpoint(run_dir);
+  } else {
+    if (fs::exists(run_dir / "config.json"))
+      throw Error("run directory " + run_dir.string() +
+                  " already holds a run (config.json exists); choose another --out, or --resume it");
+    fs::create_directories(run_dir / "checkpoints");
+    write_file_atomic(run_dir / "config.json", config.resolved.dump(2) + "\n");
+  }
 
   const bool terminal = ::isatty(STDERR_FILENO) == 1;
   auto log = make_train_logger(run_dir / "train.log", terminal);
@@ -137,14 +166,66 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
                      : std::string("fresh rollout"),
               config.vae_steps_per_update);
 
+  RunningStats ep_return, ep_discounted, ep_length, l_policy, l_value, l_entropy, l_total, l_grad;
+  RunningStats l_elbo, l_reward_nll, l_obs_nll, l_kl, l_vae_grad;
+  // The open logging interval, as checkpoints save and restore it.
+  const std::vector<RunningStats*> interval = {&ep_return, &ep_discounted, &ep_length, &l_policy, &l_value,
+                                               &l_entropy, &l_total,       &l_grad,    &l_elbo,   &l_reward_nll,
+                                               &l_obs_nll, &l_kl,          &l_vae_grad};
+  TrainSummary summary;
   TrainingState state;
+  // Wall time of the run so far, across resumes (the timing columns are the only ones a
+  // resume changes).
+  double wall_before = 0, last_row_wall = 0;
+  int64_t last_row_steps = 0;
+  auto start = std::chrono::steady_clock::now();
+  auto wall_now = [&] {
+    return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+
   auto checkpoint = [&](const std::string& name) {
     state.env_rngs = vec.rng_states();
     state.policy_rng = policy.rng().state();
     state.vae_rng = vae_rng.state();
+    state.interval_stats.clear();
+    for (const RunningStats* r : interval) state.interval_stats.push_back(*r);
+    state.wall_seconds = wall_now();
+    state.last_row_wall_seconds = last_row_wall;
+    state.last_row_env_steps = last_row_steps;
+    state.last_logged_return = summary.final_return;
+    if (buffer) state.buffer = buffer->state();
     save_checkpoint(run_dir / "checkpoints" / name, *net, {&optimizer, vae_optimizer.get()}, state);
   };
-  checkpoint("untrained.pt");
+  if (options.resume) {
+    state = load_checkpoint(resume_from, *net, {&optimizer, vae_optimizer.get()});
+    // Loading replaced the parameters' storage: make them views of the flat buffers again.
+    policy_flat.repack();
+    if (vae_flat) vae_flat->repack();
+    if (static_cast<int>(state.env_rngs.size()) != N)
+      throw Error("checkpoint " + resume_from.string() + ": holds " + std::to_string(state.env_rngs.size()) +
+                  " env streams, the run has " + std::to_string(N));
+    vec.set_rng_states(state.env_rngs);
+    policy.rng().set_state(state.policy_rng);
+    vae_rng.set_state(state.vae_rng);
+    if (state.interval_stats.size() == interval.size()) {
+      for (size_t i = 0; i < interval.size(); ++i) *interval[i] = state.interval_stats[i];
+    } else if (!state.interval_stats.empty() || (state.update % config.log_interval != 0)) {
+      throw Error("checkpoint " + resume_from.string() +
+                  ": holds no logging-interval state (written by an older metarl?); cannot resume mid-interval");
+    }
+    if (buffer && state.buffer)
+      buffer->restore(*state.buffer);
+    else if (buffer && state.update > 0)
+      throw Error("checkpoint " + resume_from.string() + ": holds no replay buffer (written by an older metarl?)");
+    wall_before = state.wall_seconds;
+    last_row_wall = state.last_row_wall_seconds;
+    last_row_steps = state.last_row_env_steps;
+    summary.final_return = state.last_logged_return;
+    summary.resumed_from = state.update;
+    log->info("resumed from {} at update {} ({} env steps)", resume_from.string(), state.update, state.env_steps);
+  } else {
+    checkpoint("untrained.pt");
+  }
 
   std::vector<std::string> columns = {"update",
                                       "env_steps",
@@ -163,7 +244,8 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
     for (const char* c : {"losses/elbo", "losses/reward_nll", "losses/obs_nll", "losses/kl", "losses/vae_grad_norm",
                           "charts/vae_learning_rate"})
       columns.emplace_back(c);
-  MetricsWriter metrics(run_dir / "metrics.csv", columns);
+  MetricsWriter metrics = options.resume ? MetricsWriter::resume(run_dir / "metrics.csv", columns, state.update)
+                                         : MetricsWriter(run_dir / "metrics.csv", columns);
 
   // Rollout storage, time-major. One more input row than steps: x_T for the bootstrap.
   torch::Tensor inputs = torch::zeros({T + 1, N, D});
@@ -178,17 +260,11 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
   std::vector<uint8_t> truncated(N, 0), was_active(N, 0);
   const double gamma = spec.discount;
 
-  RunningStats ep_return, ep_discounted, ep_length, l_policy, l_value, l_entropy, l_total, l_grad;
-  RunningStats l_elbo, l_reward_nll, l_obs_nll, l_kl, l_vae_grad;
   const double policy_clip = config.max_grad_norm > 0 ? config.max_grad_norm : std::numeric_limits<double>::infinity();
   const double vae_clip =
       config.vae_max_grad_norm > 0 ? config.vae_max_grad_norm : std::numeric_limits<double>::infinity();
-  const auto start = std::chrono::steady_clock::now();
-  auto last_row_time = start;
-  int64_t last_row_steps = 0;
-  TrainSummary summary;
-
-  for (int64_t update = 1; update <= config.updates; ++update) {
+  start = std::chrono::steady_clock::now();
+  for (int64_t update = state.update + 1; update <= config.updates; ++update) {
     // ---- rollout: one episode per env, no autograd ----
     vec.reset_all();
     policy.begin(vec);
@@ -299,10 +375,9 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
     l_total.add(loss.total);
 
     if (update % config.log_interval == 0 || update == config.updates) {
-      const auto now = std::chrono::steady_clock::now();
-      const double wall = std::chrono::duration<double>(now - start).count();
-      const double interval = std::chrono::duration<double>(now - last_row_time).count();
-      const double sps = interval > 0 ? static_cast<double>(state.env_steps - last_row_steps) / interval : 0.0;
+      const double wall = wall_now();
+      const double seconds = wall - last_row_wall;
+      const double sps = seconds > 0 ? static_cast<double>(state.env_steps - last_row_steps) / seconds : 0.0;
       std::vector<double> row = {static_cast<double>(update),
                                  static_cast<double>(state.env_steps),
                                  wall,
@@ -327,19 +402,34 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir) {
       log->info(line);
       if (terminal) std::fprintf(stderr, "\r\033[K%s", line.c_str());
       summary.final_return = ep_return.mean();
-      last_row_time = now;
+      last_row_wall = wall;
       last_row_steps = state.env_steps;
-      ep_return = ep_discounted = ep_length = l_policy = l_value = l_entropy = l_total = l_grad = RunningStats();
-      l_elbo = l_reward_nll = l_obs_nll = l_kl = l_vae_grad = RunningStats();
+      for (RunningStats* r : interval) *r = RunningStats();
     }
     if (config.checkpoint_interval > 0 && update % config.checkpoint_interval == 0 && update != config.updates)
       checkpoint("update_" + std::to_string(update) + ".pt");
+    const bool stop = (options.stop != nullptr && options.stop->load()) ||
+                      (options.stop_after_update > 0 && update == options.stop_after_update);
+    if (stop && update != config.updates) {
+      checkpoint("resume.pt");
+      if (terminal) std::fprintf(stderr, "\n");
+      log->info("interrupted after update {} ({} env steps); checkpoint {}; continue with: metarl train --resume {}",
+                update, state.env_steps, (run_dir / "checkpoints" / "resume.pt").string(), run_dir.string());
+      spdlog::drop("train");
+      summary.interrupted = true;
+      summary.updates = state.update;
+      summary.env_steps = state.env_steps;
+      summary.wall_seconds = wall_now();
+      return summary;
+    }
   }
   if (terminal) std::fprintf(stderr, "\n");
   checkpoint("final.pt");
+  // A resume point older than the final checkpoint would only mislead.
+  fs::remove(run_dir / "checkpoints" / "resume.pt");
   summary.updates = state.update;
   summary.env_steps = state.env_steps;
-  summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.wall_seconds = wall_now();
   log->info("done: {} updates, {} env steps in {:.1f} s; final checkpoint {}", summary.updates, summary.env_steps,
             summary.wall_seconds, (run_dir / "checkpoints" / "final.pt").string());
   spdlog::drop("train");

@@ -2,6 +2,7 @@
 // The A2C training loop for every agent kind: roll out one full episode in every env
 // without autograd, then replay the stored episodes through the fused RNN for the update;
 // predictive agents also take a VAE step on the fresh episodes or on a replay batch.
+#include <atomic>
 #include <filesystem>
 
 #include "metarl/env.h"
@@ -17,12 +18,30 @@ RecurrentAgent make_agent(const RunConfig& config, const TaskSpec& spec);
 struct TrainSummary {
   int64_t updates = 0, env_steps = 0;
   double wall_seconds = 0;
-  double final_return = 0;  // mean episode return of the last logging interval
+  double final_return = 0;    // mean episode return of the last logging interval
+  bool interrupted = false;   // stopped early; checkpoints/resume.pt holds where it stopped
+  int64_t resumed_from = -1;  // the update a resumed run continued from (-1: a fresh run)
 };
 
-// Trains into `run_dir` (which must not hold a run already): config.json, metrics.csv,
-// train.log, checkpoints/{untrained,update_<N>,final}.pt. `show_progress` draws a live
-// line on a terminal.
-TrainSummary train(const RunConfig& config, const std::filesystem::path& run_dir);
+struct TrainOptions {
+  // Continue the run already in run_dir (its config.json must equal `config`) from its
+  // newest checkpoint; metrics.csv is cut back to that update. A resumed run ends with the
+  // same metrics, bit for bit, as one never interrupted (the timing columns aside).
+  bool resume = false;
+  // Checked after every update: when set (by a SIGTERM/SIGINT handler), write
+  // checkpoints/resume.pt and return with `interrupted`.
+  const std::atomic<bool>* stop = nullptr;
+  int64_t stop_after_update = 0;  // > 0: behave as if stopped after this update (tests)
+};
+
+// Trains into `run_dir` (which must not hold a run already, unless resuming): config.json,
+// metrics.csv, train.log, checkpoints/{untrained,update_<N>,final}.pt. On a terminal a
+// live progress line replaces the per-interval log lines on stderr.
+TrainSummary train(const RunConfig& config, const std::filesystem::path& run_dir, const TrainOptions& options = {});
+
+// The checkpoint a resumed run continues from: the one written at the highest update among
+// checkpoints/resume.pt, update_<N>.pt and untrained.pt. Throws if the run has finished
+// (final.pt exists) or holds no checkpoint.
+std::filesystem::path resume_checkpoint(const std::filesystem::path& run_dir);
 
 }  // namespace metarl

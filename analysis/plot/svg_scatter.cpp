@@ -6,40 +6,16 @@
 #include <sstream>
 
 #include "metarl/core/error.h"
+#include "plot/svg_text.h"
 
 namespace metarl {
 
 namespace {
 constexpr double kWidth = 560, kHeight = 440, kLeft = 70, kRight = 130, kTop = 40, kBottom = 60;
 
-std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '&')
-      out += "&amp;";
-    else if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '"')
-      out += "&quot;";
-    else
-      out += c;
-  }
-  return out;
-}
-
-std::string fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f", v);
-  return buf;
-}
-
-std::string tick(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
+using svg::escape;
+using svg::fmt;
+using svg::tick;
 
 // Blue (low) through grey to red (high): readable for "probability of the second action".
 std::string ramp(double t) {

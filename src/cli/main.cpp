@@ -8,9 +8,14 @@
 #include <iostream>
 
 #include "metarl/core/error.h"
+#include "metarl/core/files.h"
+#include "metarl/core/system.h"
 #include "metarl/registry.h"
 #include "report/bayes_report.h"
 #include "sms/analyse.h"
+#include "sweep/report.h"
+#include "sweep/sweep.h"
+#include "sweep_run.h"
 #include "trainer/evaluation.h"
 #include "trainer/run_config.h"
 #include "trainer/threads.h"
@@ -66,9 +71,14 @@ int main(int argc, char** argv) {
   auto* train = app.add_subcommand("train", "Train an agent from a JSON config into a run directory");
   std::string config_path, out_dir;
   std::vector<std::string> overrides;
-  train->add_option("--config", config_path, "JSON config file")->required();
-  train->add_option("--out", out_dir, "Run directory (default runs/<task>-<agent>-seed<seed>)");
-  train->add_option("--set", overrides, "Override a config key: key.path=value (repeatable)");
+  std::string resume_dir;
+  auto* config_opt = train->add_option("--config", config_path, "JSON config file");
+  auto* resume_opt = train->add_option("--resume", resume_dir,
+                                       "Continue the interrupted run in this directory from its newest checkpoint");
+  config_opt->excludes(resume_opt);
+  auto* out_opt = train->add_option("--out", out_dir, "Run directory (default runs/<task>-<agent>-seed<seed>)");
+  auto* set_opt = train->add_option("--set", overrides, "Override a config key: key.path=value (repeatable)");
+  resume_opt->excludes(out_opt)->excludes(set_opt);
 
   auto* eval =
       app.add_subcommand("eval", "Evaluate a run's checkpoint (or the bayes/random agent) against the references");
@@ -111,6 +121,33 @@ int main(int argc, char** argv) {
   bool variants_only = false;
   tasks->add_flag("--variants", variants_only, "Print only the variant ids, one per line");
 
+  auto* sweep = app.add_subcommand(
+      "sweep", "Run a sweep (a base config and axes, as JSON) on a local pool of workers or as a Slurm job array");
+  std::string sweep_spec, sweep_backend = "local", sweep_out;
+  int sweep_jobs = 1;
+  bool sweep_dry_run = false, sweep_wait = false, sweep_status = false;
+  sweep->add_option("--spec", sweep_spec, "Sweep file (JSON)")->required();
+  sweep->add_option("--backend", sweep_backend, "local | slurm (default local)")
+      ->check(CLI::IsMember({"local", "slurm"}));
+  sweep->add_option("--jobs", sweep_jobs, "Local backend: worker processes (default 1)")->check(CLI::PositiveNumber);
+  sweep->add_option("--out", sweep_out, "Sweep directory (default runs/sweeps/<name>)");
+  sweep->add_flag("--dry-run", sweep_dry_run, "Slurm backend: print the batch script, submit nothing");
+  sweep->add_flag("--wait", sweep_wait, "Slurm backend: return when the job array has finished (sbatch --wait)");
+  sweep->add_flag("--status", sweep_status, "Print each run's status and do nothing else");
+
+  auto* sweep_run =
+      app.add_subcommand("sweep-run", "One run of a sweep (what the sweep's workers and array tasks run)");
+  std::string sweep_run_dir;
+  int sweep_run_index = -1;
+  sweep_run->add_option("--sweep", sweep_run_dir, "Sweep directory")->required();
+  sweep_run->add_option("--index", sweep_run_index, "Index of the run in the sweep's sweep.json")->required();
+
+  auto* report = app.add_subcommand(
+      "report", "Aggregate a sweep over seeds: return and SMS tables (Markdown, LaTeX), learning curves (SVG)");
+  std::string report_sweep, report_out;
+  report->add_option("--sweep", report_sweep, "Sweep directory")->required();
+  report->add_option("--out", report_out, "Where the tables and figures go (default SWEEP/report)");
+
   auto* config = app.add_subcommand("config", "Print the config schema: defaults as JSON, or the key table");
   bool markdown = false;
   config->add_flag("--markdown", markdown, "Print the Markdown table of every key (docs/config.md)");
@@ -123,19 +160,45 @@ int main(int argc, char** argv) {
   }
 
   if (app.get_subcommands().empty()) {
-    std::fprintf(stderr, "%s\nerror: a subcommand is required (train, eval, analyse, bayes, tasks, config)\n",
+    std::fprintf(stderr,
+                 "%s\nerror: a subcommand is required (train, eval, analyse, bayes, sweep, report, tasks, config)\n",
                  app.help().c_str());
     return 2;
   }
   try {
     if (*train) {
-      json user = metarl::load_json_file(config_path);
-      for (const auto& o : overrides) metarl::run_config_schema().apply_override(user, o);
-      const auto cfg = metarl::RunConfig::from_json(user, config_path);
+      if (config_path.empty() == resume_dir.empty())
+        throw metarl::Error("train: give exactly one of --config FILE or --resume RUN_DIR");
+      metarl::TrainOptions options;
+      fs::path dir;
+      json user;
+      std::string source;
+      if (!resume_dir.empty()) {
+        dir = resume_dir;
+        source = (dir / "config.json").string();
+        if (!fs::exists(source))
+          throw metarl::Error("cannot resume " + dir.string() + ": it holds no run (no config.json)");
+        user = metarl::load_json_file(source);
+        options.resume = true;
+      } else {
+        source = config_path;
+        user = metarl::load_json_file(config_path);
+        for (const auto& o : overrides) metarl::run_config_schema().apply_override(user, o);
+      }
+      const auto cfg = metarl::RunConfig::from_json(user, source);
       metarl::configure_threads(cfg.threads);
-      const fs::path dir = out_dir.empty() ? default_run_dir(cfg) : out_dir;
+      if (dir.empty()) dir = out_dir.empty() ? default_run_dir(cfg) : out_dir;
       spdlog::info("run directory: {}", dir.string());
-      const auto summary = metarl::train(cfg, dir);
+      metarl::install_stop_handlers();
+      options.stop = &metarl::stop_requested();
+      const auto summary = metarl::train(cfg, dir, options);
+      if (summary.interrupted) {
+        std::printf(
+            "interrupted after %lld updates (%lld env steps); checkpoint %s\ncontinue with: metarl train --resume %s\n",
+            static_cast<long long>(summary.updates), static_cast<long long>(summary.env_steps),
+            (dir / "checkpoints" / "resume.pt").string().c_str(), dir.string().c_str());
+        return 128 + metarl::received_stop_signal();
+      }
       std::printf("trained %lld updates (%lld env steps) in %.1f s; last logged return %.3f\nrun: %s\n",
                   static_cast<long long>(summary.updates), static_cast<long long>(summary.env_steps),
                   summary.wall_seconds, summary.final_return, dir.string().c_str());
@@ -194,6 +257,57 @@ int main(int argc, char** argv) {
       }
       std::printf("variants:\n");
       for (const auto& v : metarl::task_variants()) std::printf("  %-12s = %s\n", v.id.c_str(), v.task_string.c_str());
+    } else if (*sweep) {
+      const metarl::SweepSpec spec = metarl::load_sweep_spec(sweep_spec);
+      const fs::path dir = sweep_out.empty() ? fs::path("runs") / "sweeps" / spec.name : fs::path(sweep_out);
+      const fs::path self = fs::read_symlink("/proc/self/exe");
+      std::vector<int> todo;
+      for (size_t i = 0; i < spec.runs.size(); ++i)
+        if (metarl::run_status(spec, dir, spec.runs[i]) != metarl::RunStatus::Done) todo.push_back(static_cast<int>(i));
+      if (sweep_status) {
+        for (size_t i = 0; i < spec.runs.size(); ++i)
+          std::printf("%3zu  %-8s %s\n", i, metarl::status_name(metarl::run_status(spec, dir, spec.runs[i])),
+                      spec.runs[i].name.c_str());
+        std::printf("%zu runs, %zu done, in %s\n", spec.runs.size(), spec.runs.size() - todo.size(),
+                    dir.string().c_str());
+      } else if (sweep_backend == "slurm" && sweep_dry_run) {
+        std::cout << metarl::slurm_script(spec, dir, self, todo);
+      } else if (sweep_backend == "slurm") {
+        metarl::prepare_sweep_dir(spec, dir);
+        if (todo.empty()) {
+          std::printf("sweep %s: all %zu runs are done\n", spec.name.c_str(), spec.runs.size());
+        } else {
+          fs::create_directories(dir / "slurm");
+          const fs::path script = dir / "slurm" / "sweep.sbatch";
+          metarl::write_file_atomic(script, metarl::slurm_script(spec, dir, self, todo));
+          spdlog::info("submitting {} ({} array tasks)", script.string(), todo.size());
+          const std::string job = metarl::submit_slurm(script, sweep_wait);
+          std::printf("submitted job %s: %zu runs of sweep %s in %s\n", job.c_str(), todo.size(), spec.name.c_str(),
+                      dir.string().c_str());
+          if (sweep_wait) {
+            size_t done = 0;
+            for (const auto& r : spec.runs) done += metarl::run_status(spec, dir, r) == metarl::RunStatus::Done;
+            std::printf("job %s finished: %zu of %zu runs done\n", job.c_str(), done, spec.runs.size());
+            if (done != spec.runs.size()) return 1;
+          }
+        }
+      } else {
+        if (sweep_dry_run || sweep_wait) throw metarl::Error("sweep: --dry-run and --wait are for --backend slurm");
+        metarl::prepare_sweep_dir(spec, dir);
+        const metarl::PoolResult r = metarl::run_local(spec, dir, sweep_jobs, self);
+        std::printf("sweep %s: %d finished, %d already done, %d failed, %d stopped; %s\n", spec.name.c_str(),
+                    r.finished, r.skipped, r.failed, r.interrupted, dir.string().c_str());
+        if (r.interrupted > 0) return 128 + metarl::received_stop_signal();
+        if (r.failed > 0) return 1;
+      }
+    } else if (*report) {
+      const fs::path out = report_out.empty() ? fs::path(report_sweep) / "report" : fs::path(report_out);
+      const metarl::SweepReport r = metarl::write_sweep_report(report_sweep, out);
+      std::cout << r.markdown;
+      spdlog::info("wrote {} (report.md, report.json{}, {} figures)", out.string(),
+                   r.latex.empty() ? "" : ", sms_tables.tex", r.figures.size());
+    } else if (*sweep_run) {
+      return metarl::sweep_run(sweep_run_dir, sweep_run_index);
     } else if (*config) {
       if (markdown)
         std::cout << metarl::run_config_schema().markdown();

@@ -5,7 +5,9 @@
 #include <dlfcn.h>
 #include <link.h>
 #include <malloc.h>
+#include <unistd.h>
 
+#include <csignal>
 #include <string>
 
 namespace metarl {
@@ -42,5 +44,29 @@ void keep_freed_memory() {
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
 }
+
+namespace {
+std::atomic<bool> g_stop{false};
+volatile std::sig_atomic_t g_signal = 0;
+
+extern "C" void on_stop_signal(int sig) {
+  if (g_stop.load()) ::_exit(128 + sig);
+  g_signal = sig;
+  g_stop.store(true);
+}
+}  // namespace
+
+void install_stop_handlers() {
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESTART;
+  sigaction(SIGTERM, &action, nullptr);
+  sigaction(SIGINT, &action, nullptr);
+}
+
+const std::atomic<bool>& stop_requested() { return g_stop; }
+
+int received_stop_signal() { return static_cast<int>(g_signal); }
 
 }  // namespace metarl

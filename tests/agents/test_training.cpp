@@ -8,6 +8,7 @@
 #include "metarl/core/error.h"
 #include "metarl/registry.h"
 #include "rl2/rl2.h"
+#include "trainer/checkpoint.h"
 #include "trainer/evaluation.h"
 #include "trainer/trainer.h"
 
@@ -74,6 +75,77 @@ TEST(Training, RefusesToOverwriteARun) {
   const auto before = fs::last_write_time(a / "checkpoints" / "final.pt");
   EXPECT_THROW(train(cfg, a), Error);
   EXPECT_EQ(before, fs::last_write_time(a / "checkpoints" / "final.pt"));
+  fs::remove_all(a);
+}
+
+namespace {
+// The final model's parameters, for comparing two runs bit for bit.
+std::vector<torch::Tensor> final_parameters(const fs::path& run, const RunConfig& cfg) {
+  const auto task = make_task(cfg.task);
+  RecurrentAgent net = make_agent(cfg, task->spec());
+  load_checkpoint(run / "checkpoints" / "final.pt", *net, {});
+  std::vector<torch::Tensor> out;
+  for (const auto& p : net->parameters()) out.push_back(p.detach().clone());
+  return out;
+}
+
+void expect_resumed_run_equals_uninterrupted(const RunConfig& cfg, int64_t stop_after, bool drop_resume_point) {
+  const fs::path whole = fresh_dir("resume_whole"), parts = fresh_dir("resume_parts");
+  train(cfg, whole);
+  TrainOptions stop;
+  stop.stop_after_update = stop_after;
+  const TrainSummary first = train(cfg, parts, stop);
+  EXPECT_TRUE(first.interrupted);
+  EXPECT_EQ(first.updates, stop_after);
+  EXPECT_TRUE(fs::exists(parts / "checkpoints" / "resume.pt"));
+  EXPECT_FALSE(fs::exists(parts / "checkpoints" / "final.pt"));
+  // A hard kill leaves no resume point: the run continues from its last periodic checkpoint
+  // and the metrics rows written after it are dropped.
+  if (drop_resume_point) fs::remove(parts / "checkpoints" / "resume.pt");
+  TrainOptions resume;
+  resume.resume = true;
+  const TrainSummary second = train(cfg, parts, resume);
+  EXPECT_FALSE(second.interrupted);
+  EXPECT_EQ(second.updates, cfg.updates);
+  EXPECT_EQ(second.resumed_from,
+            drop_resume_point ? stop_after / cfg.checkpoint_interval * cfg.checkpoint_interval : stop_after);
+  EXPECT_EQ(metrics_without_timing(whole), metrics_without_timing(parts));
+  const auto a = final_parameters(whole, cfg), b = final_parameters(parts, cfg);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i], b[i])) << "parameter " << i;
+  EXPECT_FALSE(fs::exists(parts / "checkpoints" / "resume.pt"));
+  EXPECT_THROW(train(cfg, parts, resume), Error);  // finished: nothing to resume
+  fs::remove_all(whole);
+  fs::remove_all(parts);
+}
+}  // namespace
+
+TEST(Training, ResumedRunEqualsUninterruptedBitForBit) {
+  // Stopped in the middle of a logging interval (update 23 of 10-update intervals).
+  expect_resumed_run_equals_uninterrupted(small_config(5), 23, false);
+}
+
+TEST(Training, ResumeFromPeriodicCheckpointAfterAHardKill) {
+  expect_resumed_run_equals_uninterrupted(small_config(6), 47, true);
+}
+
+TEST(Training, ResumedPredictiveRunWithReplayBufferEqualsUninterrupted) {
+  json user = json::parse(R"({"task": "bandit", "agent": {"kind": "predictive", "rnn": "gru", "hidden_size": 16},
+                              "train": {"updates": 30, "num_envs": 4, "log_interval": 7, "checkpoint_interval": 10},
+                              "vae": {"buffer_episodes": 20, "batch_episodes": 6, "steps_per_update": 2},
+                              "eval": {"episodes": 100, "num_envs": 50}})");
+  expect_resumed_run_equals_uninterrupted(RunConfig::from_json(user, "test"), 12, false);
+}
+
+TEST(Training, ResumeRefusesAnotherConfigOrAnEmptyDirectory) {
+  const fs::path a = fresh_dir("resume_errors");
+  TrainOptions resume;
+  resume.resume = true;
+  EXPECT_THROW(train(small_config(1), a, resume), Error);  // no run there
+  TrainOptions stop;
+  stop.stop_after_update = 5;
+  train(small_config(1), a, stop);
+  EXPECT_THROW(train(small_config(2), a, resume), Error);  // another seed: another config
   fs::remove_all(a);
 }
 

@@ -18,6 +18,15 @@ class RunningStats {
   double variance() const { return n_ > 1 ? m2_ / static_cast<double>(n_ - 1) : 0.0; }
   double stddev() const { return std::sqrt(variance()); }
   double sem() const { return n_ > 1 ? std::sqrt(variance() / static_cast<double>(n_)) : 0.0; }
+  // The exact accumulator, so a resumed run continues an open interval bit for bit.
+  double m2() const { return m2_; }
+  static RunningStats from_parts(int64_t n, double mean, double m2) {
+    RunningStats s;
+    s.n_ = n;
+    s.mean_ = mean;
+    s.m2_ = m2;
+    return s;
+  }
 
  private:
   int64_t n_ = 0;

@@ -1,0 +1,443 @@
+#include "sweep/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "metarl/core/error.h"
+#include "metarl/core/files.h"
+#include "metarl/core/stats.h"
+#include "plot/svg_charts.h"
+#include "report/welch.h"
+#include "sweep/sweep.h"
+#include "trainer/evaluation.h"
+
+namespace metarl {
+namespace fs = std::filesystem;
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+const std::vector<std::string> kKindOrder = {"rl2", "predictive", "no_kl", "joint_rl"};
+const std::vector<std::string> kLayers = {"bottleneck", "recurrent"};
+// The paper's row order: D_o and D_s of M -> B, then of B -> M.
+const std::vector<std::pair<std::string, std::string>> kDissimilarities = {
+    {"D_o", "meta_to_bayes"}, {"D_s", "meta_to_bayes"}, {"D_o", "bayes_to_meta"}, {"D_s", "bayes_to_meta"}};
+
+std::string label_of(const std::pair<std::string, std::string>& d, bool latex) {
+  const bool to_bayes = d.second == "meta_to_bayes";
+  if (latex)
+    return "$" + d.first.substr(0, 1) + "_" + d.first.substr(2) + "^{" +
+           (to_bayes ? "M \\rightarrow B" : "B \\rightarrow M") + "}$";
+  return d.first + (to_bayes ? " M→B" : " B→M");
+}
+
+struct RunData {
+  std::string name, group, kind;
+  uint64_t seed = 0;
+  bool evaluated = false;
+  json eval;
+  std::map<std::string, json> extra_evals;  // eval task label -> eval json
+  json sms;                                 // null if not analysed
+  std::vector<double> curve_steps, curve_return;
+  double train_seconds = kNaN;
+};
+
+struct Summary {
+  RunningStats s;
+  std::vector<double> values;
+  void add(double v) {
+    if (std::isfinite(v)) s.add(v), values.push_back(v);
+  }
+};
+
+std::string pm(const Summary& x, int digits, double scale = 1.0) {
+  if (x.s.count() == 0) return "–";
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%.*f ± %.*f", digits, x.s.mean() * scale, digits, x.s.stddev() * scale);
+  return buf;
+}
+
+json stats_json(const Summary& x) {
+  return {{"n", x.s.count()},
+          {"mean", x.s.count() ? json(x.s.mean()) : json()},
+          {"std", x.s.count() ? json(x.s.stddev()) : json()},
+          {"values", x.values}};
+}
+
+// metrics.csv: the env_steps and charts/episode_return columns, and the last wall_s.
+void read_curve(const fs::path& csv, RunData& r) {
+  std::ifstream in(csv);
+  std::string line;
+  if (!std::getline(in, line)) return;
+  std::vector<std::string> cols;
+  std::stringstream hs(line);
+  for (std::string c; std::getline(hs, c, ',');) cols.push_back(c);
+  const auto col = [&](const std::string& name) {
+    const auto it = std::find(cols.begin(), cols.end(), name);
+    return it == cols.end() ? -1 : static_cast<int>(it - cols.begin());
+  };
+  const int steps = col("env_steps"), ret = col("charts/episode_return"), wall = col("wall_s");
+  if (steps < 0 || ret < 0) throw Error(csv.string() + ": lacks env_steps or charts/episode_return");
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) v.push_back(std::strtod(c.c_str(), nullptr));
+    if (static_cast<int>(v.size()) != static_cast<int>(cols.size())) continue;
+    r.curve_steps.push_back(v[static_cast<size_t>(steps)]);
+    r.curve_return.push_back(v[static_cast<size_t>(ret)]);
+    if (wall >= 0) r.train_seconds = v[static_cast<size_t>(wall)];
+  }
+}
+
+std::vector<std::string> kinds_in(const std::vector<RunData>& runs) {
+  std::vector<std::string> out;
+  for (const auto& k : kKindOrder)
+    if (std::any_of(runs.begin(), runs.end(), [&](const RunData& r) { return r.kind == k; })) out.push_back(k);
+  for (const auto& r : runs)
+    if (std::find(out.begin(), out.end(), r.kind) == out.end()) out.push_back(r.kind);
+  return out;
+}
+
+double sms_value(const json& sms, const std::string& ckpt, const std::string& layer,
+                 const std::pair<std::string, std::string>& d) {
+  if (sms.is_null()) return kNaN;
+  const json* node = &sms;
+  for (const std::string& k : {std::string("checkpoints"), ckpt, layer, d.second, d.first}) {
+    if (!node->is_object() || !node->contains(k)) return kNaN;
+    node = &(*node)[k];
+  }
+  return node->is_number() ? node->get<double>() : kNaN;
+}
+
+std::string fmt_num(double v, int digits) {
+  if (!std::isfinite(v)) return "–";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+}  // namespace
+
+SweepReport write_sweep_report(const fs::path& sweep_dir, const fs::path& out_dir) {
+  const SweepSpec spec = load_sweep_dir(sweep_dir);
+  std::vector<RunData> runs;
+  std::vector<std::string> missing, groups;
+  for (const SweepRun& run : spec.runs) {
+    const fs::path dir = run_dir_of(sweep_dir, run);
+    RunData r;
+    r.name = run.name;
+    for (const auto& axis : spec.axis_names) {
+      if (axis == "seed" || axis == "agent" || axis == "agent.kind") continue;
+      const json& v = run.axes.at(axis);
+      const std::string text = v.is_string() ? v.get<std::string>() : v.dump();
+      const bool key_axis = axis.find('.') != std::string::npos || axis == "task" || axis == "threads";
+      r.group += (r.group.empty() ? "" : " ") + (key_axis ? axis.substr(axis.rfind('.') + 1) + "=" + text : text);
+    }
+    if (!fs::exists(dir / "eval.json")) {
+      missing.push_back(run.name);
+      continue;
+    }
+    const json config = load_json_file((dir / "config.json").string());
+    r.kind = config.at("agent").at("kind").get<std::string>();
+    r.seed = config.at("seed").get<uint64_t>();
+    r.eval = load_json_file((dir / "eval.json").string());
+    if (r.group.empty()) r.group = r.eval.at("task").get<std::string>();
+    for (const auto& [label, task] : spec.eval_tasks) {
+      const fs::path f = dir / eval_file_name("final", task);
+      if (fs::exists(f)) r.extra_evals[label] = load_json_file(f.string());
+    }
+    if (fs::exists(dir / "analysis" / "sms.json")) r.sms = load_json_file((dir / "analysis" / "sms.json").string());
+    read_curve(dir / "metrics.csv", r);
+    r.evaluated = true;
+    if (std::find(groups.begin(), groups.end(), r.group) == groups.end()) groups.push_back(r.group);
+    runs.push_back(std::move(r));
+  }
+  if (runs.empty()) throw Error("report: no run of the sweep in " + sweep_dir.string() + " has been evaluated yet");
+  const std::vector<std::string> kinds = kinds_in(runs);
+  auto select = [&](const std::string& group, const std::string& kind) {
+    std::vector<const RunData*> out;
+    for (const auto& r : runs)
+      if (r.group == group && r.kind == kind) out.push_back(&r);
+    return out;
+  };
+
+  SweepReport rep;
+  json& sum = rep.summary;
+  sum["sweep"] = spec.name;
+  sum["runs"] = spec.runs.size();
+  sum["evaluated"] = runs.size();
+  sum["missing"] = missing;
+  std::ostringstream md, tex;
+  md << "# Sweep `" << spec.name << "`\n\n" << runs.size() << " of " << spec.runs.size() << " runs evaluated";
+  if (!missing.empty()) md << " (not yet: " << missing.size() << ")";
+  md << ". Mean ± std over seeds.\n\n";
+
+  // ---- returns ----
+  md << "## Returns (final checkpoint, sampled policy)\n\n"
+     << "| variant | agent | seeds | return | Bayes-optimal | random | normalized score | solved | train s |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
+  sum["returns"] = json::array();
+  for (const auto& g : groups)
+    for (const auto& k : kinds) {
+      const auto sel = select(g, k);
+      if (sel.empty()) continue;
+      Summary ret, bayes, random, norm, secs;
+      int solved = 0, judged = 0;
+      for (const RunData* r : sel) {
+        ret.add(r->eval.at("return_mean").get<double>());
+        bayes.add(r->eval.at("bayes_return").get<double>());
+        random.add(r->eval.at("random_return").get<double>());
+        norm.add(r->eval.at("normalized_score").get<double>());
+        secs.add(r->train_seconds);
+        if (r->eval.contains("solved") && r->eval["solved"].is_boolean())
+          ++judged, solved += r->eval["solved"].get<bool>();
+      }
+      const std::string solved_text = judged ? std::to_string(solved) + "/" + std::to_string(judged) : "–";
+      md << "| " << g << " | " << k << " | " << sel.size() << " | " << pm(ret, 2) << " | " << pm(bayes, 2) << " | "
+         << pm(random, 2) << " | " << pm(norm, 3) << " | " << solved_text << " | " << fmt_num(secs.s.mean(), 1)
+         << " |\n";
+      sum["returns"].push_back({{"variant", g},
+                                {"agent", k},
+                                {"return", stats_json(ret)},
+                                {"bayes_return", stats_json(bayes)},
+                                {"random_return", stats_json(random)},
+                                {"normalized_score", stats_json(norm)},
+                                {"solved", solved},
+                                {"judged", judged},
+                                {"train_seconds", stats_json(secs)}});
+    }
+
+  // ---- further evaluations (e.g. zero-shot generalization) ----
+  if (!spec.eval_tasks.empty()) {
+    md << "\n## Evaluations on other tasks\n\n| variant | agent | evaluated on | seeds | return | Bayes-optimal | "
+          "normalized score |\n"
+       << "|---|---|---|---|---|---|---|\n";
+    sum["other_tasks"] = json::array();
+    for (const auto& [label, task] : spec.eval_tasks)
+      for (const auto& g : groups)
+        for (const auto& k : kinds) {
+          Summary ret, bayes, norm;
+          for (const RunData* r : select(g, k)) {
+            const auto it = r->extra_evals.find(label);
+            if (it == r->extra_evals.end()) continue;
+            ret.add(it->second.at("return_mean").get<double>());
+            bayes.add(it->second.at("bayes_return").get<double>());
+            norm.add(it->second.at("normalized_score").get<double>());
+          }
+          if (ret.s.count() == 0) continue;
+          md << "| " << g << " | " << k << " | `" << task << "` | " << ret.s.count() << " | " << pm(ret, 2) << " | "
+             << pm(bayes, 2) << " | " << pm(norm, 3) << " |\n";
+          sum["other_tasks"].push_back({{"variant", g},
+                                        {"agent", k},
+                                        {"task", task},
+                                        {"label", label},
+                                        {"return", stats_json(ret)},
+                                        {"bayes_return", stats_json(bayes)},
+                                        {"normalized_score", stats_json(norm)}});
+        }
+  }
+
+  // ---- SMS tables, the paper's layout ----
+  const bool any_sms = std::any_of(runs.begin(), runs.end(), [](const RunData& r) { return !r.sms.is_null(); });
+  if (any_sms) {
+    md << "\n## State machine simulation (units of 1e-2)\n\n"
+       << "Final checkpoints. **Bold**: the trained model's dissimilarity is lower than its untrained model's "
+          "(Welch's t-test, p < 0.05) and not significantly higher than the best trained kind's in that row "
+          "(p ≥ 0.05 against it, or it is the best).\n";
+    tex << "% metarl report: SMS tables of sweep " << spec.name << " (units of 1e-2; bold as in report.md)\n";
+    sum["sms"] = json::array();
+    for (const auto& g : groups) {
+      std::vector<std::string> ks;
+      for (const auto& k : kinds)
+        for (const RunData* r : select(g, k))
+          if (!r->sms.is_null() && std::find(ks.begin(), ks.end(), k) == ks.end()) ks.push_back(k);
+      if (ks.empty()) continue;
+      md << "\n### " << g << "\n\n| |";
+      for (const auto& layer : kLayers)
+        for (const auto& k : ks) md << " " << k << " " << layer << " |";
+      md << "\n|---|";
+      for (size_t i = 0; i < ks.size() * kLayers.size(); ++i) md << "---|";
+      md << "\n";
+      tex << "\\begin{tabular}{l" << std::string(ks.size() * 2, 'c') << "}\n\\toprule\n\\multicolumn{"
+          << ks.size() * 2 + 1 << "}{c}{\\textbf{" << g << "} (unit: 1e-2)} \\\\\n";
+      for (const auto& layer : kLayers) {
+        (void)layer;
+        for (const auto& k : ks)
+          tex << " & "
+              << (k == "rl2"          ? "RL\\textsuperscript{2}"
+                  : k == "predictive" ? "ours"
+                  : k == "no_kl"      ? "no KL"
+                  : k == "joint_rl"   ? "joint RL"
+                                      : k);
+      }
+      tex << " \\\\\n & \\multicolumn{" << ks.size() << "}{c}{Bottleneck} & \\multicolumn{" << ks.size()
+          << "}{c}{Recurrent} \\\\\n";
+      for (const auto& d : kDissimilarities) {
+        md << "| " << label_of(d, false) << " |";
+        tex << label_of(d, true);
+        for (const auto& layer : kLayers) {
+          std::vector<Summary> trained(ks.size()), untrained(ks.size());
+          for (size_t i = 0; i < ks.size(); ++i)
+            for (const RunData* r : select(g, ks[i])) {
+              trained[i].add(sms_value(r->sms, "final", layer, d));
+              untrained[i].add(sms_value(r->sms, "untrained", layer, d));
+            }
+          size_t best = 0;
+          for (size_t i = 1; i < ks.size(); ++i)
+            if (trained[i].s.count() && (!trained[best].s.count() || trained[i].s.mean() < trained[best].s.mean()))
+              best = i;
+          for (size_t i = 0; i < ks.size(); ++i) {
+            const WelchResult vs_untrained = welch_t_test(trained[i].values, untrained[i].values);
+            const WelchResult vs_best = welch_t_test(trained[i].values, trained[best].values);
+            const bool better_than_untrained = trained[i].s.count() && untrained[i].s.count() &&
+                                               trained[i].s.mean() < untrained[i].s.mean() && vs_untrained.p < 0.05;
+            const bool near_best = i == best || !(vs_best.p < 0.05);
+            const bool bold = better_than_untrained && near_best;
+            const std::string cell = pm(trained[i], 2, 100.0);
+            md << " " << (bold ? "**" + cell + "**" : cell) << " |";
+            std::string tcell = cell;
+            const auto at = tcell.find(" ± ");
+            if (at != std::string::npos) tcell.replace(at, 4, "±");
+            tex << " & " << (bold ? "\\textbf{" + tcell + "}" : tcell);
+            sum["sms"].push_back({{"variant", g},
+                                  {"agent", ks[i]},
+                                  {"layer", layer},
+                                  {"measure", d.first},
+                                  {"direction", d.second},
+                                  {"trained", stats_json(trained[i])},
+                                  {"untrained", stats_json(untrained[i])},
+                                  {"p_vs_untrained", vs_untrained.p},
+                                  {"p_vs_best", i == best ? json() : json(vs_best.p)},
+                                  {"bold", bold}});
+          }
+        }
+        md << "\n";
+        tex << " \\\\\n";
+      }
+      // The untrained models, for reference.
+      md << "| *untrained models* |" << [&] {
+        std::string cells;
+        for (size_t i = 0; i < ks.size() * kLayers.size(); ++i) cells += " |";
+        return cells;
+      }() << "\n";
+      for (const auto& d : kDissimilarities) {
+        md << "| " << label_of(d, false) << " |";
+        for (const auto& layer : kLayers)
+          for (const auto& k : ks) {
+            Summary u;
+            for (const RunData* r : select(g, k)) u.add(sms_value(r->sms, "untrained", layer, d));
+            md << " " << pm(u, 2, 100.0) << " |";
+          }
+        md << "\n";
+      }
+      tex << "\\bottomrule\n\\end{tabular}\n\n";
+    }
+
+    // ---- pooled view: each kind's dissimilarity over the predictive model's mean bottleneck one ----
+    if (std::find(kinds.begin(), kinds.end(), "predictive") != kinds.end()) {
+      md << "\n## Pooled SMS view (SPEC §4.6)\n\nEach final-checkpoint dissimilarity divided by the predictive "
+            "model's mean bottleneck dissimilarity of the same measure and variant, pooled over variants and "
+            "seeds.\n\n| kind |";
+      std::vector<std::string> bars;
+      for (const auto& layer : kLayers)
+        for (const auto& d : kDissimilarities) {
+          md << " " << label_of(d, false) << " " << layer << " |";
+          bars.push_back(label_of(d, false) + "\n" + layer);
+        }
+      md << "\n|---|" << [&] {
+        std::string s;
+        for (size_t i = 0; i < bars.size(); ++i) s += "---|";
+        return s;
+      }() << "\n";
+      BarChart chart;
+      chart.title = "SMS dissimilarities relative to the predictive bottleneck (" + spec.name + ")";
+      chart.y_label = "dissimilarity / predictive bottleneck mean";
+      chart.groups = bars;
+      sum["pooled"] = json::array();
+      for (const auto& k : kinds) {
+        std::vector<double> values, errors;
+        md << "| " << k << " |";
+        for (const auto& layer : kLayers)
+          for (const auto& d : kDissimilarities) {
+            Summary pooled;
+            for (const auto& g : groups) {
+              Summary ref;
+              for (const RunData* r : select(g, "predictive")) ref.add(sms_value(r->sms, "final", "bottleneck", d));
+              if (!ref.s.count() || !(ref.s.mean() > 0)) continue;
+              for (const RunData* r : select(g, k)) pooled.add(sms_value(r->sms, "final", layer, d) / ref.s.mean());
+            }
+            values.push_back(pooled.s.count() ? pooled.s.mean() : kNaN);
+            errors.push_back(pooled.s.count() ? pooled.s.stddev() : kNaN);
+            md << " " << pm(pooled, 2) << " |";
+            sum["pooled"].push_back({{"agent", k},
+                                     {"layer", layer},
+                                     {"measure", d.first},
+                                     {"direction", d.second},
+                                     {"relative", stats_json(pooled)}});
+          }
+        md << "\n";
+        chart.series.push_back(k);
+        chart.value.push_back(values);
+        chart.error.push_back(errors);
+      }
+      fs::create_directories(out_dir);
+      const fs::path f = out_dir / "sms_pooled.svg";
+      write_file_atomic(f, render_svg(chart));
+      rep.figures.push_back(f);
+      md << "\n![pooled SMS view](sms_pooled.svg)\n";
+    }
+  }
+
+  // ---- learning curves ----
+  md << "\n## Learning curves\n\nTraining return (sampled policy, mean of each logging interval) against env steps, "
+        "mean ± std over seeds; dashed: the Bayes-optimal and random returns of the final evaluations.\n\n";
+  fs::create_directories(out_dir);
+  for (const auto& g : groups) {
+    LineChart chart;
+    chart.title = g + " (" + spec.name + ")";
+    chart.x_label = "env steps";
+    chart.y_label = "episode return";
+    Summary bayes, random;
+    for (const auto& k : kinds) {
+      const auto sel = select(g, k);
+      if (sel.empty()) continue;
+      size_t rows = std::numeric_limits<size_t>::max();
+      for (const RunData* r : sel) rows = std::min(rows, r->curve_steps.size());
+      LineSeries s;
+      s.name = k + " (" + std::to_string(sel.size()) + " seeds)";
+      for (size_t i = 0; i < rows; ++i) {
+        RunningStats x, y;
+        for (const RunData* r : sel) x.add(r->curve_steps[i]), y.add(r->curve_return[i]);
+        s.x.push_back(x.mean());
+        s.mean.push_back(y.mean());
+        s.lo.push_back(y.mean() - y.stddev());
+        s.hi.push_back(y.mean() + y.stddev());
+      }
+      for (const RunData* r : sel)
+        bayes.add(r->eval.at("bayes_return").get<double>()), random.add(r->eval.at("random_return").get<double>());
+      chart.series.push_back(std::move(s));
+    }
+    chart.references = {{"Bayes-optimal", bayes.s.mean()}, {"random", random.s.mean()}};
+    std::string file = "curves_";
+    for (char c : g) file += std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' ? c : '_';
+    const fs::path f = out_dir / (file + ".svg");
+    write_file_atomic(f, render_svg(chart));
+    rep.figures.push_back(f);
+    md << "![" << g << "](" << f.filename().string() << ")\n";
+  }
+  if (!missing.empty()) {
+    md << "\nNot evaluated yet:";
+    for (const auto& m : missing) md << " `" << m << "`";
+    md << "\n";
+  }
+  rep.markdown = md.str();
+  rep.latex = tex.str();
+  write_file_atomic(out_dir / "report.md", rep.markdown);
+  write_file_atomic(out_dir / "report.json", sum.dump(2) + "\n");
+  if (any_sms) write_file_atomic(out_dir / "sms_tables.tex", rep.latex);
+  return rep;
+}
+
+}  // namespace metarl

@@ -1,0 +1,450 @@
+#include "sweep/sweep.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <spdlog/spdlog.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "metarl/core/error.h"
+#include "metarl/core/files.h"
+#include "metarl/core/system.h"
+#include "trainer/evaluation.h"
+#include "trainer/run_config.h"
+
+extern char** environ;
+
+namespace metarl {
+namespace fs = std::filesystem;
+
+namespace {
+constexpr int kSweepFormatVersion = 1;
+
+std::string safe_part(const std::string& s) {
+  std::string out;
+  for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_') ? c : '_';
+  return out;
+}
+
+std::string value_text(const json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
+
+// "{name}" placeholders of `text`, in order of appearance.
+std::vector<std::string> placeholders(const std::string& text) {
+  std::vector<std::string> out;
+  for (size_t open = text.find('{'); open != std::string::npos; open = text.find('{', open + 1)) {
+    const size_t close = text.find('}', open);
+    if (close == std::string::npos) break;
+    out.push_back(text.substr(open + 1, close - open - 1));
+  }
+  return out;
+}
+
+std::string substitute(std::string text, const std::map<std::string, std::string>& values) {
+  for (const auto& [k, v] : values) {
+    const std::string key = "{" + k + "}";
+    for (size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + v.size()))
+      text.replace(at, key.size(), v);
+  }
+  return text;
+}
+
+bool is_config_key(const std::string& name) { return run_config_schema().find(name) != nullptr; }
+
+template <typename T>
+T get_typed(const json& obj, const std::string& key, const std::string& where, const char* expected) {
+  try {
+    return obj.at(key).get<T>();
+  } catch (const json::exception&) {
+    throw Error(where + "." + key + ": expected " + expected);
+  }
+}
+
+void check_keys(const json& obj, const std::set<std::string>& known, const std::string& where) {
+  if (!obj.is_object()) throw Error(where + ": expected an object");
+  for (auto it = obj.begin(); it != obj.end(); ++it)
+    if (!known.count(it.key())) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw Error(where + ": unknown key '" + it.key() + "' (known: " + list + ")");
+    }
+}
+}  // namespace
+
+SweepSpec load_sweep_spec(const fs::path& spec_path) {
+  // load_json_file gives the syntax errors with their line; the ordered parse keeps the
+  // axes in the order written, which fixes run names and order.
+  (void)load_json_file(spec_path.string());
+  const nlohmann::ordered_json j = nlohmann::ordered_json::parse(read_file(spec_path, "sweep spec"));
+  const std::string where = "sweep spec " + spec_path.string();
+  if (!j.is_object()) throw Error(where + ": expected a JSON object");
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (!std::set<std::string>{"name", "config", "axes", "set", "eval", "analyse", "slurm", "comment"}.count(it.key()))
+      throw Error(where + ": unknown key '" + it.key() +
+                  "' (known: name, config, axes, set, eval, analyse, slurm, comment)");
+  SweepSpec spec;
+  spec.spec_path = spec_path;
+  if (!j.contains("name") || !j["name"].is_string() || j["name"].get<std::string>().empty() ||
+      safe_part(j["name"].get<std::string>()) != j["name"].get<std::string>())
+    throw Error(where + ": name: expected a non-empty string of letters, digits, '.', '-', '_'");
+  spec.name = j["name"].get<std::string>();
+  if (!j.contains("config") || !j["config"].is_string())
+    throw Error(where + ": config: expected a path template such as \"../{variant}/{agent}.json\"");
+  const std::string config_template = j["config"].get<std::string>();
+  if (!j.contains("axes") || !j["axes"].is_object() || j["axes"].empty())
+    throw Error(where + ": axes: expected an object of axis name -> non-empty list of values");
+
+  std::vector<std::pair<std::string, std::vector<json>>> axes;
+  for (auto it = j["axes"].begin(); it != j["axes"].end(); ++it) {
+    if (!it.value().is_array() || it.value().empty())
+      throw Error(where + ": axes." + it.key() + ": expected a non-empty list of values");
+    std::vector<json> values;
+    for (const auto& v : it.value()) values.push_back(json::parse(v.dump()));
+    const bool templated = config_template.find("{" + it.key() + "}") != std::string::npos;
+    if (!templated && !is_config_key(it.key()))
+      throw Error(where + ": axes." + it.key() + ": neither a config key (see docs/config.md) nor a {" + it.key() +
+                  "} placeholder of \"config\"");
+    if (templated && is_config_key(it.key()))
+      throw Error(where + ": axes." + it.key() + ": a config key cannot also be a placeholder of \"config\"");
+    spec.axis_names.push_back(it.key());
+    axes.emplace_back(it.key(), std::move(values));
+  }
+  for (const std::string& p : placeholders(config_template))
+    if (std::find(spec.axis_names.begin(), spec.axis_names.end(), p) == spec.axis_names.end())
+      throw Error(where + ": config: placeholder {" + p + "} is not an axis");
+
+  json set = json::object();
+  if (j.contains("set")) {
+    if (!j["set"].is_object()) throw Error(where + ": set: expected an object of config key -> value");
+    for (auto it = j["set"].begin(); it != j["set"].end(); ++it) {
+      if (!is_config_key(it.key()))
+        throw Error(where + ": set." + it.key() + ": not a config key (see docs/config.md)");
+      set[it.key()] = json::parse(it.value().dump());
+    }
+  }
+  if (j.contains("eval")) {
+    const json e = json::parse(j["eval"].dump());
+    check_keys(e, {"episodes", "tasks"}, where + ": eval");
+    if (e.contains("episodes")) {
+      if (!e["episodes"].is_number_integer() || e["episodes"].get<int64_t>() < 1)
+        throw Error(where + ": eval.episodes: expected an integer >= 1");
+      spec.eval_episodes = e["episodes"].get<int64_t>();
+    }
+    if (e.contains("tasks")) {
+      if (!e["tasks"].is_object()) throw Error(where + ": eval.tasks: expected an object of label -> task string");
+      for (auto it = e["tasks"].begin(); it != e["tasks"].end(); ++it) {
+        if (!it.value().is_string()) throw Error(where + ": eval.tasks." + it.key() + ": expected a task string");
+        spec.eval_tasks.emplace_back(it.key(), it.value().get<std::string>());
+      }
+    }
+  }
+  if (j.contains("analyse")) {
+    if (!j["analyse"].is_boolean()) throw Error(where + ": analyse: expected true or false");
+    spec.analyse = j["analyse"].get<bool>();
+  }
+  if (j.contains("slurm")) {
+    const json s = json::parse(j["slurm"].dump());
+    const std::string w = where + ": slurm";
+    check_keys(s, {"time", "mem", "partition", "cpus_per_task", "max_parallel", "extra"}, w);
+    if (s.contains("time")) spec.slurm.time = get_typed<std::string>(s, "time", w, "a string such as \"04:00:00\"");
+    if (s.contains("mem")) spec.slurm.mem = get_typed<std::string>(s, "mem", w, "a string such as \"4G\"");
+    if (s.contains("partition")) spec.slurm.partition = get_typed<std::string>(s, "partition", w, "a string");
+    if (s.contains("cpus_per_task")) spec.slurm.cpus_per_task = get_typed<int>(s, "cpus_per_task", w, "an integer");
+    if (s.contains("max_parallel")) spec.slurm.max_parallel = get_typed<int>(s, "max_parallel", w, "an integer");
+    if (s.contains("extra")) spec.slurm.extra = get_typed<std::vector<std::string>>(s, "extra", w, "a list of strings");
+    if (spec.slurm.cpus_per_task < 1 || spec.slurm.max_parallel < 0)
+      throw Error(w + ": cpus_per_task must be >= 1 and max_parallel >= 0");
+  }
+
+  // The cartesian product, the last axis varying fastest.
+  std::vector<size_t> index(axes.size(), 0);
+  std::set<std::string> names;
+  for (bool more = true; more;) {
+    SweepRun run;
+    std::map<std::string, std::string> values;
+    std::vector<std::string> parts;
+    run.axes = json::object();
+    for (size_t a = 0; a < axes.size(); ++a) {
+      const auto& [name, vals] = axes[a];
+      const json& v = vals[index[a]];
+      run.axes[name] = v;
+      values[name] = value_text(v);
+      const std::string last = name.substr(name.rfind('.') + 1);
+      parts.push_back(safe_part(is_config_key(name) ? last + value_text(v) : value_text(v)));
+    }
+    for (size_t i = 0; i < parts.size(); ++i) run.name += (i ? "-" : "") + parts[i];
+    if (!names.insert(run.name).second)
+      throw Error(where + ": two runs are both named '" + run.name + "' (repeated axis values?)");
+    const fs::path base = spec_path.parent_path() / substitute(config_template, values);
+    run.base = base.lexically_normal().string();
+    const std::string run_where = where + ", run " + run.name;
+    if (!fs::exists(base)) throw Error(run_where + ": config file " + run.base + " does not exist");
+    run.config = load_json_file(run.base);
+    try {
+      for (auto it = set.begin(); it != set.end(); ++it) {
+        json v = it.value();
+        if (v.is_string()) v = substitute(v.get<std::string>(), values);
+        run_config_schema().apply_override(run.config, it.key() + "=" + v.dump());
+      }
+      for (size_t a = 0; a < axes.size(); ++a)
+        if (is_config_key(axes[a].first))
+          run_config_schema().apply_override(run.config, axes[a].first + "=" + axes[a].second[index[a]].dump());
+      (void)RunConfig::from_json(run.config, run_where);  // every run's config is valid before any starts
+    } catch (const Error& e) {
+      throw Error(std::string(e.what()).find(run_where) == 0 ? std::string(e.what()) : run_where + ": " + e.what());
+    }
+    spec.runs.push_back(std::move(run));
+    more = false;
+    for (size_t a = axes.size(); a-- > 0;) {
+      if (++index[a] < axes[a].second.size()) {
+        more = true;
+        break;
+      }
+      index[a] = 0;
+    }
+  }
+  return spec;
+}
+
+json sweep_to_json(const SweepSpec& spec) {
+  json j;
+  j["format_version"] = kSweepFormatVersion;
+  j["name"] = spec.name;
+  j["spec"] = spec.spec_path.string();
+  j["axes"] = spec.axis_names;
+  j["eval"] = {{"episodes", spec.eval_episodes}, {"tasks", json::array()}};
+  for (const auto& [label, task] : spec.eval_tasks) j["eval"]["tasks"].push_back({label, task});
+  j["analyse"] = spec.analyse;
+  j["slurm"] = {{"time", spec.slurm.time},
+                {"mem", spec.slurm.mem},
+                {"partition", spec.slurm.partition},
+                {"cpus_per_task", spec.slurm.cpus_per_task},
+                {"max_parallel", spec.slurm.max_parallel},
+                {"extra", spec.slurm.extra}};
+  j["runs"] = json::array();
+  for (const auto& r : spec.runs)
+    j["runs"].push_back({{"name", r.name}, {"axes", r.axes}, {"base", r.base}, {"config", r.config}});
+  return j;
+}
+
+SweepSpec sweep_from_json(const json& j, const std::string& source) {
+  try {
+    if (j.at("format_version").get<int>() != kSweepFormatVersion)
+      throw Error(source + ": sweep format version " + j.at("format_version").dump() + ", expected " +
+                  std::to_string(kSweepFormatVersion));
+    SweepSpec s;
+    s.name = j.at("name").get<std::string>();
+    s.spec_path = j.at("spec").get<std::string>();
+    s.axis_names = j.at("axes").get<std::vector<std::string>>();
+    s.eval_episodes = j.at("eval").at("episodes").get<int64_t>();
+    for (const auto& t : j.at("eval").at("tasks"))
+      s.eval_tasks.emplace_back(t.at(0).get<std::string>(), t.at(1).get<std::string>());
+    s.analyse = j.at("analyse").get<bool>();
+    const json& sl = j.at("slurm");
+    s.slurm.time = sl.at("time").get<std::string>();
+    s.slurm.mem = sl.at("mem").get<std::string>();
+    s.slurm.partition = sl.at("partition").get<std::string>();
+    s.slurm.cpus_per_task = sl.at("cpus_per_task").get<int>();
+    s.slurm.max_parallel = sl.at("max_parallel").get<int>();
+    s.slurm.extra = sl.at("extra").get<std::vector<std::string>>();
+    for (const auto& r : j.at("runs"))
+      s.runs.push_back(
+          {r.at("name").get<std::string>(), r.at("axes"), r.at("base").get<std::string>(), r.at("config")});
+    return s;
+  } catch (const json::exception& e) {
+    throw Error(source + ": not a sweep file (" + std::string(e.what()) + ")");
+  }
+}
+
+void prepare_sweep_dir(const SweepSpec& spec, const fs::path& sweep_dir) {
+  const fs::path file = sweep_dir / "sweep.json";
+  const json now = sweep_to_json(spec);
+  if (fs::exists(file)) {
+    const json before = load_json_file(file.string());
+    if (before.value("runs", json()) != now["runs"])
+      throw Error("sweep directory " + sweep_dir.string() +
+                  " holds another sweep (its runs or their configs differ from " + spec.spec_path.string() +
+                  "); choose another --out");
+  }
+  fs::create_directories(sweep_dir / "runs");
+  fs::create_directories(sweep_dir / "logs");
+  write_file_atomic(file, now.dump(2) + "\n");
+}
+
+SweepSpec load_sweep_dir(const fs::path& sweep_dir) {
+  const fs::path file = sweep_dir / "sweep.json";
+  if (!fs::exists(file)) throw Error("sweep directory " + sweep_dir.string() + ": no sweep.json (not a sweep?)");
+  return sweep_from_json(load_json_file(file.string()), file.string());
+}
+
+fs::path run_dir_of(const fs::path& sweep_dir, const SweepRun& run) { return sweep_dir / "runs" / run.name; }
+
+const char* status_name(RunStatus s) {
+  switch (s) {
+    case RunStatus::Pending:
+      return "pending";
+    case RunStatus::Partial:
+      return "partial";
+    case RunStatus::Trained:
+      return "trained";
+    case RunStatus::Done:
+      return "done";
+  }
+  return "?";
+}
+
+RunStatus run_status(const SweepSpec& spec, const fs::path& sweep_dir, const SweepRun& run) {
+  const fs::path dir = run_dir_of(sweep_dir, run);
+  if (!fs::exists(dir / "config.json")) return RunStatus::Pending;
+  if (!fs::exists(dir / "checkpoints" / "final.pt")) return RunStatus::Partial;
+  if (!fs::exists(dir / "eval.json")) return RunStatus::Trained;
+  for (const auto& [label, task] : spec.eval_tasks)
+    if (!fs::exists(dir / eval_file_name("final", task))) return RunStatus::Trained;
+  if (spec.analyse && !fs::exists(dir / "analysis" / "sms.json")) return RunStatus::Trained;
+  return RunStatus::Done;
+}
+
+PoolResult run_local(const SweepSpec& spec, const fs::path& sweep_dir, int jobs, const fs::path& metarl_binary) {
+  if (jobs < 1) throw Error("sweep: --jobs must be at least 1");
+  PoolResult result;
+  std::vector<size_t> todo;
+  for (size_t i = 0; i < spec.runs.size(); ++i) {
+    if (run_status(spec, sweep_dir, spec.runs[i]) == RunStatus::Done)
+      ++result.skipped;
+    else
+      todo.push_back(i);
+  }
+  spdlog::info("sweep {}: {} runs, {} done already, {} to run with {} worker(s)", spec.name, spec.runs.size(),
+               result.skipped, todo.size(), jobs);
+  install_stop_handlers();
+  std::map<pid_t, size_t> running;
+  size_t next = 0;
+  bool forwarded = false;
+  while (next < todo.size() || !running.empty()) {
+    // Start workers while there is room and no stop was asked for.
+    while (!stop_requested().load() && next < todo.size() && static_cast<int>(running.size()) < jobs) {
+      const SweepRun& run = spec.runs[todo[next]];
+      const std::string log = (sweep_dir / "logs" / (run.name + ".log")).string();
+      const std::string bin = metarl_binary.string(), dir = sweep_dir.string(), index = std::to_string(todo[next]);
+      std::array<char*, 7> argv = {const_cast<char*>(bin.c_str()),
+                                   const_cast<char*>("sweep-run"),
+                                   const_cast<char*>("--sweep"),
+                                   const_cast<char*>(dir.c_str()),
+                                   const_cast<char*>("--index"),
+                                   const_cast<char*>(index.c_str()),
+                                   nullptr};
+      posix_spawn_file_actions_t actions;
+      posix_spawn_file_actions_init(&actions);
+      posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+      posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+      posix_spawnattr_t attr;
+      posix_spawnattr_init(&attr);
+      // Its own process group: a Ctrl-C reaches the sweep only, which then stops each worker
+      // exactly once (a second signal would end a worker before its checkpoint).
+      posix_spawnattr_setpgroup(&attr, 0);
+      posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+      pid_t pid = 0;
+      const int rc = posix_spawn(&pid, bin.c_str(), &actions, &attr, argv.data(), environ);
+      posix_spawn_file_actions_destroy(&actions);
+      posix_spawnattr_destroy(&attr);
+      if (rc != 0) throw Error("sweep: cannot start " + bin + ": " + std::strerror(rc));
+      spdlog::info("start {} ({}/{}), log {}", run.name, next + 1, todo.size(), log);
+      running[pid] = todo[next++];
+    }
+    if (stop_requested().load() && !forwarded) {
+      spdlog::info("sweep: stopping {} worker(s); they checkpoint, and running the sweep again resumes them",
+                   running.size());
+      for (const auto& [pid, idx] : running) ::kill(pid, SIGTERM);
+      forwarded = true;
+    }
+    if (running.empty()) break;
+    int status = 0;
+    const pid_t done = ::waitpid(-1, &status, 0);
+    if (done < 0) {
+      if (errno == EINTR) continue;
+      throw Error(std::string("sweep: waitpid: ") + std::strerror(errno));
+    }
+    auto it = running.find(done);
+    if (it == running.end()) continue;
+    const SweepRun& run = spec.runs[it->second];
+    running.erase(it);
+    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    if (code == 0) {
+      ++result.finished;
+      spdlog::info("done {} ({} finished, {} running)", run.name, result.finished, running.size());
+    } else if (forwarded && (code == 128 + SIGTERM || code == 128 + SIGINT)) {
+      ++result.interrupted;
+      spdlog::info("stopped {} (checkpointed)", run.name);
+    } else {
+      ++result.failed;
+      spdlog::error("failed {} (exit status {}); see {}", run.name, code,
+                    (sweep_dir / "logs" / (run.name + ".log")).string());
+    }
+  }
+  return result;
+}
+
+std::string slurm_script(const SweepSpec& spec, const fs::path& sweep_dir, const fs::path& metarl_binary,
+                         const std::vector<int>& indices) {
+  if (indices.empty()) throw Error("sweep: no runs to submit");
+  const fs::path dir = fs::absolute(sweep_dir).lexically_normal();
+  std::string array;
+  for (size_t i = 0; i < indices.size(); ++i) array += (i ? "," : "") + std::to_string(indices[i]);
+  if (spec.slurm.max_parallel > 0) array += "%" + std::to_string(spec.slurm.max_parallel);
+  std::string s = "#!/bin/bash\n";
+  s += "# metarl sweep '" + spec.name + "': one array task per run (the index into sweep.json's runs).\n";
+  s += "# Written by `metarl sweep --backend slurm`; a preempted or requeued task resumes its run.\n";
+  s += "#SBATCH --job-name=metarl-" + spec.name + "\n";
+  s += "#SBATCH --array=" + array + "\n";
+  s += "#SBATCH --cpus-per-task=" + std::to_string(spec.slurm.cpus_per_task) + "\n";
+  s += "#SBATCH --mem=" + spec.slurm.mem + "\n";
+  s += "#SBATCH --time=" + spec.slurm.time + "\n";
+  if (!spec.slurm.partition.empty()) s += "#SBATCH --partition=" + spec.slurm.partition + "\n";
+  s += "#SBATCH --output=" + (dir / "logs" / "slurm-%A_%a.out").string() + "\n";
+  s += "#SBATCH --open-mode=append\n";
+  s += "#SBATCH --requeue\n";
+  for (const auto& e : spec.slurm.extra) s += "#SBATCH " + e + "\n";
+  s += "set -euo pipefail\n";
+  // exec: the worker itself receives Slurm's SIGTERM (preemption, time limit) and checkpoints.
+  s += "exec " + fs::absolute(metarl_binary).lexically_normal().string() + " sweep-run --sweep " + dir.string() +
+       " --index \"$SLURM_ARRAY_TASK_ID\"\n";
+  return s;
+}
+
+namespace {
+// Runs a shell command; returns its output (stdout and stderr) without the trailing newline.
+std::string run_command(const std::string& cmd, int* status) {
+  FILE* pipe = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (!pipe) throw Error("sweep: cannot run `" + cmd + "`: " + std::string(std::strerror(errno)));
+  std::string out;
+  std::array<char, 512> buf{};
+  while (std::fgets(buf.data(), buf.size(), pipe)) out += buf.data();
+  const int raw = ::pclose(pipe);
+  *status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out;
+}
+}  // namespace
+
+std::string submit_slurm(const fs::path& script, bool wait) {
+  const std::string cmd = "sbatch --parsable '" + script.string() + "'";
+  int status = 0;
+  std::string job = run_command(cmd, &status);
+  if (status != 0) throw Error("sweep: `" + cmd + "` failed (exit status " + std::to_string(status) + "): " + job);
+  job = job.substr(0, job.find(';'));  // "<id>;<cluster>" on multi-cluster setups
+  // Polled here rather than with `sbatch --wait`, whose polling interval grows to half a minute.
+  while (wait) {
+    const std::string q = run_command("squeue -h -j " + job + " -o %i", &status);
+    if (status != 0) throw Error("sweep: squeue failed while waiting for job " + job + ": " + q);
+    if (q.empty()) break;
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+  }
+  return job;
+}
+
+}  // namespace metarl

@@ -1,0 +1,203 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "metarl/core/error.h"
+#include "metarl/core/files.h"
+#include "report/welch.h"
+#include "sweep/report.h"
+#include "sweep/sweep.h"
+
+namespace metarl {
+namespace fs = std::filesystem;
+
+namespace {
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("metarl_test_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// A spec file in `dir` whose config template points at the project's configs.
+fs::path write_spec(const fs::path& dir, const std::string& body) {
+  const fs::path p = dir / "spec.json";
+  std::ofstream(p) << body;
+  return p;
+}
+
+const std::string kConfigs = std::string(METARL_SOURCE_DIR) + "/configs";
+}  // namespace
+
+TEST(Welch, IncompleteBetaAndStudentTMatchClosedForms) {
+  EXPECT_NEAR(regularized_incomplete_beta(0.5, 3.0, 3.0), 0.5, 1e-12);   // symmetric
+  EXPECT_NEAR(regularized_incomplete_beta(0.3, 1.0, 1.0), 0.3, 1e-12);   // uniform
+  EXPECT_NEAR(regularized_incomplete_beta(0.3, 2.0, 1.0), 0.09, 1e-12);  // x^2
+  // One degree of freedom is the Cauchy distribution: P(|T| >= 1) = 1/2.
+  EXPECT_NEAR(student_t_two_sided(1.0, 1.0), 0.5, 1e-12);
+  // Two: P(|T| >= t) = 1 - t / sqrt(2 + t^2).
+  EXPECT_NEAR(student_t_two_sided(2.0, 2.0), 1.0 - 2.0 / std::sqrt(6.0), 1e-12);
+  EXPECT_NEAR(student_t_two_sided(-2.0, 2.0), 1.0 - 2.0 / std::sqrt(6.0), 1e-12);
+  // Large df approaches the normal: P(|Z| >= 1.959964) = 0.05.
+  EXPECT_NEAR(student_t_two_sided(1.959964, 1e7), 0.05, 1e-5);
+  EXPECT_NEAR(student_t_two_sided(0.0, 5.0), 1.0, 1e-12);
+}
+
+TEST(Welch, StatisticAndDegreesOfFreedomByHand) {
+  // a: mean 2.5, var 5/3; b: mean 5, var 20/3 (n = 4 each). se^2 = 5/12 + 5/3 = 25/12.
+  const WelchResult r = welch_t_test({1, 2, 3, 4}, {2, 4, 6, 8});
+  EXPECT_NEAR(r.t, -2.5 / std::sqrt(25.0 / 12.0), 1e-12);
+  const double va = 5.0 / 12.0, vb = 5.0 / 3.0;
+  EXPECT_NEAR(r.df, (va + vb) * (va + vb) / (va * va / 3 + vb * vb / 3), 1e-12);
+  EXPECT_NEAR(r.p, student_t_two_sided(r.t, r.df), 1e-15);
+  EXPECT_GT(r.p, 0.1);
+  EXPECT_LT(r.p, 0.2);
+  EXPECT_LT(welch_t_test({1.0, 1.1, 0.9, 1.05}, {2.0, 2.1, 1.9, 2.05}).p, 1e-4);
+  EXPECT_TRUE(std::isnan(welch_t_test({1.0}, {2.0, 3.0}).p));  // one seed: no test
+}
+
+TEST(Sweep, ExpandsTheCartesianProductWithNamesAndValues) {
+  const fs::path dir = fresh_dir("spec");
+  const fs::path p = write_spec(dir, R"J({"name": "grid", "config": ")J" + kConfigs + R"J(/{variant}/{agent}.json",
+      "axes": {"variant": ["tiger_s08", "bandit"], "agent": ["rl2", "predictive"], "seed": [3, 4],
+               "agent.bottleneck": [8]},
+      "set": {"train.updates": 7}, "eval": {"episodes": 100, "tasks": {"acc": "tiger(accuracy=0.9)"}},
+      "slurm": {"time": "00:05:00", "max_parallel": 2}})J");
+  const SweepSpec s = load_sweep_spec(p);
+  ASSERT_EQ(s.runs.size(), 8u);
+  EXPECT_EQ(s.runs[0].name, "tiger_s08-rl2-seed3-bottleneck8");
+  EXPECT_EQ(s.runs[1].name, "tiger_s08-rl2-seed4-bottleneck8");  // the last axis varies fastest
+  EXPECT_EQ(s.runs[7].name, "bandit-predictive-seed4-bottleneck8");
+  EXPECT_EQ(s.runs[7].config["seed"], 4);
+  EXPECT_EQ(s.runs[7].config["train"]["updates"], 7);
+  EXPECT_EQ(s.runs[7].config["agent"]["bottleneck"], 8);
+  EXPECT_EQ(s.runs[7].config["agent"]["kind"], "predictive");  // from the base file
+  EXPECT_EQ(s.runs[7].config["task"], "bandit");
+  EXPECT_EQ(s.eval_episodes, 100);
+  ASSERT_EQ(s.eval_tasks.size(), 1u);
+  // sweep.json round-trips, and a second prepare of the same sweep is accepted.
+  const SweepSpec back = sweep_from_json(sweep_to_json(s), "test");
+  EXPECT_EQ(sweep_to_json(back), sweep_to_json(s));
+  prepare_sweep_dir(s, dir / "out");
+  EXPECT_NO_THROW(prepare_sweep_dir(s, dir / "out"));
+  EXPECT_EQ(run_status(s, dir / "out", s.runs[0]), RunStatus::Pending);
+  // The Slurm script: one array task per index given, throttled, and the worker exec'd.
+  const std::string script = slurm_script(s, dir / "out", "/usr/bin/metarl", {0, 5});
+  EXPECT_NE(script.find("#SBATCH --array=0,5%2\n"), std::string::npos) << script;
+  EXPECT_NE(script.find("#SBATCH --time=00:05:00\n"), std::string::npos);
+  EXPECT_NE(script.find("#SBATCH --requeue\n"), std::string::npos);
+  EXPECT_NE(script.find("exec /usr/bin/metarl sweep-run --sweep "), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(Sweep, ChangedSpecIsRefusedForAnExistingSweepDirectory) {
+  const fs::path dir = fresh_dir("spec_changed");
+  const std::string head =
+      R"J({"name": "g", "config": ")J" + kConfigs + R"J(/tiger_s08/rl2.json", "axes": {"seed": [1, 2]},)J";
+  const SweepSpec a = load_sweep_spec(write_spec(dir, head + R"J( "set": {"train.updates": 5}})J"));
+  prepare_sweep_dir(a, dir / "out");
+  const SweepSpec b = load_sweep_spec(write_spec(dir, head + R"J( "set": {"train.updates": 6}})J"));
+  EXPECT_THROW(prepare_sweep_dir(b, dir / "out"), Error);
+  fs::remove_all(dir);
+}
+
+TEST(Sweep, BadSpecsNameTheFileAndKey) {
+  const fs::path dir = fresh_dir("spec_bad");
+  const std::string cfg = kConfigs + "/{variant}/rl2.json";
+  auto message = [&](const std::string& body) {
+    try {
+      load_sweep_spec(write_spec(dir, body));
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string m1 =
+      message(R"J({"name": "x", "config": ")J" + cfg + R"J(", "axes": {"variant": ["tiger_s08"]}, "sett": {}})J");
+  EXPECT_NE(m1.find("spec.json"), std::string::npos) << m1;
+  EXPECT_NE(m1.find("unknown key 'sett'"), std::string::npos) << m1;
+  const std::string m2 =
+      message(R"J({"name": "x", "config": ")J" + cfg + R"J(", "axes": {"variant": ["tiger_s08"], "colour": [1]}})J");
+  EXPECT_NE(m2.find("axes.colour"), std::string::npos) << m2;
+  const std::string m3 = message(R"J({"name": "x", "config": ")J" + cfg + R"J(", "axes": {"variant": ["nosuch"]}})J");
+  EXPECT_NE(m3.find("does not exist"), std::string::npos) << m3;
+  const std::string m4 = message(R"J({"name": "x", "config": ")J" + cfg +
+                                 R"J(", "axes": {"variant": ["tiger_s08"]}, "set": {"train.updates": -3}})J");
+  EXPECT_NE(m4.find("run tiger_s08"), std::string::npos) << m4;
+  EXPECT_NE(m4.find("train.updates"), std::string::npos) << m4;
+  const std::string m5 = message(R"J({"name": "x", "config": ")J" + cfg + R"J(", "axes": {"variant": []}})J");
+  EXPECT_NE(m5.find("non-empty list"), std::string::npos) << m5;
+  const std::string m6 =
+      message(R"J({"name": "x y", "config": ")J" + cfg + R"J(", "axes": {"variant": ["tiger_s08"]}})J");
+  EXPECT_NE(m6.find("name"), std::string::npos) << m6;
+  fs::remove_all(dir);
+}
+
+// A sweep directory written by hand, with numbers whose aggregates are known.
+TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
+  const fs::path dir = fresh_dir("report");
+  const SweepSpec spec = load_sweep_spec(write_spec(dir, R"J({"name": "syn", "config": ")J" + kConfigs +
+                                                             R"J(/tiger_s08/{agent}.json",
+      "axes": {"agent": ["rl2", "predictive"], "seed": [1, 2, 3]}})J"));
+  const fs::path sweep = dir / "out";
+  prepare_sweep_dir(spec, sweep);
+  // Returns: rl2 1, 2, 3; predictive 2, 3, 4. SMS D_s M->B (bottleneck): predictive trained
+  // ~0.01 against ~0.5 untrained (bold); rl2 trained ~0.2 (worse than predictive: not bold).
+  for (const SweepRun& run : spec.runs) {
+    const fs::path r = run_dir_of(sweep, run);
+    fs::create_directories(r / "analysis");
+    const std::string kind = run.axes["agent"];
+    const int seed = run.axes["seed"];
+    const double ret = (kind == "rl2" ? 0.0 : 1.0) + seed;
+    write_file_atomic(r / "config.json", json({{"agent", {{"kind", kind}}}, {"seed", seed}}).dump());
+    write_file_atomic(r / "eval.json", json({{"task", "tiger_s08"},
+                                             {"return_mean", ret},
+                                             {"bayes_return", 5.0},
+                                             {"random_return", 0.0},
+                                             {"normalized_score", ret / 5.0},
+                                             {"solved", ret >= 3.0}})
+                                           .dump());
+    write_file_atomic(r / "metrics.csv", "update,env_steps,wall_s,charts/episode_return\n10,100,1.5," +
+                                             std::to_string(ret - 1) + "\n20,200,3.0," + std::to_string(ret) + "\n");
+    json sms;
+    const double trained = kind == "rl2" ? 0.2 + 0.01 * seed : 0.01 + 0.001 * seed;
+    for (const char* layer : {"bottleneck", "recurrent"})
+      for (const char* dir_name : {"meta_to_bayes", "bayes_to_meta"}) {
+        sms["checkpoints"]["final"][layer][dir_name] = {{"D_s", trained}, {"D_o", 0.1}};
+        sms["checkpoints"]["untrained"][layer][dir_name] = {{"D_s", 0.5 + 0.01 * seed}, {"D_o", 0.1}};
+      }
+    write_file_atomic(r / "analysis" / "sms.json", sms.dump());
+  }
+  const SweepReport rep = write_sweep_report(sweep, sweep / "report");
+  const json& returns = rep.summary["returns"];
+  ASSERT_EQ(returns.size(), 2u);
+  EXPECT_EQ(returns[0]["agent"], "rl2");
+  EXPECT_NEAR(returns[0]["return"]["mean"].get<double>(), 2.0, 1e-12);
+  EXPECT_NEAR(returns[0]["return"]["std"].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(returns[1]["normalized_score"]["mean"].get<double>(), 0.6, 1e-12);
+  EXPECT_EQ(returns[0]["solved"], 1);  // rl2: only seed 3 reaches 3
+  EXPECT_EQ(returns[1]["solved"], 2);
+  EXPECT_NEAR(returns[0]["train_seconds"]["mean"].get<double>(), 3.0, 1e-12);
+  int checked = 0;
+  for (const auto& cell : rep.summary["sms"]) {
+    if (cell["measure"] != "D_s" || cell["layer"] != "bottleneck" || cell["direction"] != "meta_to_bayes") continue;
+    ++checked;
+    EXPECT_EQ(cell["bold"].get<bool>(), cell["agent"] == "predictive") << cell.dump();
+  }
+  EXPECT_EQ(checked, 2);
+  for (const auto& cell : rep.summary["sms"])
+    if (cell["measure"] == "D_o") EXPECT_FALSE(cell["bold"].get<bool>());  // equal to untrained: not bold
+  // Pooled: predictive's bottleneck relative to itself has mean exactly 1.
+  for (const auto& p : rep.summary["pooled"])
+    if (p["agent"] == "predictive" && p["layer"] == "bottleneck")
+      EXPECT_NEAR(p["relative"]["mean"].get<double>(), 1.0, 1e-12);
+  EXPECT_NE(rep.markdown.find("**1.20 ± 0.10**"), std::string::npos) << rep.markdown;  // predictive D_s M→B
+  EXPECT_NE(rep.latex.find("\\textbf{1.20±0.10}"), std::string::npos) << rep.latex;
+  for (const char* f : {"report.md", "report.json", "sms_tables.tex", "sms_pooled.svg", "curves_tiger_s08.svg"})
+    EXPECT_TRUE(fs::exists(sweep / "report" / f)) << f;
+  fs::remove_all(dir);
+}
+
+}  // namespace metarl
