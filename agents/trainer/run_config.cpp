@@ -21,10 +21,14 @@ ConfigField integer(std::string path, int64_t def, double lo, double hi, std::st
   f.max = hi;
   return f;
 }
+
 ConfigField choice(std::string path, std::string def, std::vector<std::string> choices, std::string help) {
   ConfigField f{std::move(path), FieldType::String, def, std::move(help)};
   f.choices = std::move(choices);
   return f;
+}
+ConfigField string_field(std::string path, std::string def, std::string help) {
+  return choice(std::move(path), std::move(def), {}, std::move(help));
 }
 }  // namespace
 
@@ -54,6 +58,10 @@ const ConfigSchema& run_config_schema() {
       integer("train.log_interval", 20, 1, 1.0e12, "Updates per row of metrics.csv (and per progress log line)."),
       integer("train.checkpoint_interval", 1000, 0, 1.0e12,
               "Write checkpoints/update_<N>.pt every this many updates; 0 writes only untrained.pt and final.pt."),
+      string_field("train.init_checkpoint", "",
+                   "Start from this checkpoint's model weights (fresh optimizers and counters), e.g. to continue "
+                   "training on another task (transfer); a path, relative to the working directory. Empty: initial "
+                   "weights from the seed."),
       num("a2c.entropy_coef", 0.01, 0, kInf, "Entropy bonus beta_e (paper Tiger: 0.3)."),
       num("a2c.entropy_coef_final", -1, -1, kInf,
           "Entropy coefficient reached by linear annealing at the last update; -1 keeps a2c.entropy_coef constant."),
@@ -140,6 +148,7 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   if (c.lr_final < 0) c.lr_final = c.lr;
   c.log_interval = t.at("log_interval").get<int64_t>();
   c.checkpoint_interval = t.at("checkpoint_interval").get<int64_t>();
+  c.init_checkpoint = t.at("init_checkpoint").get<std::string>();
   const json& g = r.at("a2c");
   c.entropy_coef = g.at("entropy_coef").get<double>();
   c.value_coef = g.at("value_coef").get<double>();

@@ -26,6 +26,7 @@ struct RunConfig {
   int num_envs = 0;
   double lr = 0, lr_final = 0, adam_eps = 0;  // lr_final: resolved (= lr when not annealed)
   int64_t log_interval = 0, checkpoint_interval = 0;
+  std::string init_checkpoint;  // empty: initial weights from the seed
   // a2c
   double entropy_coef = 0, entropy_coef_final = 0, value_coef = 0, max_grad_norm = 0, reward_scale = 1;
   bool bootstrap_truncation = true;

@@ -224,6 +224,16 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
     summary.resumed_from = state.update;
     log->info("resumed from {} at update {} ({} env steps)", resume_from.string(), state.update, state.env_steps);
   } else {
+    if (!config.init_checkpoint.empty()) {
+      // Transfer: the weights of another run; the optimizers, counters and streams start afresh.
+      const fs::path from = config.init_checkpoint;
+      if (!fs::exists(from))
+        throw Error(config.source + ": key 'train.init_checkpoint': " + from.string() + " does not exist");
+      const TrainingState other = load_checkpoint(from, *net, {});
+      policy_flat.repack();
+      if (vae_flat) vae_flat->repack();
+      log->info("initial weights from {} (update {} of its run)", from.string(), other.update);
+    }
     checkpoint("untrained.pt");
   }
 

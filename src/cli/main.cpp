@@ -144,9 +144,11 @@ int main(int argc, char** argv) {
 
   auto* report = app.add_subcommand(
       "report", "Aggregate a sweep over seeds: return and SMS tables (Markdown, LaTeX), learning curves (SVG)");
-  std::string report_sweep, report_out;
-  report->add_option("--sweep", report_sweep, "Sweep directory")->required();
-  report->add_option("--out", report_out, "Where the tables and figures go (default SWEEP/report)");
+  std::vector<std::string> report_sweeps;
+  std::string report_out;
+  report->add_option("--sweep", report_sweeps, "Sweep directory (repeatable: several sweeps in one report)")
+      ->required();
+  report->add_option("--out", report_out, "Where the tables and figures go (default SWEEP/report for one sweep)");
 
   auto* config = app.add_subcommand("config", "Print the config schema: defaults as JSON, or the key table");
   bool markdown = false;
@@ -301,8 +303,11 @@ int main(int argc, char** argv) {
         if (r.failed > 0) return 1;
       }
     } else if (*report) {
-      const fs::path out = report_out.empty() ? fs::path(report_sweep) / "report" : fs::path(report_out);
-      const metarl::SweepReport r = metarl::write_sweep_report(report_sweep, out);
+      if (report_out.empty() && report_sweeps.size() > 1)
+        throw metarl::Error("report: give --out DIR for a report over several sweeps");
+      const fs::path out = report_out.empty() ? fs::path(report_sweeps[0]) / "report" : fs::path(report_out);
+      const metarl::SweepReport r =
+          metarl::write_sweep_report(std::vector<fs::path>(report_sweeps.begin(), report_sweeps.end()), out);
       std::cout << r.markdown;
       spdlog::info("wrote {} (report.md, report.json{}, {} figures)", out.string(),
                    r.latex.empty() ? "" : ", sms_tables.tex", r.figures.size());

@@ -120,41 +120,52 @@ std::string fmt_num(double v, int digits) {
 }
 }  // namespace
 
-SweepReport write_sweep_report(const fs::path& sweep_dir, const fs::path& out_dir) {
-  const SweepSpec spec = load_sweep_dir(sweep_dir);
+SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs::path& out_dir) {
+  if (sweep_dirs.empty()) throw Error("report: no sweep directory given");
   std::vector<RunData> runs;
   std::vector<std::string> missing, groups;
-  for (const SweepRun& run : spec.runs) {
-    const fs::path dir = run_dir_of(sweep_dir, run);
-    RunData r;
-    r.name = run.name;
-    for (const auto& axis : spec.axis_names) {
-      if (axis == "seed" || axis == "agent" || axis == "agent.kind") continue;
-      const json& v = run.axes.at(axis);
-      const std::string text = v.is_string() ? v.get<std::string>() : v.dump();
-      const bool key_axis = axis.find('.') != std::string::npos || axis == "task" || axis == "threads";
-      r.group += (r.group.empty() ? "" : " ") + (key_axis ? axis.substr(axis.rfind('.') + 1) + "=" + text : text);
+  std::string name;
+  size_t total_runs = 0;
+  std::vector<std::pair<std::string, std::string>> eval_tasks;  // over all the sweeps
+  for (const fs::path& sweep_dir : sweep_dirs) {
+    const SweepSpec spec = load_sweep_dir(sweep_dir);
+    name += (name.empty() ? "" : " + ") + spec.name;
+    total_runs += spec.runs.size();
+    for (const auto& t : spec.eval_tasks)
+      if (std::find(eval_tasks.begin(), eval_tasks.end(), t) == eval_tasks.end()) eval_tasks.push_back(t);
+    for (const SweepRun& run : spec.runs) {
+      const fs::path dir = run_dir_of(sweep_dir, run);
+      RunData r;
+      r.name = run.name;
+      for (const auto& axis : spec.axis_names) {
+        if (axis == "seed" || axis == "agent" || axis == "agent.kind") continue;
+        const json& v = run.axes.at(axis);
+        const std::string text = v.is_string() ? v.get<std::string>() : v.dump();
+        const bool key_axis = axis.find('.') != std::string::npos || axis == "task" || axis == "threads";
+        r.group += (r.group.empty() ? "" : " ") + (key_axis ? axis.substr(axis.rfind('.') + 1) + "=" + text : text);
+      }
+      if (!fs::exists(dir / "eval.json")) {
+        missing.push_back(run.name);
+        continue;
+      }
+      const json config = load_json_file((dir / "config.json").string());
+      r.kind = config.at("agent").at("kind").get<std::string>();
+      if (sweep_dirs.size() > 1) r.kind += " [" + spec.name + "]";
+      r.seed = config.at("seed").get<uint64_t>();
+      r.eval = load_json_file((dir / "eval.json").string());
+      if (r.group.empty()) r.group = r.eval.at("task").get<std::string>();
+      for (const auto& [label, task] : spec.eval_tasks) {
+        const fs::path f = dir / eval_file_name("final", task);
+        if (fs::exists(f)) r.extra_evals[label] = load_json_file(f.string());
+      }
+      if (fs::exists(dir / "analysis" / "sms.json")) r.sms = load_json_file((dir / "analysis" / "sms.json").string());
+      read_curve(dir / "metrics.csv", r);
+      r.evaluated = true;
+      if (std::find(groups.begin(), groups.end(), r.group) == groups.end()) groups.push_back(r.group);
+      runs.push_back(std::move(r));
     }
-    if (!fs::exists(dir / "eval.json")) {
-      missing.push_back(run.name);
-      continue;
-    }
-    const json config = load_json_file((dir / "config.json").string());
-    r.kind = config.at("agent").at("kind").get<std::string>();
-    r.seed = config.at("seed").get<uint64_t>();
-    r.eval = load_json_file((dir / "eval.json").string());
-    if (r.group.empty()) r.group = r.eval.at("task").get<std::string>();
-    for (const auto& [label, task] : spec.eval_tasks) {
-      const fs::path f = dir / eval_file_name("final", task);
-      if (fs::exists(f)) r.extra_evals[label] = load_json_file(f.string());
-    }
-    if (fs::exists(dir / "analysis" / "sms.json")) r.sms = load_json_file((dir / "analysis" / "sms.json").string());
-    read_curve(dir / "metrics.csv", r);
-    r.evaluated = true;
-    if (std::find(groups.begin(), groups.end(), r.group) == groups.end()) groups.push_back(r.group);
-    runs.push_back(std::move(r));
   }
-  if (runs.empty()) throw Error("report: no run of the sweep in " + sweep_dir.string() + " has been evaluated yet");
+  if (runs.empty()) throw Error("report: no run of " + name + " has been evaluated yet");
   const std::vector<std::string> kinds = kinds_in(runs);
   auto select = [&](const std::string& group, const std::string& kind) {
     std::vector<const RunData*> out;
@@ -165,12 +176,12 @@ SweepReport write_sweep_report(const fs::path& sweep_dir, const fs::path& out_di
 
   SweepReport rep;
   json& sum = rep.summary;
-  sum["sweep"] = spec.name;
-  sum["runs"] = spec.runs.size();
+  sum["sweep"] = name;
+  sum["runs"] = total_runs;
   sum["evaluated"] = runs.size();
   sum["missing"] = missing;
   std::ostringstream md, tex;
-  md << "# Sweep `" << spec.name << "`\n\n" << runs.size() << " of " << spec.runs.size() << " runs evaluated";
+  md << "# Sweep `" << name << "`\n\n" << runs.size() << " of " << total_runs << " runs evaluated";
   if (!missing.empty()) md << " (not yet: " << missing.size() << ")";
   md << ". Mean ± std over seeds.\n\n";
 
@@ -210,12 +221,12 @@ SweepReport write_sweep_report(const fs::path& sweep_dir, const fs::path& out_di
     }
 
   // ---- further evaluations (e.g. zero-shot generalization) ----
-  if (!spec.eval_tasks.empty()) {
+  if (!eval_tasks.empty()) {
     md << "\n## Evaluations on other tasks\n\n| variant | agent | evaluated on | seeds | return | Bayes-optimal | "
           "normalized score |\n"
        << "|---|---|---|---|---|---|---|\n";
     sum["other_tasks"] = json::array();
-    for (const auto& [label, task] : spec.eval_tasks)
+    for (const auto& [label, task] : eval_tasks)
       for (const auto& g : groups)
         for (const auto& k : kinds) {
           Summary ret, bayes, norm;
@@ -246,7 +257,7 @@ SweepReport write_sweep_report(const fs::path& sweep_dir, const fs::path& out_di
        << "Final checkpoints. **Bold**: the trained model's dissimilarity is lower than its untrained model's "
           "(Welch's t-test, p < 0.05) and not significantly higher than the best trained kind's in that row "
           "(p ≥ 0.05 against it, or it is the best).\n";
-    tex << "% metarl report: SMS tables of sweep " << spec.name << " (units of 1e-2; bold as in report.md)\n";
+    tex << "% metarl report: SMS tables of sweep " << name << " (units of 1e-2; bold as in report.md)\n";
     sum["sms"] = json::array();
     for (const auto& g : groups) {
       std::vector<std::string> ks;
@@ -352,7 +363,7 @@ SweepReport write_sweep_report(const fs::path& sweep_dir, const fs::path& out_di
         return s;
       }() << "\n";
       BarChart chart;
-      chart.title = "SMS dissimilarities relative to the predictive bottleneck (" + spec.name + ")";
+      chart.title = "SMS dissimilarities relative to the predictive bottleneck (" + name + ")";
       chart.y_label = "dissimilarity / predictive bottleneck mean";
       chart.groups = bars;
       sum["pooled"] = json::array();
@@ -396,7 +407,7 @@ SweepReport write_sweep_report(const fs::path& sweep_dir, const fs::path& out_di
   fs::create_directories(out_dir);
   for (const auto& g : groups) {
     LineChart chart;
-    chart.title = g + " (" + spec.name + ")";
+    chart.title = g + " (" + name + ")";
     chart.x_label = "env steps";
     chart.y_label = "episode return";
     Summary bayes, random;

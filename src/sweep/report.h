@@ -4,6 +4,7 @@
 // SPEC §4.6 with Welch's t-test) and figures (learning curves, the pooled SMS view).
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "metarl/core/config.h"
 
@@ -16,8 +17,12 @@ struct SweepReport {
   std::vector<std::filesystem::path> figures;
 };
 
-// Reads the sweep's runs (runs without eval.json are listed as missing) and writes
-// report.json, report.md, sms_tables.tex and the SVG figures into `out_dir`.
-SweepReport write_sweep_report(const std::filesystem::path& sweep_dir, const std::filesystem::path& out_dir);
+// Reads the sweeps' runs (runs without eval.json are listed as missing) and writes
+// report.json, report.md, sms_tables.tex and the SVG figures into `out_dir`. Runs are
+// grouped by their non-seed axes and agent kind; with several sweeps the kind is labelled
+// with its sweep ("predictive [oracle_transfer]"), so e.g. a transfer sweep and its
+// from-scratch control share tables and learning-curve charts.
+SweepReport write_sweep_report(const std::vector<std::filesystem::path>& sweep_dirs,
+                               const std::filesystem::path& out_dir);
 
 }  // namespace metarl

@@ -149,6 +149,36 @@ TEST(Training, ResumeRefusesAnotherConfigOrAnEmptyDirectory) {
   fs::remove_all(a);
 }
 
+TEST(Training, InitCheckpointStartsFromAnotherRunsWeights) {
+  const fs::path a = fresh_dir("init_from"), b = fresh_dir("init_to");
+  RunConfig first = small_config(1);
+  first.updates = 20;
+  train(first, a);
+  json user = first.resolved;
+  user["train"]["init_checkpoint"] = (a / "checkpoints" / "final.pt").string();
+  user["task"] = "tiger_s07";  // another task of the same shape: transfer
+  const RunConfig second = RunConfig::from_json(user, "test");
+  train(second, b);
+  const auto task = make_task(second.task);
+  RecurrentAgent start = make_agent(second, task->spec());
+  const TrainingState st = load_checkpoint(b / "checkpoints" / "untrained.pt", *start, {});
+  EXPECT_EQ(st.update, 0);  // counters start afresh
+  const auto from = final_parameters(a, first);
+  const auto params = start->parameters();
+  ASSERT_EQ(from.size(), params.size());
+  for (size_t i = 0; i < from.size(); ++i) EXPECT_TRUE(torch::equal(from[i], params[i])) << "parameter " << i;
+  user["train"]["init_checkpoint"] = (a / "nosuch.pt").string();
+  try {
+    train(RunConfig::from_json(user, "cfg.json"), fresh_dir("init_missing"));
+    FAIL() << "a missing init checkpoint was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("train.init_checkpoint"), std::string::npos) << e.what();
+  }
+  fs::remove_all(a);
+  fs::remove_all(b);
+  fs::remove_all(fresh_dir("init_missing"));
+}
+
 TEST(Training, EvalOfFinalCheckpointIsReproducibleAndComplete) {
   const fs::path a = fresh_dir("eval");
   train(small_config(2), a);

@@ -170,7 +170,7 @@ TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
       }
     write_file_atomic(r / "analysis" / "sms.json", sms.dump());
   }
-  const SweepReport rep = write_sweep_report(sweep, sweep / "report");
+  const SweepReport rep = write_sweep_report({sweep}, sweep / "report");
   const json& returns = rep.summary["returns"];
   ASSERT_EQ(returns.size(), 2u);
   EXPECT_EQ(returns[0]["agent"], "rl2");
@@ -200,4 +200,17 @@ TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
   fs::remove_all(dir);
 }
 
+}  // namespace metarl
+
+namespace metarl {
+TEST(Sweep, EveryShippedExperimentExpands) {
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(kConfigs + "/experiments")) {
+    if (e.path().extension() != ".json") continue;
+    ++files;
+    const SweepSpec s = load_sweep_spec(e.path());
+    EXPECT_GE(s.runs.size(), 10u) << e.path();  // >= 5 seeds of >= 2 agent kinds
+  }
+  EXPECT_GE(files, 7);
+}
 }  // namespace metarl
