@@ -56,6 +56,10 @@ struct Summary {
 std::string pm(const Summary& x, int digits, double scale = 1.0) {
   if (x.s.count() == 0) return "–";
   char buf[96];
+  if (x.s.count() == 1) {  // one seed: no spread to show
+    std::snprintf(buf, sizeof buf, "%.*f", digits, x.s.mean() * scale);
+    return buf;
+  }
   std::snprintf(buf, sizeof buf, "%.*f ± %.*f", digits, x.s.mean() * scale, digits, x.s.stddev() * scale);
   return buf;
 }
