@@ -131,9 +131,14 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
   std::string name;
   size_t total_runs = 0;
   std::vector<std::pair<std::string, std::string>> eval_tasks;  // over all the sweeps
+  std::vector<std::string> labels;  // each sweep's label: its name, or its directory if names repeat
   for (const fs::path& sweep_dir : sweep_dirs) {
     const SweepSpec spec = load_sweep_dir(sweep_dir);
-    name += (name.empty() ? "" : " + ") + spec.name;
+    std::string label = spec.name;
+    if (std::find(labels.begin(), labels.end(), label) != labels.end())
+      label = fs::absolute(sweep_dir).lexically_normal().string();
+    labels.push_back(label);
+    name += (name.empty() ? "" : " + ") + label;
     total_runs += spec.runs.size();
     for (const auto& t : spec.eval_tasks)
       if (std::find(eval_tasks.begin(), eval_tasks.end(), t) == eval_tasks.end()) eval_tasks.push_back(t);
@@ -154,7 +159,7 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
       }
       const json config = load_json_file((dir / "config.json").string());
       r.kind = config.at("agent").at("kind").get<std::string>();
-      if (sweep_dirs.size() > 1) r.kind += " [" + spec.name + "]";
+      if (sweep_dirs.size() > 1) r.kind += " [" + label + "]";
       r.seed = config.at("seed").get<uint64_t>();
       r.eval = load_json_file((dir / "eval.json").string());
       if (r.group.empty()) r.group = r.eval.at("task").get<std::string>();

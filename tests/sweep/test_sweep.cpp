@@ -197,6 +197,11 @@ TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
   EXPECT_NE(rep.latex.find("\\textbf{1.20±0.10}"), std::string::npos) << rep.latex;
   for (const char* f : {"report.md", "report.json", "sms_tables.tex", "sms_pooled.svg", "curves_tiger_s08.svg"})
     EXPECT_TRUE(fs::exists(sweep / "report" / f)) << f;
+  // Two sweeps in one report: each kind labelled by its sweep (a repeated name by its directory).
+  const SweepReport two = write_sweep_report({sweep, sweep}, dir / "two");
+  ASSERT_EQ(two.summary["returns"].size(), 4u);
+  EXPECT_EQ(two.summary["returns"][0]["agent"], "rl2 [syn]");
+  EXPECT_NE(two.summary["returns"][2]["agent"].get<std::string>().find(sweep.filename().string()), std::string::npos);
   fs::remove_all(dir);
 }
 
