@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cinttypes>
+#include <cstdio>
 #include <cstring>
 
 #include "a2c/a2c.h"
@@ -93,9 +95,15 @@ fs::path resume_checkpoint(const fs::path& run_dir) {
   if (fs::is_directory(dir)) {
     for (const auto& entry : fs::directory_iterator(dir)) {
       const std::string name = entry.path().filename().string();
-      const bool periodic = name.rfind("update_", 0) == 0 && entry.path().extension() == ".pt";
-      if (name != "resume.pt" && name != "untrained.pt" && !periodic) continue;
-      const int64_t u = checkpoint_update(entry.path());
+      // Periodic and untrained checkpoints carry their update in the name; only resume.pt's
+      // must be read from the file.
+      int64_t u = -1;
+      if (name == "resume.pt")
+        u = checkpoint_update(entry.path());
+      else if (name == "untrained.pt")
+        u = 0;
+      else if (entry.path().extension() != ".pt" || std::sscanf(name.c_str(), "update_%" SCNd64 ".pt", &u) != 1)
+        continue;
       if (u > best_update) best_update = u, best = entry.path();
     }
   }

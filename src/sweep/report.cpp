@@ -148,10 +148,7 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
       r.name = run.name;
       for (const auto& axis : spec.axis_names) {
         if (axis == "seed" || axis == "agent" || axis == "agent.kind") continue;
-        const json& v = run.axes.at(axis);
-        const std::string text = v.is_string() ? v.get<std::string>() : v.dump();
-        const bool key_axis = axis.find('.') != std::string::npos || axis == "task" || axis == "threads";
-        r.group += (r.group.empty() ? "" : " ") + (key_axis ? axis.substr(axis.rfind('.') + 1) + "=" + text : text);
+        r.group += (r.group.empty() ? "" : " ") + run_name_part(axis, run.axes.at(axis));
       }
       if (!fs::exists(dir / "eval.json")) {
         missing.push_back(run.name);

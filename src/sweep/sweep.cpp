@@ -174,8 +174,7 @@ SweepSpec load_sweep_spec(const fs::path& spec_path) {
       const json& v = vals[index[a]];
       run.axes[name] = v;
       values[name] = value_text(v);
-      const std::string last = name.substr(name.rfind('.') + 1);
-      parts.push_back(safe_part(is_config_key(name) ? last + value_text(v) : value_text(v)));
+      parts.push_back(run_name_part(name, v));
     }
     for (size_t i = 0; i < parts.size(); ++i) run.name += (i ? "-" : "") + parts[i];
     if (!names.insert(run.name).second)
@@ -209,6 +208,11 @@ SweepSpec load_sweep_spec(const fs::path& spec_path) {
     }
   }
   return spec;
+}
+
+std::string run_name_part(const std::string& axis, const json& value) {
+  const std::string last = axis.substr(axis.rfind('.') + 1);
+  return safe_part(is_config_key(axis) ? last + value_text(value) : value_text(value));
 }
 
 json sweep_to_json(const SweepSpec& spec) {
@@ -364,7 +368,13 @@ PoolResult run_local(const SweepSpec& spec, const fs::path& sweep_dir, int jobs,
     }
     if (running.empty()) break;
     int status = 0;
-    const pid_t done = ::waitpid(-1, &status, 0);
+    // Polled: a blocking waitpid is restarted after the stop signal's handler (SA_RESTART),
+    // so the stop would only be seen when some worker ends by itself.
+    const pid_t done = ::waitpid(-1, &status, WNOHANG);
+    if (done == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      continue;
+    }
     if (done < 0) {
       if (errno == EINTR) continue;
       throw Error(std::string("sweep: waitpid: ") + std::strerror(errno));

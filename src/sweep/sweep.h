@@ -48,6 +48,10 @@ SweepSpec sweep_from_json(const json& j, const std::string& source);
 void prepare_sweep_dir(const SweepSpec& spec, const std::filesystem::path& sweep_dir);
 SweepSpec load_sweep_dir(const std::filesystem::path& sweep_dir);
 
+// One axis's part of a run name: the value for a placeholder axis ("bandit"), the key's last
+// component and the value for a config-key axis ("seed3", "bottleneck16").
+std::string run_name_part(const std::string& axis, const json& value);
+
 std::filesystem::path run_dir_of(const std::filesystem::path& sweep_dir, const SweepRun& run);
 
 enum class RunStatus { Pending, Partial, Trained, Done };

@@ -188,11 +188,14 @@ TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
   }
   EXPECT_EQ(checked, 2);
   for (const auto& cell : rep.summary["sms"])
-    if (cell["measure"] == "D_o") EXPECT_FALSE(cell["bold"].get<bool>());  // equal to untrained: not bold
+    if (cell["measure"] == "D_o") {
+      EXPECT_FALSE(cell["bold"].get<bool>());  // equal to untrained: not bold
+    }
   // Pooled: predictive's bottleneck relative to itself has mean exactly 1.
   for (const auto& p : rep.summary["pooled"])
-    if (p["agent"] == "predictive" && p["layer"] == "bottleneck")
+    if (p["agent"] == "predictive" && p["layer"] == "bottleneck") {
       EXPECT_NEAR(p["relative"]["mean"].get<double>(), 1.0, 1e-12);
+    }
   EXPECT_NE(rep.markdown.find("**1.20 ± 0.10**"), std::string::npos) << rep.markdown;  // predictive D_s M→B
   EXPECT_NE(rep.latex.find("\\textbf{1.20±0.10}"), std::string::npos) << rep.latex;
   for (const char* f : {"report.md", "report.json", "sms_tables.tex", "sms_pooled.svg", "curves_tiger_s08.svg"})
