@@ -7,7 +7,8 @@ target_link_libraries(test_core PRIVATE metarl_envs GTest::gtest_main)
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)
 
 add_executable(test_envs envs/test_tiger.cpp envs/test_bandits.cpp envs/test_registry.cpp envs/test_vec_env.cpp
-                         envs/test_pomdp.cpp conformance/test_conformance.cpp analysis/test_pictures.cpp)
+                         envs/test_pomdp.cpp conformance/test_conformance.cpp analysis/test_pictures.cpp
+                         analysis/test_compare.cpp)
 target_link_libraries(test_envs PRIVATE metarl_analysis GTest::gtest_main)
 target_compile_definitions(test_envs PRIVATE METARL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_envs DISCOVERY_TIMEOUT 60)

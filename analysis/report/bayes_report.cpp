@@ -31,6 +31,7 @@ nlohmann::json bayes_report(const Task& task, int64_t episodes, uint64_t seed) {
                         {"mc_return_sem", mc.episode_return.sem()},
                         {"seconds", seconds}};
     s["info"] = solver->info();
+    if (const auto exact = solver->expected_episode_return()) s["expected_return"] = *exact;
     out["solvers"].push_back(s);
     if (!reference) reference = solver;
   }
@@ -66,6 +67,10 @@ std::string format_bayes_report(const nlohmann::json& report) {
                   s["mc_discounted_sem"].get<double>(), s["mc_return_mean"].get<double>(),
                   s["mc_return_sem"].get<double>(), s["seconds"].get<double>());
     ss << buf;
+    if (s.contains("expected_return")) {
+      std::snprintf(buf, sizeof buf, "  %-20s exact episode return %.4f\n", "", s["expected_return"].get<double>());
+      ss << buf;
+    }
     // Solvers that bound the value (the pomdp task's) say how tight the bounds are and how.
     const auto& info = s["info"];
     if (info.contains("lower_bound") && info.contains("upper_bound")) {

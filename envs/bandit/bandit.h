@@ -68,6 +68,9 @@ class BanditDPSolver final : public BayesSolver {
   std::string name() const override { return "finite_horizon_dp"; }
   void solve() override;
   double initial_value() const override { return value_.empty() ? 0.0 : value_[0]; }
+  std::optional<double> expected_episode_return() const override {
+    return value_.empty() ? std::nullopt : std::optional<double>(expected_return_);
+  }
   std::unique_ptr<BeliefFilter> make_filter() const override { return std::make_unique<BanditFilter>(); }
   int act(const Eigen::VectorXd& belief, int steps_to_go) const override;
   nlohmann::json info() const override;
@@ -77,8 +80,10 @@ class BanditDPSolver final : public BayesSolver {
  private:
   size_t index(int s1, int f1, int s2, int f2) const;
   double q(int s1, int f1, int s2, int f2, int arm) const;
+  int best_arm(int s1, int f1, int s2, int f2) const { return q(s1, f1, s2, f2, 1) > q(s1, f1, s2, f2, 0) ? 1 : 0; }
   BanditParams params_;
   std::vector<double> value_;
+  double expected_return_ = 0.0;  // undiscounted, of the policy act() plays
   size_t states_ = 0;
 };
 

@@ -53,13 +53,29 @@ void BanditDPSolver::solve() {
           value_[index(s1, f1, s2, f2)] = std::max(q(s1, f1, s2, f2, 0), q(s1, f1, s2, f2, 1));
           ++states_;
         }
+  // The undiscounted return of the same policy, by the same backward pass over counts: the
+  // solved criterion (SPEC §1.8) is on undiscounted episode returns.
+  std::vector<double> undiscounted(n * n * n * n, 0.0);
+  auto future = [&](int a, int b, int c, int d) { return a + b + c + d >= T ? 0.0 : undiscounted[index(a, b, c, d)]; };
+  for (int t = T - 1; t >= 0; --t)
+    for (int s1 = 0; s1 <= t; ++s1)
+      for (int f1 = 0; s1 + f1 <= t; ++f1)
+        for (int s2 = 0; s1 + f1 + s2 <= t; ++s2) {
+          const int f2 = t - s1 - f1 - s2;
+          const bool second = best_arm(s1, f1, s2, f2) == 1;
+          const double p = second ? (s2 + 1.0) / (s2 + f2 + 2.0) : (s1 + 1.0) / (s1 + f1 + 2.0);
+          const double win = second ? future(s1, f1, s2 + 1, f2) : future(s1 + 1, f1, s2, f2);
+          const double lose = second ? future(s1, f1, s2, f2 + 1) : future(s1, f1 + 1, s2, f2);
+          undiscounted[index(s1, f1, s2, f2)] = p * (1.0 + win) + (1.0 - p) * lose;
+        }
+  expected_return_ = undiscounted[0];
 }
 
 int BanditDPSolver::act(const Eigen::VectorXd& b, int /*steps_to_go*/) const {
   // The counts fix the steps to go (T minus pulls so far).
   const int s1 = static_cast<int>(b(1)), f1 = static_cast<int>(b(0) - b(1));
   const int s2 = static_cast<int>(b(3)), f2 = static_cast<int>(b(2) - b(3));
-  return q(s1, f1, s2, f2, 1) > q(s1, f1, s2, f2, 0) ? 1 : 0;
+  return best_arm(s1, f1, s2, f2);
 }
 
 nlohmann::json BanditDPSolver::info() const { return {{"horizon", params_.horizon}, {"states", states_}}; }

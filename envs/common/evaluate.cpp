@@ -11,6 +11,7 @@ void BayesSolver::act_continuous(const Eigen::VectorXd& /*belief*/, int /*steps_
 EvalStats evaluate(BatchPolicy& policy, const Task& task, int64_t episodes, int num_envs, uint64_t seed,
                    const std::string& stream, bool greedy) {
   EvalStats stats;
+  stats.returns.reserve(static_cast<size_t>(std::max<int64_t>(episodes, 0)));
   const int n = static_cast<int>(std::min<int64_t>(num_envs, std::max<int64_t>(episodes, 1)));
   VecEnv vec(task, n, seed, stream);
   ActionBatch actions = vec.make_actions();
@@ -25,6 +26,7 @@ EvalStats evaluate(BatchPolicy& policy, const Task& task, int64_t episodes, int 
     const int take = static_cast<int>(std::min<int64_t>(remaining, n));
     for (int i = 0; i < take; ++i) {
       stats.episode_return.add(vec.episode_return(i));
+      stats.returns.push_back(vec.episode_return(i));
       stats.discounted_return.add(vec.discounted_return(i));
       stats.episode_length.add(vec.episode_length(i));
     }

@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,10 @@ class BayesSolver {
   virtual void solve() = 0;
   // Discounted value at the initial belief with the task's full horizon to go.
   virtual double initial_value() const = 0;
+  // Expected undiscounted episode return of this solver's policy from the initial belief, for
+  // solvers that compute it exactly (none by default). An exact reference mean lets an
+  // evaluation turn the paired gap to Bayes into a precise estimate of the agent's return.
+  virtual std::optional<double> expected_episode_return() const { return std::nullopt; }
   virtual std::unique_ptr<BeliefFilter> make_filter() const = 0;
   virtual int act(const Eigen::VectorXd& belief, int steps_to_go) const = 0;
   // Box actions: writes spec.action.dim() values. Only tasks with box actions override it.

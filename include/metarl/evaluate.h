@@ -14,6 +14,10 @@ namespace metarl {
 
 struct EvalStats {
   RunningStats episode_return, discounted_return, episode_length;
+  // Every episode's return in the order played: two policies evaluated with the same seed,
+  // stream and num_envs start episode k from the same env stream, so their returns can be
+  // compared episode by episode (a paired difference, far less noisy than two means).
+  std::vector<double> returns;
 };
 
 // Plays `episodes` fresh episodes in batches of `num_envs`, env i of the batch stepping on

@@ -43,8 +43,13 @@ void print_eval(const json& r) {
               r["random_return_sem"].get<double>());
   std::printf("  normalized score          %9.4f ± %.4f\n", r["normalized_score"].get<double>(),
               r["normalized_score_sem"].get<double>());
-  std::printf("  gap to Bayes              %9.3f  (95%% CI %.3f .. %.3f)\n", r["gap_to_bayes"].get<double>(),
-              r["gap_to_bayes_ci95"][0].get<double>(), r["gap_to_bayes_ci95"][1].get<double>());
+  std::printf("  gap to Bayes              %9.3f  (95%% CI %.3f .. %.3f, %s)\n", r["gap_to_bayes"].get<double>(),
+              r["gap_to_bayes_ci95"][0].get<double>(), r["gap_to_bayes_ci95"][1].get<double>(),
+              r["gap_to_bayes_paired"].get<bool>() ? "paired by episode" : "unpaired");
+  if (r.contains("return_cv_mean"))
+    std::printf("  return, control variate   %9.3f ± %.3f  (exact Bayes return %.3f minus the paired gap)\n",
+                r["return_cv_mean"].get<double>(), r["return_cv_sem"].get<double>(),
+                r["bayes_expected_return"].get<double>());
   if (r["solved"].is_null())
     std::printf("  solved                    (no threshold for this task)\n");
   else

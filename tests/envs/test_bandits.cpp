@@ -7,6 +7,7 @@
 #include "cart/cart.h"
 #include "dynbandit/dynbandit.h"
 #include "metarl/core/error.h"
+#include "metarl/evaluate.h"
 #include "metarl/registry.h"
 #include "oracle/oracle.h"
 
@@ -59,6 +60,49 @@ TEST(Bandit, DPEqualsExpectimaxOnShortHorizons) {
     dp.solve();
     EXPECT_NEAR(dp.initial_value(), bandit_expectimax(0, 0, 0, 0, T), 1e-10) << T;
   }
+}
+
+namespace {
+// Undiscounted return of `dp`'s policy over the whole history tree: the action comes from the
+// solver's public act() on a filter fed the history, the outcome from the Beta integrals.
+double policy_return_by_tree(const BanditDPSolver& dp, const BanditFilter& filter, int steps) {
+  if (steps == 0) return 0.0;
+  const Eigen::VectorXd counts = filter.belief();  // (pulls 1, successes 1, pulls 2, successes 2)
+  const int arm = dp.act(counts, steps);
+  const int s = static_cast<int>(counts(2 * arm + 1)), f = static_cast<int>(counts(2 * arm)) - s;
+  const double p = predictive(s, f);
+  BanditFilter win = filter, lose = filter;
+  win.update(Action{arm}, nullptr, 1.0);
+  lose.update(Action{arm}, nullptr, 0.0);
+  return p * (1.0 + policy_return_by_tree(dp, win, steps - 1)) + (1 - p) * policy_return_by_tree(dp, lose, steps - 1);
+}
+}  // namespace
+
+TEST(Bandit, ExpectedEpisodeReturnOfThePolicyIsExact) {
+  // T = 2 by hand: the first pull (a tie, arm 1) succeeds with 1/2; then arm 1 is kept
+  // (mean 2/3) after a success and arm 2 (mean 1/2) taken after a failure: 1/2 + 1/3 + 1/4.
+  BanditDPSolver two(BanditParams{2});
+  EXPECT_FALSE(two.expected_episode_return().has_value());  // not solved yet
+  two.solve();
+  EXPECT_NEAR(*two.expected_episode_return(), 13.0 / 12.0, 1e-12);
+  for (int T = 1; T <= 8; ++T) {
+    BanditDPSolver dp(BanditParams{T});
+    dp.solve();
+    BanditFilter root;
+    root.reset();
+    EXPECT_NEAR(*dp.expected_episode_return(), policy_return_by_tree(dp, root, T), 1e-10) << T;
+  }
+  // T = 40, the `bandit` variant: Monte Carlo of the same policy agrees within 3 sem, and the
+  // exact return sits above the solved threshold (SPEC §1.8 asks for that).
+  auto task = make_task(nlohmann::json("bandit"));
+  auto solvers = task->make_solvers();
+  std::shared_ptr<BayesSolver> dp = std::move(solvers.front());
+  dp->solve();
+  BayesPolicy bayes(dp);
+  const EvalStats mc = evaluate(bayes, *task, 40000, 1000, 7, "eval", true);
+  const double exact = *dp->expected_episode_return();
+  EXPECT_NEAR(mc.episode_return.mean(), exact, 3 * mc.episode_return.sem());
+  EXPECT_GT(exact, *find_variant(*task)->solved_return);
 }
 
 TEST(Bandit, GittinsIndexMatchesPublishedTable) {

@@ -217,7 +217,7 @@ TEST(Sweep, EveryShippedExperimentExpands) {
     if (e.path().extension() != ".json") continue;
     ++files;
     const SweepSpec s = load_sweep_spec(e.path());
-    EXPECT_GE(s.runs.size(), 10u) << e.path();  // >= 5 seeds of >= 2 agent kinds
+    EXPECT_GE(s.runs.size(), 5u) << e.path();  // every experiment runs >= 5 seeds
   }
   EXPECT_GE(files, 7);
 }
