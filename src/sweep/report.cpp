@@ -193,17 +193,21 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
 
   // ---- returns ----
   md << "## Returns (final checkpoint, sampled policy)\n\n"
-     << "| variant | agent | seeds | return | Bayes-optimal | random | normalized score | solved | train s |\n"
-     << "|---|---|---|---|---|---|---|---|---|\n";
+     << "| variant | agent | seeds | return | gap to Bayes | return (control variate) | Bayes-optimal | random | "
+        "normalized score | solved | train s |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   sum["returns"] = json::array();
   for (const auto& g : groups)
     for (const auto& k : kinds) {
       const auto sel = select(g, k);
       if (sel.empty()) continue;
-      Summary ret, bayes, random, norm, secs;
+      Summary ret, gap, cv, bayes, random, norm, secs;
       int solved = 0, judged = 0;
       for (const RunData* r : sel) {
         ret.add(r->eval.at("return_mean").get<double>());
+        gap.add(r->eval.at("bayes_return").get<double>() - r->eval.at("return_mean").get<double>());
+        // Only where eval knew the exact Bayes return (the bandit): see compare_with_references.
+        if (r->eval.contains("return_cv_mean")) cv.add(r->eval["return_cv_mean"].get<double>());
         bayes.add(r->eval.at("bayes_return").get<double>());
         random.add(r->eval.at("random_return").get<double>());
         norm.add(r->eval.at("normalized_score").get<double>());
@@ -212,12 +216,15 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
           ++judged, solved += r->eval["solved"].get<bool>();
       }
       const std::string solved_text = judged ? std::to_string(solved) + "/" + std::to_string(judged) : "–";
-      md << "| " << g << " | " << k << " | " << sel.size() << " | " << pm(ret, 2) << " | " << pm(bayes, 2) << " | "
-         << pm(random, 2) << " | " << pm(norm, 3) << " | " << solved_text << " | " << fmt_num(secs.s.mean(), 1)
-         << " |\n";
+      const bool all_cv = cv.s.count() == static_cast<int64_t>(sel.size());
+      md << "| " << g << " | " << k << " | " << sel.size() << " | " << pm(ret, 2) << " | " << pm(gap, 3) << " | "
+         << (all_cv ? pm(cv, 3) : "–") << " | " << pm(bayes, 2) << " | " << pm(random, 2) << " | " << pm(norm, 3)
+         << " | " << solved_text << " | " << fmt_num(secs.s.mean(), 1) << " |\n";
       sum["returns"].push_back({{"variant", g},
                                 {"agent", k},
                                 {"return", stats_json(ret)},
+                                {"gap_to_bayes", stats_json(gap)},
+                                {"return_cv", all_cv ? stats_json(cv) : json(nullptr)},
                                 {"bayes_return", stats_json(bayes)},
                                 {"random_return", stats_json(random)},
                                 {"normalized_score", stats_json(norm)},

@@ -152,13 +152,10 @@ TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
     const int seed = run.axes["seed"];
     const double ret = (kind == "rl2" ? 0.0 : 1.0) + seed;
     write_file_atomic(r / "config.json", json({{"agent", {{"kind", kind}}}, {"seed", seed}}).dump());
-    write_file_atomic(r / "eval.json", json({{"task", "tiger_s08"},
-                                             {"return_mean", ret},
-                                             {"bayes_return", 5.0},
-                                             {"random_return", 0.0},
-                                             {"normalized_score", ret / 5.0},
-                                             {"solved", ret >= 3.0}})
-                                           .dump());
+    json eval = {{"task", "tiger_s08"},           {"return_mean", ret},  {"bayes_return", 5.0}, {"random_return", 0.0},
+                 {"normalized_score", ret / 5.0}, {"solved", ret >= 3.0}};
+    if (kind == "predictive") eval["return_cv_mean"] = ret + 0.5;  // as if the exact Bayes return were 5.5
+    write_file_atomic(r / "eval.json", eval.dump());
     write_file_atomic(r / "metrics.csv", "update,env_steps,wall_s,charts/episode_return\n10,100,1.5," +
                                              std::to_string(ret - 1) + "\n20,200,3.0," + std::to_string(ret) + "\n");
     json sms;
@@ -177,6 +174,10 @@ TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
   EXPECT_NEAR(returns[0]["return"]["mean"].get<double>(), 2.0, 1e-12);
   EXPECT_NEAR(returns[0]["return"]["std"].get<double>(), 1.0, 1e-12);
   EXPECT_NEAR(returns[1]["normalized_score"]["mean"].get<double>(), 0.6, 1e-12);
+  EXPECT_NEAR(returns[0]["gap_to_bayes"]["mean"].get<double>(), 3.0, 1e-12);  // 5 - 2
+  EXPECT_TRUE(returns[0]["return_cv"].is_null());                             // no exact Bayes return
+  EXPECT_NEAR(returns[1]["return_cv"]["mean"].get<double>(), 3.5, 1e-12);
+  EXPECT_NE(rep.markdown.find("| 3.00 ± 1.00 | 2.000 ± 1.000 | 3.500 ± 1.000 |"), std::string::npos) << rep.markdown;
   EXPECT_EQ(returns[0]["solved"], 1);  // rl2: only seed 3 reaches 3
   EXPECT_EQ(returns[1]["solved"], 2);
   EXPECT_NEAR(returns[0]["train_seconds"]["mean"].get<double>(), 3.0, 1e-12);
