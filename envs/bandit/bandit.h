@@ -80,6 +80,8 @@ class BanditDPSolver final : public BayesSolver {
  private:
   size_t index(int s1, int f1, int s2, int f2) const;
   double q(int s1, int f1, int s2, int f2, int arm) const;
+  // One Bellman backup of `arm` at these counts over a table of successor values (0 past T).
+  double backup(const std::vector<double>& table, double gamma, int s1, int f1, int s2, int f2, int arm) const;
   int best_arm(int s1, int f1, int s2, int f2) const { return q(s1, f1, s2, f2, 1) > q(s1, f1, s2, f2, 0) ? 1 : 0; }
   BanditParams params_;
   std::vector<double> value_;

@@ -32,11 +32,20 @@ double BanditDPSolver::value(int s1, int f1, int s2, int f2) const {
   return value_[index(s1, f1, s2, f2)];
 }
 
-double BanditDPSolver::q(int s1, int f1, int s2, int f2, int arm) const {
+double BanditDPSolver::backup(const std::vector<double>& table, double gamma, int s1, int f1, int s2, int f2,
+                              int arm) const {
+  auto at = [&](int a, int b, int c, int d) {
+    return a + b + c + d >= params_.horizon ? 0.0 : table[index(a, b, c, d)];
+  };
   const double p = arm == 0 ? (s1 + 1.0) / (s1 + f1 + 2.0) : (s2 + 1.0) / (s2 + f2 + 2.0);
-  const double win = arm == 0 ? value(s1 + 1, f1, s2, f2) : value(s1, f1, s2 + 1, f2);
-  const double lose = arm == 0 ? value(s1, f1 + 1, s2, f2) : value(s1, f1, s2, f2 + 1);
-  return p * (1.0 + kGamma * win) + (1 - p) * kGamma * lose;
+  const double win = arm == 0 ? at(s1 + 1, f1, s2, f2) : at(s1, f1, s2 + 1, f2);
+  const double lose = arm == 0 ? at(s1, f1 + 1, s2, f2) : at(s1, f1, s2, f2 + 1);
+  return p * (1.0 + gamma * win) + (1 - p) * gamma * lose;
+}
+
+double BanditDPSolver::q(int s1, int f1, int s2, int f2, int arm) const {
+  if (value_.empty()) throw Error("BanditDPSolver: solve() was not called");
+  return backup(value_, kGamma, s1, f1, s2, f2, arm);
 }
 
 void BanditDPSolver::solve() {
@@ -56,17 +65,12 @@ void BanditDPSolver::solve() {
   // The undiscounted return of the same policy, by the same backward pass over counts: the
   // solved criterion (SPEC §1.8) is on undiscounted episode returns.
   std::vector<double> undiscounted(n * n * n * n, 0.0);
-  auto future = [&](int a, int b, int c, int d) { return a + b + c + d >= T ? 0.0 : undiscounted[index(a, b, c, d)]; };
   for (int t = T - 1; t >= 0; --t)
     for (int s1 = 0; s1 <= t; ++s1)
       for (int f1 = 0; s1 + f1 <= t; ++f1)
         for (int s2 = 0; s1 + f1 + s2 <= t; ++s2) {
           const int f2 = t - s1 - f1 - s2;
-          const bool second = best_arm(s1, f1, s2, f2) == 1;
-          const double p = second ? (s2 + 1.0) / (s2 + f2 + 2.0) : (s1 + 1.0) / (s1 + f1 + 2.0);
-          const double win = second ? future(s1, f1, s2 + 1, f2) : future(s1 + 1, f1, s2, f2);
-          const double lose = second ? future(s1, f1, s2, f2 + 1) : future(s1, f1 + 1, s2, f2);
-          undiscounted[index(s1, f1, s2, f2)] = p * (1.0 + win) + (1.0 - p) * lose;
+          undiscounted[index(s1, f1, s2, f2)] = backup(undiscounted, 1.0, s1, f1, s2, f2, best_arm(s1, f1, s2, f2));
         }
   expected_return_ = undiscounted[0];
 }
