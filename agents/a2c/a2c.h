@@ -9,7 +9,8 @@
 namespace metarl {
 
 // rewards: [T, N] (row-major, time first), already scaled; values: [T + 1, N], detached;
-// lengths[i]: steps in env i's episode; truncated[i]: it ended by the horizon, not the task.
+// lengths[i]: steps in env i's episode; truncated[i]: it was cut by a time limit that is not
+// part of the task (a horizon that is part of it reports `terminated`, SPEC §3.4).
 // R_t = r_t + gamma R_{t+1}, with R_len = V_len if (bootstrap && truncated) else 0.
 // Writes returns [T, N]; entries at t >= lengths[i] are 0.
 void episode_returns(const float* rewards, const float* values, const int* lengths, const uint8_t* truncated, int T,

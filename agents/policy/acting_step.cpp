@@ -43,13 +43,29 @@ ActingStep::ActingStep(ActingWeights weights) : w_(std::move(weights)) {
                                  &w_.w_hidden, &w_.b_hidden, &w_.w_actor, &w_.b_actor})
     if (!t->defined() || t->scalar_type() != torch::kFloat || !t->is_contiguous() || t->device() != torch::kCPU)
       throw Error("ActingStep: every weight must be a contiguous float CPU tensor");
+  for (const EmbeddingWeights& e : w_.embedding)
+    if (!e.w.defined() || !e.w.is_contiguous() || !e.b.defined() || e.w.size(1) != e.width)
+      throw Error("ActingStep: an embedding's weights do not match its stream");
   if (w_.w_ih.size(0) != (w_.gru ? 3 : 1) * w_.w_hh.size(1))
     throw Error("ActingStep: recurrent weights do not match the cell type");
 }
 
 const ActingStep::Matrix& ActingStep::operator()(const Matrix& x, Matrix& h) {
   const int64_t H = hidden_size();
-  affine(x, w_.w_ih, w_.b_ih, input_gates_);
+  if (w_.embedding.empty()) {
+    affine(x, w_.w_ih, w_.b_ih, input_gates_);
+  } else {
+    const auto E = static_cast<int64_t>(w_.embedding.front().w.size(0));
+    embedded_.resize(x.rows(), E * static_cast<int64_t>(w_.embedding.size()));
+    for (size_t k = 0; k < w_.embedding.size(); ++k) {
+      const EmbeddingWeights& e = w_.embedding[k];
+      auto block = embedded_.middleCols(static_cast<int64_t>(k) * E, E);
+      block.noalias() = x.middleCols(e.offset, e.width) * as_matrix(e.w).transpose();
+      block.rowwise() += as_row(e.b);
+      block = block.cwiseMax(0.0F);
+    }
+    affine(embedded_, w_.w_ih, w_.b_ih, input_gates_);
+  }
   affine(h, w_.w_hh, w_.b_hh, hidden_gates_);
   if (!w_.gru) {
     h = (input_gates_ + hidden_gates_).array().tanh().matrix();
@@ -63,7 +79,13 @@ const ActingStep::Matrix& ActingStep::operator()(const Matrix& x, Matrix& h) {
   }
   affine(h, w_.w_bottleneck, w_.b_bottleneck, bottleneck_);
   if (w_.bottleneck_tanh) bottleneck_ = bottleneck_.array().tanh().matrix();
-  affine(bottleneck_, w_.w_hidden, w_.b_hidden, mlp_);
+  if (w_.policy_obs_dim > 0) {
+    policy_in_.resize(x.rows(), bottleneck_.cols() + w_.policy_obs_dim);
+    policy_in_ << bottleneck_, x.leftCols(w_.policy_obs_dim);
+    affine(policy_in_, w_.w_hidden, w_.b_hidden, mlp_);
+  } else {
+    affine(bottleneck_, w_.w_hidden, w_.b_hidden, mlp_);
+  }
   mlp_ = mlp_.array().tanh().matrix();
   affine(mlp_, w_.w_actor, w_.b_actor, out_);
   return out_;

@@ -6,19 +6,30 @@
 #include <torch/torch.h>
 
 #include <Eigen/Core>
+#include <vector>
 
 namespace metarl {
+
+// One input stream's embedding (InputEmbedding): relu(x[offset, offset + width) W^T + b).
+struct EmbeddingWeights {
+  int offset = 0, width = 0;
+  torch::Tensor w, b;
+};
 
 // The parameters one acting step reads, in torch's layouts: Linear weights [out, in]; the
 // recurrent layer's weight_ih [G H, in], weight_hh [G H, H] and biases [G H], with G = 1
 // (tanh RNN) or 3 (GRU, gates r, z, n). The tensors alias the network's parameters, so they
 // follow optimizer steps and loads.
 struct ActingWeights {
+  std::vector<EmbeddingWeights> embedding;  // empty: the RNN reads x_t as is
   bool gru = false;
   torch::Tensor w_ih, w_hh, b_ih, b_hh;
   torch::Tensor w_bottleneck, b_bottleneck;
   bool bottleneck_tanh = false;  // RL²: tanh after the bottleneck; predictive: (mu, logvar) as is
   torch::Tensor w_hidden, b_hidden, w_actor, b_actor;
+  // The policy MLP also reads o_t = x_t[0, policy_obs_dim) after the bottleneck (predictive
+  // agent with agent.policy_obs); w_hidden is then [mlp, B + policy_obs_dim].
+  int policy_obs_dim = 0;
 };
 
 // The weights of a torch::nn::RNN or GRU (one layer) and the Linear layers after it.
@@ -36,7 +47,7 @@ class ActingStep {
 
  private:
   ActingWeights w_;
-  Matrix input_gates_, hidden_gates_, bottleneck_, mlp_, out_;  // scratch, reused every step
+  Matrix embedded_, input_gates_, hidden_gates_, bottleneck_, policy_in_, mlp_, out_;  // scratch, reused
 };
 
 }  // namespace metarl

@@ -22,16 +22,24 @@ torch::nn::Sequential make_decoder(int in, int hidden, int out) {
 }  // namespace
 
 PredictiveNetImpl::PredictiveNetImpl(const PredictiveOptions& o) : options_(o) {
+  int rnn_input = o.input_dim;
+  if (o.embed_dim > 0) {
+    embedding_ = register_module("embedding", InputEmbedding(o.obs_dim, o.action_width, o.embed_dim));
+    rnn_input = embedding_->output_dim();
+  }
   if (o.gru) {
-    gru_ = register_module("rnn", torch::nn::GRU(torch::nn::GRUOptions(o.input_dim, o.hidden_size)));
+    gru_ = register_module("rnn", torch::nn::GRU(torch::nn::GRUOptions(rnn_input, o.hidden_size)));
+    init_recurrent(*gru_, o.init);
   } else {
-    rnn_ = register_module(
-        "rnn", torch::nn::RNN(torch::nn::RNNOptions(o.input_dim, o.hidden_size).nonlinearity(torch::kTanh)));
+    rnn_ = register_module("rnn",
+                           torch::nn::RNN(torch::nn::RNNOptions(rnn_input, o.hidden_size).nonlinearity(torch::kTanh)));
+    init_recurrent(*rnn_, o.init);
   }
   bottleneck_ = register_module("bottleneck", torch::nn::Linear(o.hidden_size, 2 * o.latent));
-  hidden_ = register_module("hidden", torch::nn::Linear(2 * o.latent, o.mlp_hidden));
+  hidden_ = register_module("hidden", torch::nn::Linear(2 * o.latent + policy_obs_dim(), o.mlp_hidden));
   actor_ = register_module("actor", torch::nn::Linear(o.mlp_hidden, o.num_actions));
   critic_ = register_module("critic", torch::nn::Linear(o.mlp_hidden, 1));
+  for (auto* layer : {&bottleneck_, &hidden_, &actor_, &critic_}) init_linear(*layer, o.init);
   if (o.continuous) log_std_ = register_parameter("log_std", torch::full({o.num_actions}, o.init_log_std));
   const int reward_out =
       decoder_outputs(o.reward_likelihood, o.reward_likelihood == Likelihood::Categorical ? o.reward_classes : 1);
@@ -50,24 +58,30 @@ torch::Tensor PredictiveNetImpl::initial_state(int64_t batch) const {
 
 AgentOutput PredictiveNetImpl::forward(const torch::Tensor& inputs, const torch::Tensor& h0) {
   AgentOutput out;
-  auto [seq, h_last] = options_.gru ? gru_->forward(inputs, h0) : rnn_->forward(inputs, h0);
+  const torch::Tensor x = embedding_ ? embedding_->forward(inputs) : inputs;
+  auto [seq, h_last] = options_.gru ? gru_->forward(x, h0) : rnn_->forward(x, h0);
   out.recurrent = seq;
   out.h_last = h_last;
   out.bottleneck = bottleneck_->forward(seq);
   // The stop-gradient of SPEC §3.3: the encoder learns only from the ELBO.
   const torch::Tensor belief = options_.policy_gradient_to_encoder ? out.bottleneck : out.bottleneck.detach();
-  const torch::Tensor z = torch::tanh(hidden_->forward(belief));
+  const torch::Tensor z = torch::tanh(hidden_->forward(policy_input(belief, inputs)));
   out.logits = actor_->forward(z);
   out.values = critic_->forward(z).squeeze(-1);
   return out;
 }
 
-torch::Tensor PredictiveNetImpl::policy_from_bottleneck(const torch::Tensor& bottleneck) {
-  return actor_->forward(torch::tanh(hidden_->forward(bottleneck)));
+torch::Tensor PredictiveNetImpl::policy_input(const torch::Tensor& belief, const torch::Tensor& inputs) const {
+  if (policy_obs_dim() == 0) return belief;
+  return torch::cat({belief, inputs.narrow(-1, 0, policy_obs_dim())}, -1);
 }
 
-torch::Tensor PredictiveNetImpl::policy_from_recurrent(const torch::Tensor& recurrent) {
-  return policy_from_bottleneck(bottleneck_->forward(recurrent));
+torch::Tensor PredictiveNetImpl::policy_from_bottleneck(const torch::Tensor& bottleneck, const torch::Tensor& inputs) {
+  return actor_->forward(torch::tanh(hidden_->forward(policy_input(bottleneck, inputs))));
+}
+
+torch::Tensor PredictiveNetImpl::policy_from_recurrent(const torch::Tensor& recurrent, const torch::Tensor& inputs) {
+  return policy_from_bottleneck(bottleneck_->forward(recurrent), inputs);
 }
 
 std::vector<torch::Tensor> PredictiveNetImpl::policy_parameters() {
@@ -79,7 +93,8 @@ std::vector<torch::Tensor> PredictiveNetImpl::policy_parameters() {
 }
 
 std::vector<torch::Tensor> PredictiveNetImpl::encoder_parameters() {
-  std::vector<torch::Tensor> p = options_.gru ? gru_->parameters() : rnn_->parameters();
+  std::vector<torch::Tensor> p = embedding_ ? embedding_->parameters() : std::vector<torch::Tensor>{};
+  for (auto& t : options_.gru ? gru_->parameters() : rnn_->parameters()) p.push_back(t);
   for (auto& t : bottleneck_->parameters()) p.push_back(t);
   return p;
 }
@@ -104,7 +119,10 @@ torch::Tensor PredictiveNetImpl::decode_obs(const torch::Tensor& m, const torch:
 
 ActingWeights PredictiveNetImpl::acting_weights() {
   torch::nn::Module& recurrent = options_.gru ? static_cast<torch::nn::Module&>(*gru_) : *rnn_;
-  return acting_weights_of(recurrent, options_.gru, bottleneck_, false, hidden_, actor_);
+  ActingWeights w = acting_weights_of(recurrent, options_.gru, bottleneck_, false, hidden_, actor_);
+  if (embedding_) w.embedding = embedding_->acting_weights();
+  w.policy_obs_dim = policy_obs_dim();
+  return w;
 }
 
 }  // namespace metarl

@@ -5,6 +5,8 @@
 // decoders predict from (m_t, a_t) the reward r_t and the observation o_{t+1} that a_t
 // brings. The policy gradient stops at b_t unless `policy_gradient_to_encoder` (joint_rl).
 #include "metarl/env.h"
+#include "policy/input_embedding.h"
+#include "policy/network_init.h"
 #include "policy/recurrent_agent.h"
 
 namespace metarl {
@@ -25,6 +27,11 @@ struct PredictiveOptions {
   int reward_classes = 0;  // categorical rewards
   Likelihood obs_likelihood = Likelihood::None;
   int obs_dim = 0;
+  int embed_dim = 0;  // per-stream input embedding width of the encoder; 0 feeds x_t as is
+  InitScheme init = InitScheme::Torch;
+  // The policy MLP reads o_t beside b_t (the authors' policy_mlp_use_observations). The
+  // paper's policy reads b_t alone, and its claim that b_t suffices rests on that.
+  bool policy_obs = false;
 };
 
 // Outputs per decoder: Bernoulli 1 logit, categorical one logit per class, Gaussian the means.
@@ -36,8 +43,8 @@ class PredictiveNetImpl : public RecurrentAgentImpl {
   // bottleneck = (mu, logvar) with the encoder's graph attached (the VAE loss reuses it);
   // logits and values come from the policy on b_t, detached unless joint_rl.
   AgentOutput forward(const torch::Tensor& inputs, const torch::Tensor& h0) override;
-  torch::Tensor policy_from_bottleneck(const torch::Tensor& bottleneck) override;
-  torch::Tensor policy_from_recurrent(const torch::Tensor& recurrent) override;
+  torch::Tensor policy_from_bottleneck(const torch::Tensor& bottleneck, const torch::Tensor& inputs) override;
+  torch::Tensor policy_from_recurrent(const torch::Tensor& recurrent, const torch::Tensor& inputs) override;
   ActingWeights acting_weights() override;
   torch::Tensor initial_state(int64_t batch) const override;
   bool continuous() const override { return options_.continuous; }
@@ -57,7 +64,12 @@ class PredictiveNetImpl : public RecurrentAgentImpl {
   }
 
  private:
+  // What the policy MLP reads: b_t, and o_t from the step's inputs under policy_obs.
+  torch::Tensor policy_input(const torch::Tensor& belief, const torch::Tensor& inputs) const;
+  int policy_obs_dim() const { return options_.policy_obs ? options_.obs_dim : 0; }
+
   PredictiveOptions options_;
+  InputEmbedding embedding_{nullptr};
   torch::nn::RNN rnn_{nullptr};
   torch::nn::GRU gru_{nullptr};
   torch::nn::Linear bottleneck_{nullptr}, hidden_{nullptr}, actor_{nullptr}, critic_{nullptr};

@@ -3,17 +3,24 @@
 namespace metarl {
 
 RL2NetImpl::RL2NetImpl(const RL2Options& options) : options_(options) {
+  int rnn_input = options.input_dim;
+  if (options.embed_dim > 0) {
+    embedding_ = register_module("embedding", InputEmbedding(options.obs_dim, options.action_width, options.embed_dim));
+    rnn_input = embedding_->output_dim();
+  }
   if (options.gru) {
-    gru_ = register_module("rnn", torch::nn::GRU(torch::nn::GRUOptions(options.input_dim, options.hidden_size)));
+    gru_ = register_module("rnn", torch::nn::GRU(torch::nn::GRUOptions(rnn_input, options.hidden_size)));
+    init_recurrent(*gru_, options.init);
   } else {
     rnn_ = register_module(
-        "rnn",
-        torch::nn::RNN(torch::nn::RNNOptions(options.input_dim, options.hidden_size).nonlinearity(torch::kTanh)));
+        "rnn", torch::nn::RNN(torch::nn::RNNOptions(rnn_input, options.hidden_size).nonlinearity(torch::kTanh)));
+    init_recurrent(*rnn_, options.init);
   }
   bottleneck_ = register_module("bottleneck", torch::nn::Linear(options.hidden_size, options.bottleneck));
   hidden_ = register_module("hidden", torch::nn::Linear(options.bottleneck, options.mlp_hidden));
   actor_ = register_module("actor", torch::nn::Linear(options.mlp_hidden, options.num_actions));
   critic_ = register_module("critic", torch::nn::Linear(options.mlp_hidden, 1));
+  for (auto* layer : {&bottleneck_, &hidden_, &actor_, &critic_}) init_linear(*layer, options.init);
   if (options.continuous)
     log_std_ = register_parameter("log_std", torch::full({options.num_actions}, options.init_log_std));
 }
@@ -22,7 +29,8 @@ torch::Tensor RL2NetImpl::initial_state(int64_t batch) const { return torch::zer
 
 AgentOutput RL2NetImpl::forward(const torch::Tensor& inputs, const torch::Tensor& h0) {
   AgentOutput out;
-  auto [seq, h_last] = options_.gru ? gru_->forward(inputs, h0) : rnn_->forward(inputs, h0);
+  const torch::Tensor x = embedding_ ? embedding_->forward(inputs) : inputs;
+  auto [seq, h_last] = options_.gru ? gru_->forward(x, h0) : rnn_->forward(x, h0);
   out.recurrent = seq;
   out.h_last = h_last;
   out.bottleneck = torch::tanh(bottleneck_->forward(seq));
@@ -32,17 +40,19 @@ AgentOutput RL2NetImpl::forward(const torch::Tensor& inputs, const torch::Tensor
   return out;
 }
 
-torch::Tensor RL2NetImpl::policy_from_bottleneck(const torch::Tensor& bottleneck) {
+torch::Tensor RL2NetImpl::policy_from_bottleneck(const torch::Tensor& bottleneck, const torch::Tensor& /*inputs*/) {
   return actor_->forward(torch::tanh(hidden_->forward(bottleneck)));
 }
 
-torch::Tensor RL2NetImpl::policy_from_recurrent(const torch::Tensor& recurrent) {
-  return policy_from_bottleneck(torch::tanh(bottleneck_->forward(recurrent)));
+torch::Tensor RL2NetImpl::policy_from_recurrent(const torch::Tensor& recurrent, const torch::Tensor& inputs) {
+  return policy_from_bottleneck(torch::tanh(bottleneck_->forward(recurrent)), inputs);
 }
 
 ActingWeights RL2NetImpl::acting_weights() {
   torch::nn::Module& recurrent = options_.gru ? static_cast<torch::nn::Module&>(*gru_) : *rnn_;
-  return acting_weights_of(recurrent, options_.gru, bottleneck_, true, hidden_, actor_);
+  ActingWeights w = acting_weights_of(recurrent, options_.gru, bottleneck_, true, hidden_, actor_);
+  if (embedding_) w.embedding = embedding_->acting_weights();
+  return w;
 }
 
 }  // namespace metarl

@@ -1,27 +1,32 @@
 #pragma once
 // RL² (SPEC §3.2): RNN (tanh, or GRU) -> bottleneck (tanh) -> hidden (tanh) -> actor and
 // critic heads, trained end to end by A2C.
+#include "policy/input_embedding.h"
+#include "policy/network_init.h"
 #include "policy/recurrent_agent.h"
 
 namespace metarl {
 
 struct RL2Options {
   int input_dim = 0;
-  int num_actions = 0;      // discrete: number of actions; continuous: action dimension
-  bool continuous = false;  // Gaussian policy with a state-independent log-std
+  int obs_dim = 0, action_width = 0;  // the input's layout: o_t, then a_{t-1}, then r_{t-1}
+  int num_actions = 0;                // discrete: number of actions; continuous: action dimension
+  bool continuous = false;            // Gaussian policy with a state-independent log-std
   double init_log_std = -0.5;
   int hidden_size = 64;
   int bottleneck = 4;
   int mlp_hidden = 32;
   bool gru = false;
+  int embed_dim = 0;  // per-stream input embedding width; 0 feeds x_t to the RNN as is
+  InitScheme init = InitScheme::Torch;
 };
 
 class RL2NetImpl : public RecurrentAgentImpl {
  public:
   explicit RL2NetImpl(const RL2Options& options);
   AgentOutput forward(const torch::Tensor& inputs, const torch::Tensor& h0) override;
-  torch::Tensor policy_from_bottleneck(const torch::Tensor& bottleneck) override;
-  torch::Tensor policy_from_recurrent(const torch::Tensor& recurrent) override;
+  torch::Tensor policy_from_bottleneck(const torch::Tensor& bottleneck, const torch::Tensor& inputs) override;
+  torch::Tensor policy_from_recurrent(const torch::Tensor& recurrent, const torch::Tensor& inputs) override;
   ActingWeights acting_weights() override;
   torch::Tensor initial_state(int64_t batch) const override;
   bool continuous() const override { return options_.continuous; }
@@ -32,6 +37,7 @@ class RL2NetImpl : public RecurrentAgentImpl {
 
  private:
   RL2Options options_;
+  InputEmbedding embedding_{nullptr};
   torch::nn::RNN rnn_{nullptr};
   torch::nn::GRU gru_{nullptr};
   torch::nn::Linear bottleneck_{nullptr}, hidden_{nullptr}, actor_{nullptr}, critic_{nullptr};

@@ -79,6 +79,14 @@ TrainingState load_checkpoint(const std::filesystem::path& path, torch::nn::Modu
     // architecture would load "successfully": compare every shape explicitly.
     std::vector<std::pair<std::string, std::vector<int64_t>>> shapes;
     for (const auto& p : model.named_parameters()) shapes.emplace_back(p.key(), p.value().sizes().vec());
+    // Input embeddings (agent.embed_dim) came later than the first checkpoints: say so plainly.
+    torch::serialize::InputArchive embedding;
+    const bool model_embeds = model.named_children().contains("embedding");
+    if (model_embeds != model_archive.try_read("embedding", embedding))
+      throw Error("checkpoint " + path.string() + (model_embeds ? ": holds no" : ": holds") +
+                  " input embeddings, this run's model " + (model_embeds ? "has" : "has none") +
+                  " (agent.embed_dim: checkpoints written before it existed have none; a run directory's own "
+                  "config.json says what its checkpoints were written with)");
     model.load(model_archive);
     const auto loaded = model.named_parameters();
     for (const auto& [name, shape] : shapes) {

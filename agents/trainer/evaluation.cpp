@@ -39,7 +39,7 @@ nlohmann::json run_evaluation(const EvalRequest& req, fs::path* written) {
     const fs::path config_path = req.run_dir / "config.json";
     if (!fs::exists(config_path))
       throw Error("run directory " + req.run_dir.string() + ": no config.json (not a metarl run)");
-    const RunConfig config = RunConfig::from_json(load_json_file(config_path.string()), config_path.string());
+    const RunConfig config = RunConfig::from_json(load_saved_config(config_path.string()), config_path.string());
     seed = config.seed;
     episodes = req.episodes.value_or(config.eval_episodes);
     num_envs = config.eval_num_envs;

@@ -49,6 +49,17 @@ const ConfigSchema& run_config_schema() {
               "log-variance of an L-dimensional latent, so it must be even."),
       integer("agent.mlp_hidden", 32, 1, 4096, "Hidden layer between bottleneck and heads (paper: 32)."),
       integer("agent.decoder_hidden", 32, 1, 4096, "Predictive kinds: hidden ReLU units of each decoder (paper: 32)."),
+      choice("agent.init", "authors", {"torch", "orthogonal", "authors"},
+             "Initial weights (SPEC §3.1): `torch` LibTorch's U(±1/sqrt(fan_in)) everywhere; `orthogonal` "
+             "orthogonal recurrent weights with zero biases; `authors` that, and the encoder and policy Linear "
+             "layers normc (rows Gaussian, scaled to norm 5/3) with zero biases, as the authors' code."),
+      integer("agent.embed_dim", 8, 0, 4096,
+              "Width of the per-stream ReLU input embeddings before the RNN (observation, previous action, previous "
+              "reward: each its own Linear + ReLU; the authors' code: 8). 0 feeds x_t to the RNN as is."),
+      ConfigField{"agent.policy_obs", FieldType::Bool, false,
+                  "Predictive kinds: the policy MLP reads the current observation o_t beside b_t (the authors' "
+                  "`policy_mlp_use_observations`). Off in the paper's model, whose claim that b_t suffices depends "
+                  "on it; with it on, SMS's readout of a bottleneck state also gets that step's o_t."},
       integer("train.updates", 3000, 1, 1.0e12, "A2C updates; each is one full episode in every env."),
       integer("train.num_envs", 16, 1, 1000000, "Parallel environments per update (paper: 16)."),
       num("train.lr", 7e-4, 0, 1, "Adam learning rate (paper: 5e-5).", true),
@@ -71,8 +82,10 @@ const ConfigSchema& run_config_schema() {
           "Rewards are multiplied by this in the loss targets only (the network input keeps raw rewards). "
           "Tiger's raw -100/+10/-1 with value_coef 0.5 sticks at always-listen; 0.01 learns. Paper preset: 1.",
           true),
-      ConfigField{"a2c.bootstrap_truncation", FieldType::Bool, true,
-                  "Bootstrap the return with V(x_T) when an episode ends by the horizon (never after termination)."},
+      ConfigField{"a2c.bootstrap_truncation", FieldType::Bool, false,
+                  "Bootstrap the return with V(x_T) when the env reports a truncation: an episode cut by a time "
+                  "limit that is not part of the task. Every task's horizon ends its episode (SPEC §3.4: "
+                  "`terminated`, no bootstrap), so this changes nothing on the built-in tasks."},
       num("vae.lr", 1e-3, 0, 1, "Predictive kinds: Adam learning rate of the VAE (encoder and decoders; paper: 7e-5).",
           true),
       num("vae.lr_final", -1, -1, 1,
@@ -116,6 +129,41 @@ const ConfigSchema& run_config_schema() {
   return schema;
 }
 
+json load_saved_config(const std::string& path) {
+  json saved = load_json_file(path);
+  if (!saved.is_object()) throw Error(path + ": expected a JSON object (a run's resolved config)");
+  // Keys added since run directories were first written, with their value before.
+  static const std::vector<std::pair<std::string, json>> added = {
+      {"agent.init", "torch"},
+      {"agent.embed_dim", 0},
+      {"agent.policy_obs", false},
+      {"a2c.bootstrap_truncation", true},
+  };
+  for (const auto& [key, before] : added) {
+    const size_t dot = key.find('.');
+    json& group = saved[key.substr(0, dot)];
+    if (group.is_null()) group = json::object();
+    if (group.is_object() && !group.contains(key.substr(dot + 1))) group[key.substr(dot + 1)] = before;
+  }
+  return saved;
+}
+
+json effective_coefficients(const RunConfig& c) {
+  const double s = c.reward_scale;
+  auto pair = [](double configured, double effective) {
+    return json{{"configured", configured}, {"effective", effective}};
+  };
+  return {{"reward_scale", s},
+          {"entropy_coef", pair(c.entropy_coef, c.entropy_coef / s)},
+          {"entropy_coef_final", pair(c.entropy_coef_final, c.entropy_coef_final / s)},
+          {"value_coef", pair(c.value_coef, c.value_coef * s)},
+          {"max_grad_norm", pair(c.max_grad_norm, c.max_grad_norm / s)},
+          {"meaning",
+           "A2C coefficients in raw-reward units: the loss on rewards scaled by s is s * (policy - (beta_e / s) "
+           "entropy + (beta_V s) value) and Adam ignores the factor s, so the run trains as with these on raw "
+           "rewards (the clipping threshold, on the gradient of the scaled loss, acts as max_grad_norm / s)."}};
+}
+
 RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   RunConfig c;
   c.source = source;
@@ -136,6 +184,13 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   c.bottleneck = a.at("bottleneck").get<int>();
   c.mlp_hidden = a.at("mlp_hidden").get<int>();
   c.decoder_hidden = a.at("decoder_hidden").get<int>();
+  c.init = a.at("init").get<std::string>();
+  c.embed_dim = a.at("embed_dim").get<int>();
+  c.policy_obs = a.at("policy_obs").get<bool>();
+  if (c.policy_obs && !c.predictive())
+    throw Error(source +
+                ": key 'agent.policy_obs': true needs a predictive agent kind (RL²'s policy reads its "
+                "recurrent state, which already holds o_t)");
   if (c.predictive() && c.bottleneck % 2 != 0)
     throw Error(source + ": key 'agent.bottleneck': " + std::to_string(c.bottleneck) + " is odd; agent kind '" +
                 c.agent_kind + "' needs 2L (mean and log-variance of an L-dimensional latent)");

@@ -9,6 +9,12 @@ namespace metarl {
 
 const ConfigSchema& run_config_schema();
 
+// A run directory's config.json: the resolved config of its run, so it names every key there
+// was when it was written. A key it lacks was added later; it gets the value that reproduces
+// what that run did (e.g. agent.embed_dim 0), so older runs evaluate, analyse and resume as
+// they trained. Errors name the file.
+json load_saved_config(const std::string& path);
+
 struct RunConfig {
   json resolved;  // the whole resolved config, as saved in the run directory
   std::string source;
@@ -19,6 +25,9 @@ struct RunConfig {
   std::string agent_kind;
   bool gru = false;
   int hidden_size = 0, bottleneck = 0, mlp_hidden = 0, decoder_hidden = 0;
+  std::string init;   // "torch" | "orthogonal" | "authors"
+  int embed_dim = 0;  // 0: no input embeddings
+  bool policy_obs = false;
   bool predictive() const { return agent_kind != "rl2"; }
   bool policy_gradient_to_encoder() const { return agent_kind == "joint_rl"; }
   // train
@@ -29,7 +38,7 @@ struct RunConfig {
   std::string init_checkpoint;  // empty: initial weights from the seed
   // a2c
   double entropy_coef = 0, entropy_coef_final = 0, value_coef = 0, max_grad_norm = 0, reward_scale = 1;
-  bool bootstrap_truncation = true;
+  bool bootstrap_truncation = false;
   // vae (predictive kinds)
   double vae_lr = 0, vae_lr_final = 0, vae_adam_eps = 0, kl_coef = 0, gaussian_std = 1,
          vae_max_grad_norm = 0;  // kl_coef: 0 for no_kl
@@ -42,5 +51,12 @@ struct RunConfig {
   // task is built once here so a bad task name names the key path.
   static RunConfig from_json(const json& user, const std::string& source);
 };
+
+// The A2C coefficients in raw-reward units. The loss is computed on rewards times
+// s = a2c.reward_scale; with the critic in those units the loss is s * (policy term +
+// (beta_V s) value term - (beta_e / s) entropy term), and Adam ignores the overall factor. So
+// the run trains as with beta_e / s, beta_V * s and a clipping threshold of max_grad_norm / s
+// on raw rewards: the paper's coefficients hold only at s = 1.
+json effective_coefficients(const RunConfig& config);
 
 }  // namespace metarl

@@ -34,12 +34,16 @@ RecurrentAgent make_agent(const RunConfig& config, const TaskSpec& spec) {
   if (!config.predictive()) {
     RL2Options o;
     o.input_dim = spec.input_dim();
+    o.obs_dim = spec.obs_dim;
+    o.action_width = spec.action.input_width();
     o.continuous = continuous;
     o.num_actions = num_actions;
     o.hidden_size = config.hidden_size;
     o.bottleneck = config.bottleneck;
     o.mlp_hidden = config.mlp_hidden;
     o.gru = config.gru;
+    o.embed_dim = config.embed_dim;
+    o.init = init_scheme_from_name(config.init);
     return RL2Net(o).ptr();
   }
   PredictiveOptions o;
@@ -57,6 +61,9 @@ RecurrentAgent make_agent(const RunConfig& config, const TaskSpec& spec) {
   o.reward_classes = static_cast<int>(spec.reward_values.size());
   o.obs_likelihood = spec.obs_likelihood;
   o.obs_dim = spec.obs_dim;
+  o.embed_dim = config.embed_dim;
+  o.init = init_scheme_from_name(config.init);
+  o.policy_obs = config.policy_obs;
   return PredictiveNet(o).ptr();
 }
 
@@ -104,7 +111,7 @@ fs::path resume_checkpoint(const fs::path& run_dir) {
         u = 0;
       else if (entry.path().extension() != ".pt" || std::sscanf(name.c_str(), "update_%" SCNd64 ".pt", &u) != 1)
         continue;
-      if (u > best_update) best_update = u, best = entry.path();
+      if (u > best_update || (u == best_update && name == "resume.pt")) best_update = u, best = entry.path();
     }
   }
   if (best.empty()) throw Error("run " + run_dir.string() + " holds no checkpoint to resume from (checkpoints/*.pt)");
@@ -117,7 +124,7 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
     const fs::path config_path = run_dir / "config.json";
     if (!fs::exists(config_path))
       throw Error("cannot resume " + run_dir.string() + ": it holds no run (no config.json)");
-    if (load_json_file(config_path.string()) != config.resolved)
+    if (load_saved_config(config_path.string()) != config.resolved)
       throw Error("cannot resume " + run_dir.string() + ": its config.json differs from the config given");
     resume_from = resume_checkpoint(run_dir);
   } else {
@@ -163,16 +170,29 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
   VecEnv vec(*task, N, config.seed, "train");
   AgentPolicy policy(net, config.agent_kind, config.seed, "train_actions");
 
-  log->info("task {} | agent {} | hidden {} ({}) bottleneck {} | {} envs x {} updates | seed {}", spec.id,
-            config.agent_kind, config.hidden_size, config.gru ? "gru" : "rnn", config.bottleneck, N, config.updates,
-            config.seed);
+  log->info(
+      "task {} | agent {} | hidden {} ({}) bottleneck {} | init {} | input embeddings {} | {} envs x {} "
+      "updates | seed {}",
+      spec.id, config.agent_kind, config.hidden_size, config.gru ? "gru" : "rnn", config.bottleneck, config.init,
+      config.embed_dim > 0 ? std::to_string(config.embed_dim) : std::string("none"), N, config.updates, config.seed);
+  // What the coefficients are in raw-reward units (config.json keeps what was configured).
+  const json effective = effective_coefficients(config);
+  write_file_atomic(run_dir / "effective_coefficients.json", effective.dump(2) + "\n");
+  log->info(
+      "effective A2C coefficients on raw rewards (reward_scale {}): entropy {} -> {}, value {}, max_grad_norm "
+      "{} (effective_coefficients.json)",
+      config.reward_scale, effective["entropy_coef"]["effective"].get<double>(),
+      effective["entropy_coef_final"]["effective"].get<double>(), effective["value_coef"]["effective"].get<double>(),
+      effective["max_grad_norm"]["effective"].get<double>());
   if (vae)
-    log->info("vae: latent {} | reward {} | observation {} | beta_KL {} | lr {} | {} | {} step(s) per update",
-              config.bottleneck / 2, likelihood_name(spec.reward_likelihood), likelihood_name(spec.obs_likelihood),
-              config.kl_coef, config.vae_lr,
-              buffer ? fmt::format("replay {} episodes, batches of {}", config.buffer_episodes, config.batch_episodes)
-                     : std::string("fresh rollout"),
-              config.vae_steps_per_update);
+    log->info(
+        "vae: latent {} | reward {} | observation {} | beta_KL {} | lr {} | {} | {} step(s) per update | policy "
+        "reads {}",
+        config.bottleneck / 2, likelihood_name(spec.reward_likelihood), likelihood_name(spec.obs_likelihood),
+        config.kl_coef, config.vae_lr,
+        buffer ? fmt::format("replay {} episodes, batches of {}", config.buffer_episodes, config.batch_episodes)
+               : std::string("fresh rollout"),
+        config.vae_steps_per_update, config.policy_obs ? "b_t and o_t" : "b_t");
 
   RunningStats ep_return, ep_discounted, ep_length, l_policy, l_value, l_entropy, l_total, l_grad;
   RunningStats l_elbo, l_reward_nll, l_obs_nll, l_kl, l_vae_grad;
@@ -201,7 +221,9 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
     state.last_row_wall_seconds = last_row_wall;
     state.last_row_env_steps = last_row_steps;
     state.last_logged_return = summary.final_return;
-    if (buffer) state.buffer = buffer->state();
+    // Only a resume point needs the replay buffer; the other checkpoints are models to evaluate.
+    state.buffer.reset();
+    if (buffer && name == "resume.pt") state.buffer = buffer->state();
     save_checkpoint(run_dir / "checkpoints" / name, *net, {&optimizer, vae_optimizer.get()}, state);
   };
   if (options.resume) {
@@ -224,7 +246,9 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
     if (buffer && state.buffer)
       buffer->restore(*state.buffer);
     else if (buffer && state.update > 0)
-      throw Error("checkpoint " + resume_from.string() + ": holds no replay buffer (written by an older metarl?)");
+      throw Error("checkpoint " + resume_from.string() +
+                  ": holds no replay buffer, which only checkpoints/resume.pt keeps; a replay run cannot resume "
+                  "bit for bit without it");
     wall_before = state.wall_seconds;
     last_row_wall = state.last_row_wall_seconds;
     last_row_steps = state.last_row_env_steps;
@@ -424,8 +448,16 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
       last_row_steps = state.env_steps;
       for (RunningStats* r : interval) *r = RunningStats();
     }
-    if (config.checkpoint_interval > 0 && update % config.checkpoint_interval == 0 && update != config.updates)
+    if (config.checkpoint_interval > 0 && update % config.checkpoint_interval == 0 && update != config.updates) {
       checkpoint("update_" + std::to_string(update) + ".pt");
+      if (buffer) checkpoint("resume.pt");  // where a killed replay run resumes from
+    }
+    if (options.kill_after_update > 0 && update == options.kill_after_update) {
+      spdlog::drop("train");
+      summary.interrupted = true;
+      summary.updates = state.update;
+      return summary;
+    }
     const bool stop = (options.stop != nullptr && options.stop->load()) ||
                       (options.stop_after_update > 0 && update == options.stop_after_update);
     if (stop && update != config.updates) {

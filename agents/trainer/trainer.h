@@ -32,15 +32,19 @@ struct TrainOptions {
   // checkpoints/resume.pt and return with `interrupted`.
   const std::atomic<bool>* stop = nullptr;
   int64_t stop_after_update = 0;  // > 0: behave as if stopped after this update (tests)
+  int64_t kill_after_update = 0;  // > 0: return after this update writing nothing, as a SIGKILL (tests)
 };
 
 // Trains into `run_dir` (which must not hold a run already, unless resuming): config.json,
-// metrics.csv, train.log, checkpoints/{untrained,update_<N>,final}.pt. On a terminal a
+// metrics.csv, train.log, checkpoints/{untrained,update_<N>,final}.pt. The VAE's replay
+// buffer (up to hundreds of MB) is only in checkpoints/resume.pt, which a replay run rewrites
+// at every periodic checkpoint (so a killed run resumes) and removes when it finishes. On a terminal a
 // live progress line replaces the per-interval log lines on stderr.
 TrainSummary train(const RunConfig& config, const std::filesystem::path& run_dir, const TrainOptions& options = {});
 
 // The checkpoint a resumed run continues from: the one written at the highest update among
-// checkpoints/resume.pt, update_<N>.pt and untrained.pt. Throws if the run has finished
+// checkpoints/resume.pt, update_<N>.pt and untrained.pt (resume.pt on a tie: only it holds
+// the replay buffer). Throws if the run has finished
 // (final.pt exists) or holds no checkpoint.
 std::filesystem::path resume_checkpoint(const std::filesystem::path& run_dir);
 

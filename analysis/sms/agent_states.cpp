@@ -39,10 +39,15 @@ AgentStates teacher_force(RecurrentAgentImpl& net, const ReferenceSet& ref, int 
   return out;
 }
 
-Eigen::MatrixXf agent_policy_from(RecurrentAgentImpl& net, AgentLayer layer, const Eigen::MatrixXf& states) {
+Eigen::MatrixXf agent_policy_from(RecurrentAgentImpl& net, AgentLayer layer, const Eigen::MatrixXf& states,
+                                  const Eigen::MatrixXf& inputs) {
+  if (inputs.rows() != states.rows())
+    throw Error("agent readout: " + std::to_string(states.rows()) + " states but " + std::to_string(inputs.rows()) +
+                " input rows");
   torch::NoGradGuard no_grad;
-  const torch::Tensor s = to_tensor(states);
-  return to_matrix(layer == AgentLayer::Bottleneck ? net.policy_from_bottleneck(s) : net.policy_from_recurrent(s));
+  const torch::Tensor s = to_tensor(states), x = to_tensor(inputs);
+  return to_matrix(layer == AgentLayer::Bottleneck ? net.policy_from_bottleneck(s, x)
+                                                   : net.policy_from_recurrent(s, x));
 }
 
 MachineActions greedy_actions(const Eigen::MatrixXf& policy, bool continuous) {

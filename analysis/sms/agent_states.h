@@ -25,8 +25,12 @@ struct AgentStates {
 // a recorded step).
 AgentStates teacher_force(RecurrentAgentImpl& net, const ReferenceSet& ref, int batch_episodes = 256);
 
-// The agent's policy output from given states of a layer, [steps, A].
-Eigen::MatrixXf agent_policy_from(RecurrentAgentImpl& net, AgentLayer layer, const Eigen::MatrixXf& states);
+// The agent's policy output from given states of a layer, [steps, A]. `inputs` [steps, D] are
+// the network inputs x_t of the same steps: a policy that reads o_t beside its state (the
+// predictive agent with agent.policy_obs) gets the step's own o_t, so the readout of a
+// mapped state is "what the agent does in that state, seeing what it saw then".
+Eigen::MatrixXf agent_policy_from(RecurrentAgentImpl& net, AgentLayer layer, const Eigen::MatrixXf& states,
+                                  const Eigen::MatrixXf& inputs);
 
 // Greedy actions from policy outputs: argmax of the logits, or the Gaussian mean.
 MachineActions greedy_actions(const Eigen::MatrixXf& policy, bool continuous);

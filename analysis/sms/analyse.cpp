@@ -133,7 +133,7 @@ json run_analysis(const AnalyseRequest& req) {
   const fs::path config_path = req.run_dir / "config.json";
   if (!fs::exists(config_path))
     throw Error("run directory " + req.run_dir.string() + ": no config.json (not a metarl run)");
-  json user = load_json_file(config_path.string());
+  json user = load_saved_config(config_path.string());
   for (const auto& o : req.overrides) {
     if (o.rfind("analysis.", 0) != 0)
       throw Error("analyse: --set " + o + ": only analysis.* keys can be changed for an analysis");
@@ -213,7 +213,7 @@ json run_analysis(const AnalyseRequest& req) {
     for (AgentLayer layer : {AgentLayer::Bottleneck, AgentLayer::Recurrent})
       meta.push_back({config.agent_kind + "/" + layer_name(layer), agent_train.layer(layer), agent_test.layer(layer),
                       [&, layer](const Eigen::MatrixXf& states) {
-                        return greedy_actions(agent_policy_from(*net, layer, states), net->continuous());
+                        return greedy_actions(agent_policy_from(*net, layer, states, test.inputs), net->continuous());
                       }});
     // The four maps of a checkpoint (layer x direction) are independent: fitted side by side,
     // each with its own seed, so the numbers do not depend on the number of workers.

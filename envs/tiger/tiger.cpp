@@ -60,7 +60,8 @@ StepResult TigerEnv::step(const Action& action, Rng& rng, float* obs) {
     r.reward = opened_left == tiger_left_ ? TigerParams::kTigerReward : TigerParams::kTreasureReward;
     r.terminated = true;
   }
-  r.truncated = !r.terminated && t_ >= params_.horizon;
+  // The horizon is part of the task (SPEC §3.4): reaching it ends the episode.
+  if (t_ >= params_.horizon) r.terminated = true;
   return r;
 }
 

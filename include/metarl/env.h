@@ -64,8 +64,12 @@ struct Action {
 
 struct StepResult {
   double reward = 0.0;
-  bool terminated = false;  // the task ended (e.g. a door was opened)
-  bool truncated = false;   // the horizon was reached without termination
+  // The episode ended: by the task (a door was opened) or by reaching the horizon T, which is
+  // part of every task (SPEC §3.4; Gymnasium's meaning). Its return gets no bootstrap.
+  bool terminated = false;
+  // Cut by a time limit that is not part of the task (a bootstrap may then stand in for the
+  // rest). No task of SPEC §1 does this.
+  bool truncated = false;
 };
 
 class Env {

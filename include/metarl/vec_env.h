@@ -38,8 +38,8 @@ class VecEnv {
   const float* inputs() const { return inputs_.data(); }
   const float* rewards() const { return rewards_.data(); }          // of the last step
   const uint8_t* active() const { return active_.data(); }          // episode still running
-  const uint8_t* terminated() const { return terminated_.data(); }  // ended by the task
-  const uint8_t* truncated() const { return truncated_.data(); }    // ended by the horizon
+  const uint8_t* terminated() const { return terminated_.data(); }  // ended: by the task or its horizon
+  const uint8_t* truncated() const { return truncated_.data(); }    // cut by a time limit (none in §1)
   int num_active() const { return num_active_; }
   int t() const { return t_; }  // lockstep time: steps since reset_all
 

@@ -185,7 +185,7 @@ int main(int argc, char** argv) {
         source = (dir / "config.json").string();
         if (!fs::exists(source))
           throw metarl::Error("cannot resume " + dir.string() + ": it holds no run (no config.json)");
-        user = metarl::load_json_file(source);
+        user = metarl::load_saved_config(source);
         options.resume = true;
       } else {
         source = config_path;
@@ -223,7 +223,7 @@ int main(int argc, char** argv) {
         const fs::path cfg_path = fs::path(run_dir) / "config.json";
         if (fs::exists(cfg_path))
           metarl::configure_threads(
-              metarl::RunConfig::from_json(metarl::load_json_file(cfg_path.string()), cfg_path.string()).threads);
+              metarl::RunConfig::from_json(metarl::load_saved_config(cfg_path.string()), cfg_path.string()).threads);
       }
       fs::path written;
       const json r = metarl::run_evaluation(req, &written);
@@ -236,7 +236,7 @@ int main(int argc, char** argv) {
       const fs::path cfg_path = fs::path(analyse_run) / "config.json";
       if (fs::exists(cfg_path))
         metarl::configure_threads(
-            metarl::RunConfig::from_json(metarl::load_json_file(cfg_path.string()), cfg_path.string()).threads);
+            metarl::RunConfig::from_json(metarl::load_saved_config(cfg_path.string()), cfg_path.string()).threads);
       metarl::AnalyseRequest req;
       req.run_dir = analyse_run;
       if (!analyse_checkpoints.empty()) req.checkpoints = analyse_checkpoints;

@@ -3,6 +3,9 @@
 #include <cmath>
 
 #include "a2c/a2c.h"
+#include "metarl/registry.h"
+#include "metarl/vec_env.h"
+#include "trainer/run_config.h"
 
 namespace metarl {
 
@@ -146,6 +149,54 @@ TEST(A2CGradients, RejectsNonContiguousOutputs) {
   EXPECT_THROW(a2c_gradients(logits, torch::zeros({3, 2}), torch::zeros({3, 2}, torch::kInt64), torch::zeros({3, 2}),
                              torch::ones({3, 2}), 3, 0.5, 0.01),
                std::invalid_argument);
+}
+
+// SPEC §3.4: the horizon ends the episode. Envs that run to T report `terminated`, and with the
+// default config the targets are the plain discounted reward sums, whatever the critic says
+// about x_T.
+TEST(A2CHorizon, HorizonEndedEpisodesGetPlainDiscountedSums) {
+  for (const char* name : {"bandit", "oracle", "tiger_s08", "dynbandit_sym", "cart"}) {
+    const auto task = make_task(name);
+    const TaskSpec& spec = task->spec();
+    const int N = 3, T = spec.horizon;
+    VecEnv vec(*task, N, 7, "train");
+    vec.reset_all();
+    ActionBatch batch = vec.make_actions();
+    std::vector<float> rewards(static_cast<size_t>(T) * N, 0.0F);
+    int t = 0;
+    while (vec.num_active() > 0) {
+      for (int i = 0; i < N; ++i) {
+        if (spec.action.discrete)
+          batch.index[i] = std::string(name) == "tiger_s08" ? 2 : i % spec.action.n;  // Tiger: listen to the end
+        else
+          batch.row(i, spec.action.dim())[0] = 0.3F;
+      }
+      vec.step(batch);
+      for (int i = 0; i < N; ++i) rewards[static_cast<size_t>(t) * N + i] = vec.rewards()[i];
+      ++t;
+    }
+    ASSERT_EQ(t, T) << name;
+    std::vector<int> lengths(N);
+    for (int i = 0; i < N; ++i) {
+      lengths[i] = vec.episode_length(i);
+      EXPECT_EQ(lengths[i], T) << name;
+      EXPECT_TRUE(vec.terminated()[i]) << name;
+      EXPECT_FALSE(vec.truncated()[i]) << name;
+    }
+    const std::vector<float> values(static_cast<size_t>(T + 1) * N, 100.0F);  // a critic far off
+    const RunConfig config = RunConfig::from_json(json{{"task", name}}, "test");
+    EXPECT_FALSE(config.bootstrap_truncation);
+    for (const bool bootstrap : {false, true}) {  // nothing is truncated: the option changes nothing
+      std::vector<float> R(static_cast<size_t>(T) * N);
+      episode_returns(rewards.data(), values.data(), lengths.data(), vec.truncated(), T, N, spec.discount,
+                      bootstrap || config.bootstrap_truncation, R.data());
+      for (int i = 0; i < N; ++i) {
+        double sum = 0;
+        for (int k = T - 1; k >= 0; --k) sum = rewards[static_cast<size_t>(k) * N + i] + spec.discount * sum;
+        EXPECT_NEAR(R[i], sum, 1e-3 * (1 + std::abs(sum))) << name;
+      }
+    }
+  }
 }
 
 }  // namespace metarl

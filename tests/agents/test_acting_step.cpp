@@ -18,10 +18,12 @@ ActingStep::Matrix to_matrix(const torch::Tensor& t) {  // [1, m, k] or [m, k]
   return Eigen::Map<const ActingStep::Matrix>(c.data_ptr<float>(), c.size(0), c.size(1));
 }
 
-void expect_step_matches_forward(const std::string& task_id, const std::string& kind, bool gru) {
-  SCOPED_TRACE(task_id + " " + kind + (gru ? " gru" : " rnn"));
+void expect_step_matches_forward(const std::string& task_id, const std::string& kind, bool gru,
+                                 json agent = json::object()) {
+  SCOPED_TRACE(task_id + " " + kind + (gru ? " gru " : " rnn ") + agent.dump());
   const auto task = make_task(task_id);
-  const json user = {{"task", task_id}, {"agent", {{"kind", kind}, {"hidden_size", 24}, {"bottleneck", 4}}}};
+  json user = {{"task", task_id}, {"agent", {{"kind", kind}, {"hidden_size", 24}, {"bottleneck", 4}}}};
+  user["agent"].merge_patch(agent);
   RunConfig config = RunConfig::from_json(user, "test");
   config.gru = gru;
   RecurrentAgent net = make_agent(config, task->spec());
@@ -56,7 +58,13 @@ TEST(ActingStep, MatchesForwardForEveryAgentAndCell) {
     for (const bool gru : {false, true}) {
       expect_step_matches_forward("tiger_s08", kind, gru);
       expect_step_matches_forward("cart", kind, gru);
+      for (const json& agent : {json{{"embed_dim", 0}, {"init", "torch"}}, json{{"embed_dim", 5}}})
+        for (const char* task : {"tiger_s08", "bandit", "cart"}) expect_step_matches_forward(task, kind, gru, agent);
     }
+  // The predictive policy that also reads o_t.
+  for (const bool gru : {false, true})
+    for (const char* task : {"tiger_s08", "cart"})
+      expect_step_matches_forward(task, "predictive", gru, {{"policy_obs", true}, {"embed_dim", 3}});
 }
 
 TEST(ActingStep, RejectsMismatchedWeights) {

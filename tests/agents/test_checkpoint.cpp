@@ -109,4 +109,34 @@ TEST(Checkpoint, MissingCorruptOrMismatchedFilesAreClearErrors) {
   fs::remove(p);
 }
 
+// Checkpoints written before input embeddings existed (agent.embed_dim 0) load into the same
+// shape and fail, naming the file and the cause, into a model with embeddings (and back).
+TEST(Checkpoint, CheckpointsWithoutInputEmbeddingsLoadOrFailClearly) {
+  RL2Net plain = make_net(1);
+  const fs::path p = temp_path("plain.pt");
+  save_checkpoint(p, *plain, nullptr, TrainingState{});
+  RL2Net same = make_net(2);
+  EXPECT_NO_THROW(load_checkpoint(p, *same, nullptr));
+  EXPECT_TRUE(torch::equal(same->parameters()[0], plain->parameters()[0]));
+  RL2Options o = make_net(1)->options();
+  o.obs_dim = 2;
+  o.action_width = 3;
+  o.embed_dim = 8;
+  RL2Net embedded(o);
+  const fs::path q = temp_path("embedded.pt");
+  save_checkpoint(q, *embedded, nullptr, TrainingState{});
+  for (const auto& [file, model] : {std::pair{p, embedded.get()}, {q, plain.get()}}) {
+    try {
+      load_checkpoint(file, *model, nullptr);
+      ADD_FAILURE() << file << " loaded into a model of the other kind";
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(file.string()), std::string::npos) << what;
+      EXPECT_NE(what.find("input embeddings"), std::string::npos) << what;
+    }
+  }
+  fs::remove(p);
+  fs::remove(q);
+}
+
 }  // namespace metarl

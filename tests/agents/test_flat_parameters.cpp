@@ -41,10 +41,13 @@ TEST(FlatParameters, SameOutputsGradientsAndAdamStepsAsSeparateTensors) {
       EXPECT_EQ(la.item<float>(), lb.item<float>());
       la.backward();
       lb.backward();
-      // The gradients landed in the flat buffer, in parameter order.
+      // The gradients landed in the flat buffer, in parameter order. Equal to rounding, not bit
+      // for bit: OpenBLAS's AVX-512 kernels round differently with the operands' alignment,
+      // which packing changes (seen on a SkylakeX machine: a few ulp in the GRU's gradients).
       std::vector<torch::Tensor> grads;
       for (const auto& p : a->parameters()) grads.push_back(p.grad().reshape(-1));
-      EXPECT_TRUE(torch::equal(torch::cat(grads), flat.tensor().grad()));
+      const torch::Tensor ga = torch::cat(grads), gb = flat.tensor().grad();
+      EXPECT_TRUE(torch::allclose(ga, gb, 1e-5, 1e-7)) << (ga - gb).abs().max().item<double>();
       const double na = torch::nn::utils::clip_grad_norm_(a->parameters(), 0.1);
       const double nb = torch::nn::utils::clip_grad_norm_(flat.as_list(), 0.1);
       EXPECT_NEAR(na, nb, 1e-6 * na);

@@ -61,10 +61,41 @@ TEST(Training, SameSeedGivesIdenticalMetricsOtherSeedDoesNot) {
   EXPECT_GT(std::count(ma.begin(), ma.end(), '\n'), 6);  // header + 6 rows
   EXPECT_EQ(ma, metrics_without_timing(b));
   EXPECT_NE(ma, metrics_without_timing(c));
-  for (const char* f : {"config.json", "metrics.csv", "train.log", "checkpoints/untrained.pt",
-                        "checkpoints/update_30.pt", "checkpoints/final.pt"})
+  for (const char* f : {"config.json", "metrics.csv", "train.log", "effective_coefficients.json",
+                        "checkpoints/untrained.pt", "checkpoints/update_30.pt", "checkpoints/final.pt"})
     EXPECT_TRUE(fs::exists(a / f)) << f;
   for (const auto& d : {a, b, c}) fs::remove_all(d);
+}
+
+// Adam ignores the loss's overall scale: at reward_scale s the run trains with beta_e / s and
+// beta_V * s in raw-reward units. The Tiger defaults (s = 0.01) run at beta_e 1 and beta_V
+// 0.005 against the configured 0.01 and 0.5.
+TEST(Training, EffectiveCoefficientsAreWrittenBesideTheConfig) {
+  const RunConfig cfg = RunConfig::from_json(
+      json::parse(R"({"task": "tiger_s08", "a2c": {"entropy_coef": 0.01, "entropy_coef_final": 0.002,
+                     "value_coef": 0.5, "reward_scale": 0.01, "max_grad_norm": 0.5}})"),
+      "test");
+  const json e = effective_coefficients(cfg);
+  EXPECT_DOUBLE_EQ(e["entropy_coef"]["effective"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(e["entropy_coef_final"]["effective"].get<double>(), 0.2);
+  EXPECT_DOUBLE_EQ(e["value_coef"]["effective"].get<double>(), 0.005);
+  EXPECT_DOUBLE_EQ(e["max_grad_norm"]["effective"].get<double>(), 50.0);
+  EXPECT_DOUBLE_EQ(e["entropy_coef"]["configured"].get<double>(), 0.01);
+  // At s = 1 they are the configured ones.
+  const RunConfig unscaled =
+      RunConfig::from_json(json::parse(R"({"a2c": {"reward_scale": 1, "entropy_coef": 0.3}})"), "t");
+  EXPECT_DOUBLE_EQ(effective_coefficients(unscaled)["entropy_coef"]["effective"].get<double>(), 0.3);
+  // The run directory holds them beside config.json, which stays the resolved config.
+  const fs::path run = fresh_dir("effective");
+  RunConfig small = small_config(1);
+  small.updates = 2;
+  train(small, run);
+  EXPECT_EQ(load_json_file((run / "effective_coefficients.json").string()), effective_coefficients(small));
+  EXPECT_EQ(load_json_file((run / "config.json").string()), small.resolved);
+  std::ifstream log(run / "train.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("effective A2C coefficients"), std::string::npos);
+  fs::remove_all(run);
 }
 
 TEST(Training, RefusesToOverwriteARun) {
@@ -89,26 +120,27 @@ std::vector<torch::Tensor> final_parameters(const fs::path& run, const RunConfig
   return out;
 }
 
-void expect_resumed_run_equals_uninterrupted(const RunConfig& cfg, int64_t stop_after, bool drop_resume_point) {
+// hard_kill: the run dies after `stop_after` writing nothing (SIGKILL); it continues from its
+// last periodic checkpoint (a replay run: the resume.pt written beside it) and the metrics
+// rows written after that are dropped.
+void expect_resumed_run_equals_uninterrupted(const RunConfig& cfg, int64_t stop_after, bool hard_kill) {
   const fs::path whole = fresh_dir("resume_whole"), parts = fresh_dir("resume_parts");
   train(cfg, whole);
   TrainOptions stop;
-  stop.stop_after_update = stop_after;
+  (hard_kill ? stop.kill_after_update : stop.stop_after_update) = stop_after;
   const TrainSummary first = train(cfg, parts, stop);
   EXPECT_TRUE(first.interrupted);
   EXPECT_EQ(first.updates, stop_after);
-  EXPECT_TRUE(fs::exists(parts / "checkpoints" / "resume.pt"));
+  const bool replay = cfg.predictive() && cfg.buffer_episodes > 0;
+  EXPECT_EQ(fs::exists(parts / "checkpoints" / "resume.pt"), !hard_kill || replay);
   EXPECT_FALSE(fs::exists(parts / "checkpoints" / "final.pt"));
-  // A hard kill leaves no resume point: the run continues from its last periodic checkpoint
-  // and the metrics rows written after it are dropped.
-  if (drop_resume_point) fs::remove(parts / "checkpoints" / "resume.pt");
   TrainOptions resume;
   resume.resume = true;
   const TrainSummary second = train(cfg, parts, resume);
   EXPECT_FALSE(second.interrupted);
   EXPECT_EQ(second.updates, cfg.updates);
   EXPECT_EQ(second.resumed_from,
-            drop_resume_point ? stop_after / cfg.checkpoint_interval * cfg.checkpoint_interval : stop_after);
+            hard_kill ? stop_after / cfg.checkpoint_interval * cfg.checkpoint_interval : stop_after);
   EXPECT_EQ(metrics_without_timing(whole), metrics_without_timing(parts));
   const auto a = final_parameters(whole, cfg), b = final_parameters(parts, cfg);
   ASSERT_EQ(a.size(), b.size());
@@ -135,6 +167,69 @@ TEST(Training, ResumedPredictiveRunWithReplayBufferEqualsUninterrupted) {
                               "vae": {"buffer_episodes": 20, "batch_episodes": 6, "steps_per_update": 2},
                               "eval": {"episodes": 100, "num_envs": 50}})");
   expect_resumed_run_equals_uninterrupted(RunConfig::from_json(user, "test"), 12, false);
+}
+
+namespace {
+RunConfig small_replay_config() {
+  json user = json::parse(R"({"task": "bandit", "agent": {"kind": "predictive", "hidden_size": 16},
+                              "train": {"updates": 30, "num_envs": 4, "log_interval": 7, "checkpoint_interval": 10},
+                              "vae": {"buffer_episodes": 50, "batch_episodes": 6},
+                              "eval": {"episodes": 100, "num_envs": 50}})");
+  return RunConfig::from_json(user, "test");
+}
+}  // namespace
+
+TEST(Training, KilledReplayRunResumesFromItsPeriodicResumePointBitForBit) {
+  expect_resumed_run_equals_uninterrupted(small_replay_config(), 25, true);
+}
+
+// The replay buffer is in resume.pt only: the models to evaluate stay small.
+TEST(Training, OnlyTheResumePointHoldsTheReplayBuffer) {
+  const RunConfig cfg = small_replay_config();
+  const fs::path run = fresh_dir("replay_buffer_files");
+  TrainOptions kill;
+  kill.kill_after_update = 25;
+  train(cfg, run, kill);
+  const auto task = make_task(cfg.task);
+  RecurrentAgent net = make_agent(cfg, task->spec());
+  for (const char* f : {"untrained.pt", "update_10.pt", "update_20.pt"})
+    EXPECT_FALSE(load_checkpoint(run / "checkpoints" / f, *net, {}).buffer.has_value()) << f;
+  const TrainingState resume_point = load_checkpoint(run / "checkpoints" / "resume.pt", *net, {});
+  ASSERT_TRUE(resume_point.buffer.has_value());
+  EXPECT_EQ(resume_point.update, 20);
+  EXPECT_EQ(resume_point.buffer->size, 50);                              // 20 updates x 4 envs, capped at the capacity
+  EXPECT_EQ(resume_checkpoint(run), run / "checkpoints" / "resume.pt");  // the tie with update_20.pt
+  // Without it the run cannot continue bit for bit, and says why.
+  fs::remove(run / "checkpoints" / "resume.pt");
+  TrainOptions resume;
+  resume.resume = true;
+  try {
+    train(cfg, run, resume);
+    ADD_FAILURE() << "resumed without the replay buffer";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("replay buffer"), std::string::npos) << e.what();
+  }
+  fs::remove_all(run);
+}
+
+// A run directory written before agent.init / agent.embed_dim / agent.policy_obs existed:
+// its config.json lacks them, and it loads with the values it was trained with.
+TEST(Training, RunsWrittenBeforeTheNewAgentKeysLoadAsTheyWereTrained) {
+  json old = small_config(3).resolved;
+  for (const char* k : {"init", "embed_dim", "policy_obs"}) old["agent"].erase(k);
+  old["a2c"].erase("bootstrap_truncation");
+  const fs::path dir = fresh_dir("old_config");
+  fs::create_directories(dir);
+  { std::ofstream(dir / "config.json") << old.dump(2); }
+  const RunConfig cfg = RunConfig::from_json(load_saved_config((dir / "config.json").string()), "old");
+  EXPECT_EQ(cfg.init, "torch");
+  EXPECT_EQ(cfg.embed_dim, 0);
+  EXPECT_FALSE(cfg.policy_obs);
+  // ... so its network has the old shape: no embedding parameters.
+  const auto task = make_task(cfg.task);
+  for (const auto& p : make_agent(cfg, task->spec())->named_parameters())
+    EXPECT_EQ(p.key().find("embedding"), std::string::npos) << p.key();
+  fs::remove_all(dir);
 }
 
 TEST(Training, ResumeRefusesAnotherConfigOrAnEmptyDirectory) {

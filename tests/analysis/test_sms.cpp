@@ -218,17 +218,30 @@ TEST(Simulation, BayesMachineSimulatesItself) {
 
 TEST(AgentStates, TeacherForcingAndReadoutsAgreeWithTheAgentsOwnForward) {
   const Reference& r = reference("tiger_s08");
-  for (const std::string kind : {"rl2", "predictive"}) {
-    const RunConfig config = RunConfig::from_json(
-        {{"task", "tiger_s08"}, {"agent", {{"kind", kind}, {"hidden_size", 16}, {"bottleneck", 4}}}}, "test");
+  // The last: a predictive policy that reads o_t beside b_t, whose readout gets each step's o_t.
+  for (const std::string variant : {"rl2", "predictive", "predictive+policy_obs"}) {
+    const std::string kind = variant.substr(0, variant.find('+'));
+    json agent = {{"kind", kind}, {"hidden_size", 16}, {"bottleneck", 4}};
+    if (variant != kind) agent["policy_obs"] = true;
+    const RunConfig config = RunConfig::from_json({{"task", "tiger_s08"}, {"agent", agent}}, "test");
     RecurrentAgent net = make_agent(config, r.task->spec());
     const AgentStates s = teacher_force(*net, r.test, /*batch_episodes=*/7);
     ASSERT_EQ(s.bottleneck.rows(), r.test.steps());
     ASSERT_EQ(s.recurrent.cols(), 16);
     // Either layer's readout of the agent's own states is the agent's own policy output.
     for (AgentLayer layer : {AgentLayer::Bottleneck, AgentLayer::Recurrent})
-      EXPECT_LT((agent_policy_from(*net, layer, s.layer(layer)) - s.policy).cwiseAbs().maxCoeff(), 1e-5)
+      EXPECT_LT((agent_policy_from(*net, layer, s.layer(layer), r.test.inputs) - s.policy).cwiseAbs().maxCoeff(), 1e-5)
           << kind << " " << layer_name(layer);
+    // ... and that readout does read each step's o_t (other observations: another output).
+    const Eigen::MatrixXf silent = Eigen::MatrixXf::Zero(r.test.steps(), r.test.inputs.cols());
+    const float moved = (agent_policy_from(*net, AgentLayer::Bottleneck, s.bottleneck, silent) -
+                         agent_policy_from(*net, AgentLayer::Bottleneck, s.bottleneck, r.test.inputs))
+                            .cwiseAbs()
+                            .maxCoeff();
+    if (variant == kind)
+      EXPECT_EQ(moved, 0.0F) << variant;
+    else
+      EXPECT_GT(moved, 1e-4F) << variant;
     // Episode 3 stepped one input at a time, carrying the hidden state.
     torch::NoGradGuard no_grad;
     torch::Tensor h = net->initial_state(1);

@@ -66,8 +66,9 @@ Trajectory rollout(const Task& task, uint64_t seed, int episodes) {
       tr.rewards.push_back(r.reward);
       tr.obs.insert(tr.obs.end(), obs.begin(), obs.begin() + spec.obs_dim);
       EXPECT_EQ(env->t(), t + 1);
-      EXPECT_FALSE(r.terminated && r.truncated);
-      EXPECT_EQ(r.truncated, !r.terminated && t + 1 == spec.horizon);
+      // The horizon ends the episode as the task's own end does (SPEC §3.4): never a truncation.
+      EXPECT_FALSE(r.truncated);
+      if (t + 1 == spec.horizon) EXPECT_TRUE(r.terminated);
       if (r.terminated || r.truncated) break;
       EXPECT_LT(t + 1, spec.horizon);
     }

@@ -335,8 +335,8 @@ TEST(PomdpTask, RegisteredWithTheFilesDiscountAndOneHotObservations) {
     const StepResult r = env->step(Action{0, nullptr}, rng, obs.data());
     EXPECT_EQ(r.reward, -1);
     EXPECT_EQ(obs[0] + obs[1], 1.0F);
-    EXPECT_FALSE(r.terminated);
-    EXPECT_EQ(r.truncated, t == 12);
+    EXPECT_FALSE(r.truncated);
+    EXPECT_EQ(r.terminated, t == 12);  // the horizon ends the episode (SPEC §3.4)
   }
 }
 
