@@ -8,6 +8,8 @@
 #   3-embed      + per-stream ReLU input embeddings of width 8
 #   4-replay     + the VAE trained on a 100,000-episode replay buffer, batches of 25
 #                (predictive kinds only)
+#   5-obs        + the policy MLP reads o_t beside b_t (agent.policy_obs; predictive kinds
+#                only; a deviation from the paper's model, changes nothing without observations)
 # Two runs at a time (one per core). Finished runs (eval.json present) are skipped; a run
 # stopped half-way is resumed. Then prints the table (scripts/fidelity_table.py).
 # Usage: scripts/fidelity_ablation.sh OUT_DIR "VARIANT ..." "KIND ..." "STEP ..." SEED ...
@@ -37,6 +39,7 @@ step_sets() {  # the --set arguments of a step (steps 1-4 on the new binary)
     2-init) echo "--set agent.init=authors --set agent.embed_dim=0 --set vae.buffer_episodes=0" ;;
     3-embed) echo "--set agent.init=authors --set agent.embed_dim=8 --set vae.buffer_episodes=0" ;;
     4-replay) echo "--set agent.init=authors --set agent.embed_dim=8 --set vae.buffer_episodes=100000 --set vae.batch_episodes=25" ;;
+    5-obs) echo "$(step_sets 4-replay) --set agent.policy_obs=true" ;;
     *) echo "unknown step $1" >&2; return 2 ;;
   esac
 }
@@ -65,7 +68,7 @@ for seed in "${seeds[@]}"; do
   for v in "${variants[@]}"; do
     for k in "${kinds[@]}"; do
       for s in "${steps[@]}"; do
-        [ "$s" = 4-replay ] && [ "$k" = rl2 ] && continue
+        case $s in 4-replay | 5-obs) [ "$k" = rl2 ] && continue ;; esac
         step_sets "$s" >/dev/null
         jobs+=("$v:$k:$s:$seed")
       done

@@ -3,7 +3,8 @@
 +- sem of the runs' expected returns (SPEC §1.8: the control variate where eval knew the exact
 Bayes return, else the sampled mean), the paired gap to the Bayes-optimal agent, the final
 training entropy and how many runs are solved on their own evaluation stream.
-Usage: scripts/fidelity_table.py OUT_DIR"""
+With --runs CSV it also writes one row per run (the numbers behind each cell).
+Usage: scripts/fidelity_table.py OUT_DIR [--runs CSV]"""
 import csv
 import json
 import math
@@ -33,7 +34,7 @@ def final_entropy(run):
     return float(rows[-1]["losses/entropy"]) if rows else float("nan")
 
 
-def main(out):
+def main(out, runs_csv=None):
     groups = defaultdict(list)
     for name in sorted(os.listdir(out)):
         m = NAME.match(name)
@@ -45,8 +46,17 @@ def main(out):
         groups[(m["variant"], m["kind"], m["step"])].append(
             dict(seed=int(m["seed"]), expected=expected, gap=e["gap_to_bayes"], solved=expected >= e["solved_threshold"],
                  entropy=final_entropy(run), threshold=e["solved_threshold"], wall=wall_seconds(run)))
+    if runs_csv:
+        with open(runs_csv, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["variant", "agent", "step", "seed", "expected_return", "gap_to_bayes", "final_entropy",
+                        "solved", "train_wall_s"])
+            for (variant, kind, step), runs in sorted(groups.items()):
+                for r in sorted(runs, key=lambda r: r["seed"]):
+                    w.writerow([variant, kind, step, r["seed"], f"{r['expected']:.4f}", f"{r['gap']:.4f}",
+                                f"{r['entropy']:.4f}", int(r["solved"]), f"{r['wall']:.0f}"])
     print("| variant | agent | change (cumulative) | seeds | expected return | gap to Bayes | final entropy | "
-          "solved runs | kind solved (§1.8) | train s / run |")
+          "solved runs | seed mean ≥ threshold (§1.8; * fewer than 5 seeds) | train s / run |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for (variant, kind, step), runs in sorted(groups.items()):
         ret, ret_sem = mean_sem([r["expected"] for r in runs])
@@ -54,7 +64,8 @@ def main(out):
         ent, _ = mean_sem([r["entropy"] for r in runs])
         wall, _ = mean_sem([r["wall"] for r in runs])
         solved = sum(r["solved"] for r in runs)
-        verdict = ("yes" if ret >= runs[0]["threshold"] else "no") + ("" if len(runs) >= 5 else f", {len(runs)} of 5 seeds")
+        # SPEC §1.8 decides for a kind on >= 5 seeds; with fewer it is the same test, not a verdict.
+        verdict = ("yes" if ret >= runs[0]["threshold"] else "no") + ("" if len(runs) >= 5 else "*")
         print(f"| {variant} | {kind} | {step} | {','.join(str(r['seed']) for r in sorted(runs, key=lambda r: r['seed']))} "
               f"| {pm(ret, ret_sem)} | {pm(gap, gap_sem)} | {ent:.3f} | {solved}/{len(runs)} "
               f"| {verdict} (≥ {runs[0]['threshold']}) | {wall:.0f} |")
@@ -67,6 +78,10 @@ def wall_seconds(run):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
+    args = sys.argv[1:]
+    if len(args) == 3 and args[1] == "--runs":
+        main(args[0], args[2])
+    elif len(args) == 1:
+        main(args[0])
+    else:
         sys.exit(__doc__)
-    main(sys.argv[1])
