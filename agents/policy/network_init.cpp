@@ -11,18 +11,6 @@ InitScheme init_scheme_from_name(const std::string& name) {
   throw Error("unknown init scheme '" + name + "' (expected torch, orthogonal or authors)");
 }
 
-const char* init_scheme_name(InitScheme scheme) {
-  switch (scheme) {
-    case InitScheme::Torch:
-      return "torch";
-    case InitScheme::Orthogonal:
-      return "orthogonal";
-    case InitScheme::Authors:
-      return "authors";
-  }
-  return "?";
-}
-
 void init_recurrent(torch::nn::Module& recurrent, InitScheme scheme) {
   if (scheme == InitScheme::Torch) return;
   torch::NoGradGuard no_grad;

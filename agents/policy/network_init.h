@@ -18,7 +18,6 @@ enum class InitScheme {
 
 // "torch" | "orthogonal" | "authors"; throws metarl::Error on anything else.
 InitScheme init_scheme_from_name(const std::string& name);
-const char* init_scheme_name(InitScheme scheme);
 
 // The gain the authors use for tanh layers (torch.nn.init.calculate_gain("tanh")).
 constexpr double kTanhGain = 5.0 / 3.0;
