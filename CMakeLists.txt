@@ -17,6 +17,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Torch REQUIRED)
+find_package(BLAS REQUIRED)  # the acting step multiplies through it (OpenBLAS at run time)
 
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 
@@ -43,7 +44,7 @@ target_link_libraries(metarl_analysis PUBLIC metarl_envs)
 file(GLOB_RECURSE METARL_AGENT_SOURCES CONFIGURE_DEPENDS agents/*.cpp)
 add_library(metarl_agents STATIC ${METARL_AGENT_SOURCES})
 target_include_directories(metarl_agents PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/agents)
-target_link_libraries(metarl_agents PUBLIC metarl_analysis ${TORCH_LIBRARIES})
+target_link_libraries(metarl_agents PUBLIC metarl_analysis ${TORCH_LIBRARIES} BLAS::BLAS)
 target_compile_options(metarl_agents PUBLIC ${TORCH_CXX_FLAGS_LIST})
 target_precompile_headers(metarl_agents PRIVATE <torch/torch.h>)
 

@@ -11,7 +11,7 @@ PACKAGES=(
   build-essential cmake ninja-build git
   libtorch-dev libeigen3-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   googletest libgtest-dev libbenchmark-dev
-  libopenblas0-pthread
+  libopenblas0-pthread libblas-dev  # libblas-dev: the link-time libblas.so (OpenBLAS serves it at run time)
   python3-torch python3-numpy  # the Python reference bench/python/rl2_tiger.py (same LibTorch)
   slurm-wlm munge  # `metarl sweep --backend slurm`; the tests start a one-node cluster (scripts/slurm_local.sh)
 )

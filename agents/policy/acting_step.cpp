@@ -1,20 +1,15 @@
 #include "policy/acting_step.h"
 
+#include "blas/gemm.h"
 #include "metarl/core/error.h"
 
 namespace metarl {
 namespace {
 
-using ConstMap = Eigen::Map<const ActingStep::Matrix>;
-using ConstVector = Eigen::Map<const Eigen::RowVectorXf>;
-
-ConstMap as_matrix(const torch::Tensor& t) { return {t.data_ptr<float>(), t.size(0), t.size(1)}; }
-ConstVector as_row(const torch::Tensor& t) { return {t.data_ptr<float>(), t.size(0)}; }
-
-// out = in W^T + b, one env per row.
 void affine(const ActingStep::Matrix& in, const torch::Tensor& w, const torch::Tensor& b, ActingStep::Matrix& out) {
-  out.noalias() = in * as_matrix(w).transpose();
-  out.rowwise() += as_row(b);
+  out.resize(in.rows(), w.size(0));
+  affine_rows<float>(in.rows(), w.size(0), w.size(1), in.data(), in.cols(), w.data_ptr<float>(), b.data_ptr<float>(),
+                     out.data(), out.cols());
 }
 
 }  // namespace
@@ -59,11 +54,10 @@ const ActingStep::Matrix& ActingStep::operator()(const Matrix& x, Matrix& h) {
     embedded_.resize(x.rows(), E * static_cast<int64_t>(w_.embedding.size()));
     for (size_t k = 0; k < w_.embedding.size(); ++k) {
       const EmbeddingWeights& e = w_.embedding[k];
-      auto block = embedded_.middleCols(static_cast<int64_t>(k) * E, E);
-      block.noalias() = x.middleCols(e.offset, e.width) * as_matrix(e.w).transpose();
-      block.rowwise() += as_row(e.b);
-      block = block.cwiseMax(0.0F);
+      affine_rows<float>(x.rows(), E, e.width, x.data() + e.offset, x.cols(), e.w.data_ptr<float>(),
+                         e.b.data_ptr<float>(), embedded_.data() + static_cast<int64_t>(k) * E, embedded_.cols());
     }
+    embedded_ = embedded_.cwiseMax(0.0F);
     affine(embedded_, w_.w_ih, w_.b_ih, input_gates_);
   }
   affine(h, w_.w_hh, w_.b_hh, hidden_gates_);

@@ -1,6 +1,6 @@
 #pragma once
-// One acting step of a recurrent agent (RNN or GRU -> bottleneck -> tanh MLP -> actor), in
-// Eigen over the network's own parameter tensors. While acting, LibTorch's cost is per op
+// One acting step of a recurrent agent (RNN or GRU -> bottleneck -> tanh MLP -> actor) over
+// the network's own parameter tensors: Eigen matrices, products through BLAS. While acting, LibTorch's cost is per op
 // (dispatch, allocation, ~25 ops a step), not arithmetic: 16 envs x 64 units is ~0.1 MFLOP.
 // The update still goes through the network's forward; a test shows the two agree.
 #include <torch/torch.h>

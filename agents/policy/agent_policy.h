@@ -20,6 +20,9 @@ class AgentPolicy final : public BatchPolicy {
   void begin(const VecEnv& vec) override;
   void act(const VecEnv& vec, bool greedy, ActionBatch& actions) override;
   Rng& rng() { return rng_; }
+  // Every env's recurrent state after the last act() [envs, H], row-major (the trainer keeps
+  // the live rows: the update's backward runs from them instead of replaying the forward).
+  const ActingStep::Matrix& states() const { return h_; }
 
  private:
   RecurrentAgent net_;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "policy/acting_step.h"
+#include "recurrence/packed_steps.h"
 
 namespace metarl {
 
@@ -22,6 +23,13 @@ struct AgentOutput {
 class RecurrentAgentImpl : public torch::nn::Module {
  public:
   virtual AgentOutput forward(const torch::Tensor& inputs, const torch::Tensor& h0) = 0;
+  // The update's pass over whole episodes, packed (PackedSteps: live rows only): inputs
+  // [K, D] are each live step's x_t, `states` [K, H] the recurrent states the acting step
+  // computed for them from the same weights (undefined: computed here). The outputs have K
+  // rows (logits [K, A], values [K], ...); h_last is undefined. The recurrent layer runs as
+  // packed_recurrence, with its own backward through time.
+  virtual AgentOutput forward_packed(const torch::Tensor& inputs, const PackedSteps& steps,
+                                     const torch::Tensor& states) = 0;
   virtual torch::Tensor initial_state(int64_t batch) const = 0;
   virtual bool continuous() const = 0;
   virtual int num_actions() const = 0;        // discrete: actions; continuous: action dimension

@@ -1,5 +1,7 @@
 #include "predictive/predictive.h"
 
+#include "recurrence/packed_recurrence.h"
+
 namespace metarl {
 
 int decoder_outputs(Likelihood likelihood, int classes_or_dim) {
@@ -62,13 +64,33 @@ AgentOutput PredictiveNetImpl::forward(const torch::Tensor& inputs, const torch:
   auto [seq, h_last] = options_.gru ? gru_->forward(x, h0) : rnn_->forward(x, h0);
   out.recurrent = seq;
   out.h_last = h_last;
-  out.bottleneck = bottleneck_->forward(seq);
+  heads(out, inputs);
+  return out;
+}
+
+AgentOutput PredictiveNetImpl::forward_packed(const torch::Tensor& inputs, const PackedSteps& steps,
+                                              const torch::Tensor& states) {
+  AgentOutput out;
+  out.recurrent = packed_states(inputs, steps, states);
+  heads(out, inputs);
+  return out;
+}
+
+torch::Tensor PredictiveNetImpl::packed_states(const torch::Tensor& inputs, const PackedSteps& steps,
+                                               const torch::Tensor& states) {
+  const torch::Tensor x = embedding_ ? embedding_->forward(inputs) : inputs;
+  torch::nn::Module& recurrent = options_.gru ? static_cast<torch::nn::Module&>(*gru_) : *rnn_;
+  const torch::Tensor h0 = initial_state(steps.steps() > 0 ? steps.batch_sizes[0] : 0).select(0, 0);
+  return packed_recurrence(recurrent_weights(recurrent, options_.gru), x, h0, steps, states);
+}
+
+void PredictiveNetImpl::heads(AgentOutput& out, const torch::Tensor& inputs) {
+  out.bottleneck = bottleneck_->forward(out.recurrent);
   // The stop-gradient of SPEC §3.3: the encoder learns only from the ELBO.
   const torch::Tensor belief = options_.policy_gradient_to_encoder ? out.bottleneck : out.bottleneck.detach();
   const torch::Tensor z = torch::tanh(hidden_->forward(policy_input(belief, inputs)));
   out.logits = actor_->forward(z);
   out.values = critic_->forward(z).squeeze(-1);
-  return out;
 }
 
 torch::Tensor PredictiveNetImpl::policy_input(const torch::Tensor& belief, const torch::Tensor& inputs) const {

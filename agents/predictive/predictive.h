@@ -43,6 +43,8 @@ class PredictiveNetImpl : public RecurrentAgentImpl {
   // bottleneck = (mu, logvar) with the encoder's graph attached (the VAE loss reuses it);
   // logits and values come from the policy on b_t, detached unless joint_rl.
   AgentOutput forward(const torch::Tensor& inputs, const torch::Tensor& h0) override;
+  AgentOutput forward_packed(const torch::Tensor& inputs, const PackedSteps& steps,
+                             const torch::Tensor& states) override;
   torch::Tensor policy_from_bottleneck(const torch::Tensor& bottleneck, const torch::Tensor& inputs) override;
   torch::Tensor policy_from_recurrent(const torch::Tensor& recurrent, const torch::Tensor& inputs) override;
   ActingWeights acting_weights() override;
@@ -64,6 +66,9 @@ class PredictiveNetImpl : public RecurrentAgentImpl {
   }
 
  private:
+  // The recurrent layer's states over packed steps (forward_packed), and the layers after it.
+  torch::Tensor packed_states(const torch::Tensor& inputs, const PackedSteps& steps, const torch::Tensor& states);
+  void heads(AgentOutput& out, const torch::Tensor& inputs);
   // What the policy MLP reads: b_t, and o_t from the step's inputs under policy_obs.
   torch::Tensor policy_input(const torch::Tensor& belief, const torch::Tensor& inputs) const;
   int policy_obs_dim() const { return options_.policy_obs ? options_.obs_dim : 0; }

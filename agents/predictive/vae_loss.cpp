@@ -1,5 +1,6 @@
 #include "predictive/vae_loss.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace metarl {
@@ -57,13 +58,11 @@ VAESettings make_vae_settings(const TaskSpec& spec, double kl_coef, double gauss
   return s;
 }
 
-VAELoss vae_loss(PredictiveNetImpl& net, const torch::Tensor& bottleneck, const torch::Tensor& inputs,
-                 const torch::Tensor& mask, const torch::Tensor& eps, const VAESettings& s) {
-  const int64_t T = bottleneck.size(0);
+VAELoss vae_loss(PredictiveNetImpl& net, const torch::Tensor& bottleneck, const torch::Tensor& next,
+                 const PackedSteps& steps, const torch::Tensor& eps, const VAESettings& s) {
   const torch::Tensor mu = net.mu(bottleneck), logvar = net.logvar(bottleneck);
   const torch::Tensor m = mu + torch::exp(0.5 * logvar) * eps;
   // x_{t+1} = (o_{t+1}, a_t, r_t): outcome and action of step t.
-  const torch::Tensor next = inputs.narrow(0, 1, T);
   const torch::Tensor action = next.narrow(-1, s.obs_dim, s.action_width);
   const torch::Tensor reward = next.select(-1, s.obs_dim + s.action_width);
 
@@ -77,7 +76,7 @@ VAELoss vae_loss(PredictiveNetImpl& net, const torch::Tensor& bottleneck, const 
   const torch::Tensor reward_nll =
       outcome_nll(s.reward_likelihood, net.decode_reward(m, action), reward_target, s.gaussian_std);
 
-  torch::Tensor obs_nll = torch::zeros_like(reward_nll);
+  torch::Tensor obs_nll;
   if (s.obs_likelihood != Likelihood::None) {
     const torch::Tensor obs = next.narrow(-1, 0, s.obs_dim);
     torch::Tensor obs_target = obs;
@@ -87,15 +86,27 @@ VAELoss vae_loss(PredictiveNetImpl& net, const torch::Tensor& bottleneck, const 
     }
     obs_nll = outcome_nll(s.obs_likelihood, net.decode_obs(m, action), obs_target, s.gaussian_std);
   }
-  const torch::Tensor kl = sequential_kl(mu, logvar);
+  // The prior of each step's posterior is the same episode's previous one; N(0, I) at t = 0.
+  const int64_t first = steps.steps() > 0 ? steps.batch_sizes[0] : 0;
+  const torch::Tensor prev = steps.previous_rows();
+  const torch::Tensor prior_mu = torch::cat({torch::zeros_like(mu.narrow(0, 0, first)), mu.index_select(0, prev)});
+  const torch::Tensor prior_logvar =
+      torch::cat({torch::zeros_like(logvar.narrow(0, 0, first)), logvar.index_select(0, prev)});
+  const torch::Tensor kl = gaussian_kl(mu, logvar, prior_mu, prior_logvar);
 
-  const torch::Tensor count = mask.sum().clamp_min(1.0);
+  const double count = std::max<double>(1.0, static_cast<double>(steps.rows()));
   VAELoss loss;
-  loss.reward_nll = (reward_nll * mask).sum() / count;
-  loss.obs_nll = (obs_nll * mask).sum() / count;
-  loss.kl = (kl * mask).sum() / count;
+  loss.reward_nll = reward_nll.sum() / count;
+  loss.obs_nll = obs_nll.defined() ? obs_nll.sum() / count : torch::zeros({});
+  loss.kl = kl.sum() / count;
   loss.total = loss.reward_nll + loss.obs_nll + s.kl_coef * loss.kl;
   return loss;
+}
+
+VAELoss vae_loss(PredictiveNetImpl& net, const torch::Tensor& bottleneck, const torch::Tensor& inputs,
+                 const torch::Tensor& mask, const torch::Tensor& eps, const VAESettings& settings) {
+  const PackedSteps steps = pack_episodes(mask);
+  return vae_loss(net, steps.gather(bottleneck), steps.gather(inputs, 1), steps, steps.gather(eps), settings);
 }
 
 }  // namespace metarl

@@ -9,6 +9,7 @@
 #include "metarl/core/rng.h"
 #include "metarl/env.h"
 #include "predictive/predictive.h"
+#include "recurrence/packed_steps.h"
 
 namespace metarl {
 
@@ -45,8 +46,13 @@ struct VAELoss {
 // Standard normal draws from the run's own stream (so a checkpoint holds all the VAE's randomness).
 torch::Tensor standard_normal(Rng& rng, at::IntArrayRef shape);
 
-// bottleneck [T, B, 2L] = (mu, logvar) from the encoder over inputs[0..T-1]; inputs
-// [T + 1, B, D]; mask [T, B] marks valid steps; eps [T, B, L] standard normal draws.
+// Over packed episodes (PackedSteps, the trainer's layout): bottleneck [K, 2L] = (mu, logvar)
+// of each live step, next [K, D] its x_{t+1}, eps [K, L] standard normal draws.
+VAELoss vae_loss(PredictiveNetImpl& net, const torch::Tensor& bottleneck, const torch::Tensor& next,
+                 const PackedSteps& steps, const torch::Tensor& eps, const VAESettings& settings);
+
+// Padded: bottleneck [T, B, 2L] from the encoder over inputs[0..T-1]; inputs [T + 1, B, D];
+// mask [T, B] marks valid steps (a prefix of each episode); eps [T, B, L].
 VAELoss vae_loss(PredictiveNetImpl& net, const torch::Tensor& bottleneck, const torch::Tensor& inputs,
                  const torch::Tensor& mask, const torch::Tensor& eps, const VAESettings& settings);
 

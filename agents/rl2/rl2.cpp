@@ -1,5 +1,7 @@
 #include "rl2/rl2.h"
 
+#include "recurrence/packed_recurrence.h"
+
 namespace metarl {
 
 RL2NetImpl::RL2NetImpl(const RL2Options& options) : options_(options) {
@@ -33,11 +35,31 @@ AgentOutput RL2NetImpl::forward(const torch::Tensor& inputs, const torch::Tensor
   auto [seq, h_last] = options_.gru ? gru_->forward(x, h0) : rnn_->forward(x, h0);
   out.recurrent = seq;
   out.h_last = h_last;
-  out.bottleneck = torch::tanh(bottleneck_->forward(seq));
+  heads(out, inputs);
+  return out;
+}
+
+AgentOutput RL2NetImpl::forward_packed(const torch::Tensor& inputs, const PackedSteps& steps,
+                                       const torch::Tensor& states) {
+  AgentOutput out;
+  out.recurrent = packed_states(inputs, steps, states);
+  heads(out, inputs);
+  return out;
+}
+
+torch::Tensor RL2NetImpl::packed_states(const torch::Tensor& inputs, const PackedSteps& steps,
+                                        const torch::Tensor& states) {
+  const torch::Tensor x = embedding_ ? embedding_->forward(inputs) : inputs;
+  torch::nn::Module& recurrent = options_.gru ? static_cast<torch::nn::Module&>(*gru_) : *rnn_;
+  const torch::Tensor h0 = initial_state(steps.steps() > 0 ? steps.batch_sizes[0] : 0).select(0, 0);
+  return packed_recurrence(recurrent_weights(recurrent, options_.gru), x, h0, steps, states);
+}
+
+void RL2NetImpl::heads(AgentOutput& out, const torch::Tensor& /*inputs*/) {
+  out.bottleneck = torch::tanh(bottleneck_->forward(out.recurrent));
   const torch::Tensor z = torch::tanh(hidden_->forward(out.bottleneck));
   out.logits = actor_->forward(z);
   out.values = critic_->forward(z).squeeze(-1);
-  return out;
 }
 
 torch::Tensor RL2NetImpl::policy_from_bottleneck(const torch::Tensor& bottleneck, const torch::Tensor& /*inputs*/) {

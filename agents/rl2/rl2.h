@@ -25,6 +25,8 @@ class RL2NetImpl : public RecurrentAgentImpl {
  public:
   explicit RL2NetImpl(const RL2Options& options);
   AgentOutput forward(const torch::Tensor& inputs, const torch::Tensor& h0) override;
+  AgentOutput forward_packed(const torch::Tensor& inputs, const PackedSteps& steps,
+                             const torch::Tensor& states) override;
   torch::Tensor policy_from_bottleneck(const torch::Tensor& bottleneck, const torch::Tensor& inputs) override;
   torch::Tensor policy_from_recurrent(const torch::Tensor& recurrent, const torch::Tensor& inputs) override;
   ActingWeights acting_weights() override;
@@ -36,6 +38,9 @@ class RL2NetImpl : public RecurrentAgentImpl {
   const RL2Options& options() const { return options_; }
 
  private:
+  // The recurrent layer's states over packed steps (forward_packed), and the layers after it.
+  torch::Tensor packed_states(const torch::Tensor& inputs, const PackedSteps& steps, const torch::Tensor& states);
+  void heads(AgentOutput& out, const torch::Tensor& inputs);
   RL2Options options_;
   InputEmbedding embedding_{nullptr};
   torch::nn::RNN rnn_{nullptr};

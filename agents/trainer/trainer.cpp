@@ -18,6 +18,7 @@
 #include "policy/agent_policy.h"
 #include "predictive/episode_buffer.h"
 #include "predictive/vae_loss.h"
+#include "recurrence/packed_steps.h"
 #include "rl2/rl2.h"
 #include "trainer/checkpoint.h"
 #include "trainer/flat_parameters.h"
@@ -89,6 +90,27 @@ std::shared_ptr<spdlog::logger> make_train_logger(const fs::path& log_path, bool
   logger->set_pattern("[%Y-%m-%d %H:%M:%S.%e] %v");
   logger->flush_on(spdlog::level::info);
   return logger;
+}
+
+// V(x_len) of each episode cut by a time limit, at row len of a [T + 1, N] tensor (zero
+// elsewhere), or undefined when none was cut. Rare (no built-in task truncates), so these
+// few episodes are simply replayed through the network's forward.
+torch::Tensor truncation_values(RecurrentAgentImpl& net, const torch::Tensor& inputs, const std::vector<int>& lengths,
+                                const std::vector<uint8_t>& truncated) {
+  std::vector<int64_t> envs;
+  for (size_t i = 0; i < truncated.size(); ++i)
+    if (truncated[i]) envs.push_back(static_cast<int64_t>(i));
+  if (envs.empty()) return {};
+  torch::NoGradGuard no_grad;
+  const auto m = static_cast<int64_t>(envs.size());
+  const torch::Tensor values =
+      net.forward(inputs.index_select(1, torch::tensor(envs)), net.initial_state(m)).values.contiguous();
+  torch::Tensor out = torch::zeros({inputs.size(0), static_cast<int64_t>(lengths.size())});
+  for (int64_t j = 0; j < m; ++j) {
+    const int len = lengths[envs[j]];
+    out[len][envs[j]] = values[len][j];
+  }
+  return out;
 }
 
 }  // namespace
@@ -295,6 +317,9 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
   const int A = spec.action.dim();
   torch::Tensor actions = continuous ? torch::zeros({T, N, A}) : torch::zeros({T, N}, torch::kInt64);
   torch::Tensor rewards = torch::zeros({T, N});
+  // The recurrent states the acting step computed, [T, N, H] (rows past an episode's end unused).
+  const int64_t H = config.hidden_size;
+  torch::Tensor states = torch::zeros({T, N, H});
   torch::Tensor mask = torch::zeros({T, N});
   torch::Tensor returns = torch::zeros({T, N});
   ActionBatch step_actions = vec.make_actions();
@@ -319,9 +344,11 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
     float* box_ptr = continuous ? actions.data_ptr<float>() : nullptr;
     float* rew_ptr = rewards.data_ptr<float>();
     float* mask_ptr = mask.data_ptr<float>();
+    float* states_ptr = states.data_ptr<float>();
     while (vec.num_active() > 0) {
       std::memcpy(in_ptr + static_cast<size_t>(t) * N * D, vec.inputs(), sizeof(float) * N * D);
       policy.act(vec, false, step_actions);
+      std::memcpy(states_ptr + static_cast<size_t>(t) * N * H, policy.states().data(), sizeof(float) * N * H);
       std::memcpy(was_active.data(), vec.active(), N);
       vec.step(step_actions);
       for (int i = 0; i < N; ++i) {
@@ -346,12 +373,15 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
       ep_length.add(lengths[i]);
     }
 
-    // ---- update: replay the stored episodes through the fused RNN ----
+    // ---- update: the live steps, packed, from the states the acting step computed ----
     const torch::Tensor episode_inputs = inputs.narrow(0, 0, t + 1);
-    AgentOutput out = net->forward(episode_inputs, net->initial_state(N));
-    const torch::Tensor values_detached = out.values.detach().contiguous();
-    episode_returns(rew_ptr, values_detached.data_ptr<float>(), lengths.data(), truncated.data(), t, N, gamma,
-                    config.bootstrap_truncation, returns.data_ptr<float>());
+    const PackedSteps packed = pack_episodes(lengths);
+    const torch::Tensor packed_inputs = packed.gather(episode_inputs);
+    AgentOutput out = net->forward_packed(packed_inputs, packed, packed.gather(states));
+    const torch::Tensor bootstrap =
+        config.bootstrap_truncation ? truncation_values(*net, episode_inputs, lengths, truncated) : torch::Tensor();
+    episode_returns(rew_ptr, bootstrap.defined() ? bootstrap.data_ptr<float>() : nullptr, lengths.data(),
+                    truncated.data(), t, N, gamma, bootstrap.defined(), returns.data_ptr<float>());
     // Linear schedules from the first to the last update.
     const double progress = config.updates > 1 ? static_cast<double>(update - 1) / (config.updates - 1) : 1.0;
     const double lr = config.lr + progress * (config.lr_final - config.lr);
@@ -363,9 +393,14 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
         static_cast<torch::optim::AdamOptions&>(group.options()).lr(vae_lr);
     // The loss's gradient w.r.t. the outputs is written out (a2c_gradients); autograd takes it
     // from there through the network. Rows past the last step get zero gradient.
-    const A2CGradients loss = a2c_gradients(out.logits, out.values, actions, returns, mask, t, config.value_coef,
-                                            entropy_coef, continuous ? net->log_std() : torch::Tensor());
-    std::vector<torch::Tensor> roots = {out.logits, out.values}, root_grads = {loss.logits, loss.values};
+    // Packed rows as a [K, 1] batch: every row is a live step.
+    const int64_t K = packed.rows();
+    const A2CGradients loss =
+        a2c_gradients(out.logits.view({K, 1, -1}), out.values.view({K, 1}), packed.gather(actions).unsqueeze(1),
+                      packed.gather(returns).unsqueeze(1), torch::ones({K, 1}), K, config.value_coef, entropy_coef,
+                      continuous ? net->log_std() : torch::Tensor());
+    std::vector<torch::Tensor> roots = {out.logits, out.values},
+                               root_grads = {loss.logits.view_as(out.logits), loss.values.view_as(out.values)};
     if (continuous) roots.push_back(net->log_std()), root_grads.push_back(loss.log_std);
     optimizer.zero_grad();
     if (vae) {
@@ -374,19 +409,20 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
       // encoder and decoders (and the encoder also gets the policy gradient under joint_rl).
       for (int step = 0; step < config.vae_steps_per_update; ++step) {
         VAELoss vl;
+        const int L = config.bottleneck / 2;
         if (buffer) {
           const EpisodeBatch batch = buffer->sample(config.batch_episodes, vae_rng);
           const int64_t steps = batch.mask.size(0);
-          const torch::Tensor b =
-              net->forward(batch.inputs.narrow(0, 0, steps), net->initial_state(batch.mask.size(1))).bottleneck;
-          vl = vae_loss(*vae, b, batch.inputs, batch.mask, standard_normal(vae_rng, {steps, b.size(1), b.size(2) / 2}),
-                        vae_settings);
+          const PackedSteps bp = pack_episodes(batch.mask);
+          const torch::Tensor b = net->forward_packed(bp.gather(batch.inputs), bp, {}).bottleneck;
+          // Drawn padded, as many as before the packing: the stream stays the same.
+          const torch::Tensor eps = bp.gather(standard_normal(vae_rng, {steps, batch.mask.size(1), L}));
+          vl = vae_loss(*vae, b, bp.gather(batch.inputs, 1), bp, eps, vae_settings);
         } else {
-          const torch::Tensor b = step == 0
-                                      ? out.bottleneck.narrow(0, 0, t)
-                                      : net->forward(episode_inputs, net->initial_state(N)).bottleneck.narrow(0, 0, t);
-          vl = vae_loss(*vae, b, episode_inputs, mask.narrow(0, 0, t), standard_normal(vae_rng, {t, N, b.size(2) / 2}),
-                        vae_settings);
+          const torch::Tensor b =
+              step == 0 ? out.bottleneck : net->forward_packed(packed_inputs, packed, {}).bottleneck;
+          const torch::Tensor eps = packed.gather(standard_normal(vae_rng, {t, N, L}));
+          vl = vae_loss(*vae, b, packed.gather(episode_inputs, 1), packed, eps, vae_settings);
         }
         vae_optimizer->zero_grad();
         if (step == 0) {

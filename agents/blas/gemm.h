@@ -1,0 +1,21 @@
+#pragma once
+// Matrix products on row-major buffers through the BLAS the build links (OpenBLAS at run
+// time, as LibTorch's): no LibTorch dispatch or tensor allocation per call, which dominated
+// the per-step products of the acting step and of the backward through time, and the CPU's
+// own vector kernels (Eigen is fixed to the build's baseline, SSE2 on x86-64).
+#include <cstdint>
+
+namespace metarl {
+
+// C[m, n] = A[m, k] op(B) + beta C, row-major with row strides lda, ldb, ldc. op(B) = B^T for
+// B stored [n, k] (b_transposed: a Linear layer's weight), B for B stored [k, n].
+template <typename T>
+void gemm_rows(int64_t m, int64_t n, int64_t k, const T* a, int64_t lda, const T* b, int64_t ldb, bool b_transposed,
+               T beta, T* c, int64_t ldc);
+
+// out[m, n] = in[m, k] W^T + bias, W stored [n, k] (torch's Linear layout).
+template <typename T>
+void affine_rows(int64_t m, int64_t n, int64_t k, const T* in, int64_t lda, const T* w, const T* bias, T* out,
+                 int64_t ldc);
+
+}  // namespace metarl
