@@ -6,6 +6,10 @@
 // and the backward (an estimate: element-wise work is left out), against this core's peak.
 // Run:
 //   ./build/bench/bench_train [--updates N] [--repeats R] [--threads T] [--task tiger_s08] [--no-python]
+//                             [--no-presets]
+// After the RL²/predictive table, the presets: configs/paper/oracle/{rl2,predictive}.json (the
+// paper's size) and configs/tiger_s08/predictive.json (GRU) at 256 and 64 units, each for
+// --updates updates. Against another build, same machine and run: bench/compare_train.sh.
 #include <sys/resource.h>
 #include <torch/torch.h>
 
@@ -17,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "metarl/core/config.h"
 #include "metarl/core/system.h"
 #include "metarl/registry.h"
 #include "trainer/threads.h"
@@ -96,6 +101,8 @@ int main(int argc, char** argv) {
   app.add_option("--task", task, "Task (the Python reference exists for tiger_s08 only)");
   app.add_option("--python", python, "Python with Debian's python3-torch");
   app.add_flag("--no-python", no_python, "Skip the Python reference");
+  bool no_presets = false;
+  app.add_flag("--no-presets", no_presets, "Skip the shipped-config presets (paper oracle, tiger_s08 GRU predictive)");
   app.add_option("--repeats", repeats, "Alternating C++/Python RL² pairs per size (medians reported)")
       ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
@@ -109,20 +116,15 @@ int main(int argc, char** argv) {
   struct CppResult {
     double steps_per_s, updates_per_s, seconds, steps_per_episode, flops;
   };
-  auto run_cpp = [&](const std::string& kind, int hidden) {
-    metarl::json user = {
-        {"task", task},
-        {"agent", {{"kind", kind}, {"hidden_size", hidden}, {"bottleneck", 4}}},
-        {"train", {{"updates", updates}, {"num_envs", 16}, {"log_interval", updates}, {"checkpoint_interval", 0}}},
-        {"threads", threads}};
-    const auto config = metarl::RunConfig::from_json(user, "bench");
+  auto run_config = [&](const metarl::RunConfig& config) {
+    const auto spec = metarl::make_task(config.task)->spec();
     const auto dir = std::filesystem::temp_directory_path() / ("metarl_bench_" + std::to_string(::getpid()));
     std::filesystem::remove_all(dir);
     const auto s = metarl::train(config, dir);
     std::filesystem::remove_all(dir);
     const Sizes sizes{spec.input_dim(),
-                      hidden,
-                      4,
+                      config.hidden_size,
+                      config.bottleneck,
                       config.mlp_hidden,
                       spec.action.input_width(),
                       config.decoder_hidden,
@@ -130,7 +132,16 @@ int main(int argc, char** argv) {
                       spec.obs_dim > 0 ? spec.obs_classes() : 0,
                       config.gru};
     return CppResult{s.env_steps / s.wall_seconds, s.updates / s.wall_seconds, s.wall_seconds,
-                     static_cast<double>(s.env_steps) / (16.0 * s.updates), flops_per_env_step(kind, sizes)};
+                     static_cast<double>(s.env_steps) / (static_cast<double>(config.num_envs) * s.updates),
+                     flops_per_env_step(config.agent_kind == "rl2" ? "rl2" : "predictive", sizes)};
+  };
+  auto run_cpp = [&](const std::string& kind, int hidden) {
+    metarl::json user = {
+        {"task", task},
+        {"agent", {{"kind", kind}, {"hidden_size", hidden}, {"bottleneck", 4}}},
+        {"train", {{"updates", updates}, {"num_envs", 16}, {"log_interval", updates}, {"checkpoint_interval", 0}}},
+        {"threads", threads}};
+    return run_config(metarl::RunConfig::from_json(user, "bench"));
   };
   auto print_cpp = [&](const char* kind, int hidden, const CppResult& r, const char* note) {
     std::printf("%-11s %-7d %12.0f %11.1f %9.2f %9.2f %13.3f %8.2f%% %s\n", kind, hidden, r.steps_per_s,
@@ -182,6 +193,28 @@ int main(int argc, char** argv) {
     for (const Comparison& c : comparisons)
       std::printf("%-7d %12.0f %11.1f %9.2f %21.2fx %21.2fx\n", c.hidden, c.python.env_steps_per_s,
                   c.python.updates_per_s, c.python.steps_per_episode, c.ratio_updates, c.ratio_steps);
+  }
+  if (!no_presets) {
+    std::printf("\nPresets (shipped configs, %lld updates each):\n", static_cast<long long>(updates));
+    struct Preset {
+      const char* label;
+      const char* config;
+      int hidden;  // 0: the config's own
+    };
+    for (const Preset& p : {Preset{"paper-oracle", "configs/paper/oracle/rl2.json", 0},
+                            Preset{"paper-oracle", "configs/paper/oracle/predictive.json", 0},
+                            Preset{"s08-gru", "configs/tiger_s08/predictive.json", 256},
+                            Preset{"s08-gru", "configs/tiger_s08/predictive.json", 64}}) {
+      metarl::json user = metarl::load_json_file(std::string(METARL_SOURCE_DIR) + "/" + p.config);
+      user["train"]["updates"] = updates;
+      user["train"]["log_interval"] = updates;
+      user["train"]["checkpoint_interval"] = 0;
+      user["threads"] = threads;
+      if (p.hidden > 0) user["agent"]["hidden_size"] = p.hidden;
+      const auto config = metarl::RunConfig::from_json(user, p.config);
+      const std::string label = std::string(p.label) + "/" + config.agent_kind;
+      print_cpp(label.c_str(), config.hidden_size, run_config(config), p.config);
+    }
   }
   struct rusage ru {};
   getrusage(RUSAGE_SELF, &ru);

@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "a2c/a2c.h"
@@ -421,6 +424,88 @@ TEST(Configs, EveryShippedConfigResolvesAndNamesItsKind) {
     }
   }
   EXPECT_EQ(checked, static_cast<int>(task_variants().size()) * 8);
+}
+
+// ---- Runs written by the code before the packed update (tests/data/before_packed) ----
+namespace {
+
+fs::path before_packed(const std::string& run) {
+  return fs::path(METARL_SOURCE_DIR) / "tests/data/before_packed" / run;
+}
+
+using Table = std::vector<std::map<std::string, double>>;
+Table read_metrics(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::string header, line;
+  std::getline(in, header);
+  std::vector<std::string> cols;
+  std::stringstream hs(header);
+  for (std::string c; std::getline(hs, c, ',');) cols.push_back(c);
+  Table rows;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::map<std::string, double> row;
+    size_t i = 0;
+    for (std::string v; std::getline(ls, v, ','); ++i) row[cols.at(i)] = std::stod(v);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// Same steps (so the same actions were sampled), losses within a relative 1e-4: the packed
+// update sums the same float32 terms in another order (~1e-7 relative per reduction) and
+// Adam's normalized steps carry that into the weights; measured, the largest relative
+// deviation over these 40 updates is ~1e-6. A misaligned Adam moment or a wrong gradient
+// moves the losses by percents within a few updates.
+void expect_metrics_close(const Table& now, const Table& before, size_t from_row = 0) {
+  ASSERT_EQ(now.size(), before.size());
+  double worst = 0;
+  for (size_t r = from_row; r < now.size(); ++r) {
+    EXPECT_EQ(now[r].at("env_steps"), before[r].at("env_steps")) << "row " << r;
+    EXPECT_DOUBLE_EQ(now[r].at("charts/episode_return"), before[r].at("charts/episode_return")) << "row " << r;
+    for (const auto& [name, value] : before[r]) {
+      if (name.rfind("losses/", 0) != 0) continue;
+      const double d = std::abs(now[r].at(name) - value) / std::max(1e-2, std::abs(value));
+      worst = std::max(worst, d);
+      EXPECT_LT(d, 1e-4) << name << " row " << r << ": " << now[r].at(name) << " vs " << value;
+    }
+  }
+  std::printf("largest relative loss deviation from the run before the packed update: %.2e\n", worst);
+}
+
+RunConfig saved_config(const fs::path& run) {
+  return RunConfig::from_json(load_saved_config((run / "config.json").string()), (run / "config.json").string());
+}
+
+}  // namespace
+
+TEST(BeforePacked, ShortRunsTrainAsBefore) {
+  for (const char* name : {"rl2", "pred", "replay"}) {
+    SCOPED_TRACE(name);
+    const fs::path dir = fresh_dir(std::string("before_packed_") + name);
+    train(saved_config(before_packed(name)), dir);
+    expect_metrics_close(read_metrics(dir / "metrics.csv"), read_metrics(before_packed(name) / "metrics.csv"));
+    fs::remove_all(dir);
+  }
+}
+
+// Same parameter names, shapes and registration order: the old checkpoint's Adam moments
+// land on the same parameters, and the resumed run continues as the old one did.
+TEST(BeforePacked, OldCheckpointsResumeAndContinueAsBefore) {
+  for (const char* name : {"rl2", "pred"}) {
+    SCOPED_TRACE(name);
+    const fs::path dir = fresh_dir(std::string("before_packed_resume_") + name);
+    fs::create_directories(dir / "checkpoints");
+    for (const char* f : {"config.json", "metrics.csv", "checkpoints/update_20.pt"})
+      fs::copy_file(before_packed(name) / f, dir / f);
+    TrainOptions resume;
+    resume.resume = true;
+    const TrainSummary s = train(saved_config(dir), dir, resume);
+    EXPECT_EQ(s.resumed_from, 20);
+    EXPECT_EQ(s.updates, 40);
+    expect_metrics_close(read_metrics(dir / "metrics.csv"), read_metrics(before_packed(name) / "metrics.csv"), 4);
+    fs::remove_all(dir);
+  }
 }
 
 }  // namespace metarl
