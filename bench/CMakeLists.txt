@@ -7,3 +7,16 @@ target_compile_definitions(bench_train PRIVATE METARL_SOURCE_DIR="${PROJECT_SOUR
 add_executable(bench_update_split bench_update_split.cpp)
 target_link_libraries(bench_update_split PRIVATE metarl_agents CLI11::CLI11)
 target_precompile_headers(bench_update_split REUSE_FROM metarl_agents)
+
+# The acting step's products: Eigen (baseline flags, and built for AVX2+FMA) against BLAS.
+add_executable(bench_acting_products bench_acting_products.cpp ${PROJECT_SOURCE_DIR}/agents/blas/gemm.cpp)
+target_include_directories(bench_acting_products PRIVATE ${PROJECT_SOURCE_DIR}/agents)
+target_link_libraries(bench_acting_products PRIVATE Eigen3::Eigen BLAS::BLAS)
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag("-mavx2 -mfma" METARL_HAS_AVX2_FLAGS)
+if(METARL_HAS_AVX2_FLAGS)
+  add_executable(bench_acting_products_avx2 bench_acting_products.cpp ${PROJECT_SOURCE_DIR}/agents/blas/gemm.cpp)
+  target_include_directories(bench_acting_products_avx2 PRIVATE ${PROJECT_SOURCE_DIR}/agents)
+  target_link_libraries(bench_acting_products_avx2 PRIVATE Eigen3::Eigen BLAS::BLAS)
+  target_compile_options(bench_acting_products_avx2 PRIVATE -mavx2 -mfma)
+endif()

@@ -4,7 +4,8 @@
 // episodes (T steps, N envs, tiger_s08's input and action sizes). Three layouts in one run,
 // each step of the way to the trainer's: one tensor per parameter with the autograd loss,
 // flat parameter buffers, then the loss's gradient written out (a2c_gradients) and the Eigen
-// acting step. For deciding
+// acting step; and the trainer's since the packed update: the forward reads the acting
+// step's states (packed_recurrence) and the backward through time is its own. For deciding
 // what to make faster; the real trainer's throughput is bench_train's.
 //   ./build/bench/bench_update_split [--hidden 64] [--steps 5] [--repeats 3000]
 #include <torch/torch.h>
@@ -15,6 +16,7 @@
 
 #include "a2c/a2c.h"
 #include "policy/acting_step.h"
+#include "recurrence/packed_steps.h"
 #include "rl2/rl2.h"
 #include "trainer/flat_parameters.h"
 #include "trainer/threads.h"
@@ -31,8 +33,8 @@ int main(int argc, char** argv) {
   o.input_dim = 6;
   o.num_actions = 3;
   o.hidden_size = hidden;
-  for (const int layout : {0, 1, 2}) {
-    const bool flat = layout >= 1, written_out = layout == 2;
+  for (const int layout : {0, 1, 2, 3}) {
+    const bool flat = layout >= 1, written_out = layout >= 2, packed_update = layout == 3;
     metarl::RL2Net net(o);
     // As the trainer does (flat): one buffer for every parameter and one for the gradients.
     std::unique_ptr<metarl::FlatParameters> packed;
@@ -50,6 +52,17 @@ int main(int argc, char** argv) {
     const torch::Tensor x0_t = x[0].contiguous();
     const metarl::ActingStep::Matrix x0 = Eigen::Map<const metarl::ActingStep::Matrix>(x0_t.data_ptr<float>(), N, 6);
     metarl::ActingStep::Matrix h_eigen = metarl::ActingStep::Matrix::Zero(N, hidden);
+    // The packed layout: every episode `steps` long, the states as the acting step left them.
+    const metarl::PackedSteps steps_packed = metarl::pack_episodes(std::vector<int>(N, steps));
+    const torch::Tensor x_packed = steps_packed.gather(x);
+    torch::Tensor states_packed;
+    {
+      torch::NoGradGuard no_grad;
+      states_packed = steps_packed.gather(net->forward(x, net->initial_state(N)).recurrent).contiguous();
+    }
+    const int64_t K = steps_packed.rows();
+    const torch::Tensor actions_packed = steps_packed.gather(actions).unsqueeze(1);
+    const torch::Tensor returns_packed = steps_packed.gather(returns).unsqueeze(1), ones = torch::ones({K, 1});
     for (int r = 0; r < repeats; ++r) {
       clock::time_point c[8];
       c[0] = clock::now();
@@ -63,11 +76,15 @@ int main(int argc, char** argv) {
         (void)p.data_ptr<float>();
       }
       c[1] = clock::now();
-      const auto out = net->forward(x, net->initial_state(N));
+      const auto out = packed_update ? net->forward_packed(x_packed, steps_packed, states_packed)
+                                     : net->forward(x, net->initial_state(N));
       c[2] = clock::now();
       metarl::A2CLoss loss;
       metarl::A2CGradients grads;
-      if (written_out)
+      if (packed_update)
+        grads = metarl::a2c_gradients(out.logits.view({K, 1, -1}), out.values.view({K, 1}), actions_packed,
+                                      returns_packed, ones, K, 0.5, 0.01);
+      else if (written_out)
         grads = metarl::a2c_gradients(out.logits, out.values, actions, returns, mask, steps, 0.5, 0.01);
       else
         loss = metarl::a2c_loss(out.logits.narrow(0, 0, steps), out.values.narrow(0, 0, steps), actions, returns, mask,
@@ -76,7 +93,8 @@ int main(int argc, char** argv) {
       opt.zero_grad();
       c[4] = clock::now();
       if (written_out)
-        torch::autograd::backward({out.logits, out.values}, {grads.logits, grads.values});
+        torch::autograd::backward({out.logits, out.values},
+                                  {grads.logits.view_as(out.logits), grads.values.view_as(out.values)});
       else
         loss.total.backward();
       c[5] = clock::now();
@@ -86,11 +104,14 @@ int main(int argc, char** argv) {
       c[7] = clock::now();
       for (int k = 0; k < 7; ++k) t[k] += std::chrono::duration<double, std::micro>(c[k + 1] - c[k]).count();
     }
-    const char* names[7] = {"acting step", "replay forward", "loss", "zero_grad", "backward", "clip", "adam"};
+    const char* names[7] = {
+        "acting step", packed_update ? "packed forward" : "replay forward", "loss", "zero_grad", "backward", "clip",
+        "adam"};
     std::printf("hidden %d, T %d, %d envs, %d repetitions, %s: microseconds per call\n", hidden, steps, N, repeats,
-                written_out ? "flat buffers, loss gradient written out, Eigen acting step (the trainer)"
-                : flat      ? "flat parameter buffers, autograd loss"
-                            : "one tensor per parameter, autograd loss");
+                packed_update ? "packed update from the acting step's states (the trainer)"
+                : written_out ? "flat buffers, loss gradient written out, acting step"
+                : flat        ? "flat parameter buffers, autograd loss"
+                              : "one tensor per parameter, autograd loss");
     double update = 0;
     for (int k = 1; k < 7; ++k) update += t[k] / repeats;
     for (int k = 0; k < 7; ++k) std::printf("  %-15s %8.1f\n", names[k], t[k] / repeats);
