@@ -3,9 +3,12 @@
 // packed into FlatParameters and changed by an optimizer step after the step was built.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "metarl/core/error.h"
 #include "metarl/registry.h"
 #include "policy/acting_step.h"
+#include "recurrence/packed_steps.h"
 #include "trainer/flat_parameters.h"
 #include "trainer/trainer.h"
 
@@ -76,6 +79,74 @@ TEST(ActingStep, RejectsMismatchedWeights) {
   w.gru = false;
   w.w_actor = w.w_actor.t();  // not contiguous
   EXPECT_THROW(ActingStep{w}, Error);
+}
+
+}  // namespace metarl
+
+namespace metarl {
+namespace {
+
+// The update's packed pass (forward_packed) from the states the acting step computed, and
+// from states it computes itself, against the network's forward over the padded batch:
+// outputs within the acting step's 1e-5, and the same parameter gradients.
+void expect_packed_update_matches_forward(const std::string& task_id, const std::string& kind, bool gru) {
+  SCOPED_TRACE(task_id + " " + kind + (gru ? " gru" : " rnn"));
+  const auto task = make_task(task_id);
+  RunConfig config = RunConfig::from_json(
+      {{"task", task_id}, {"agent", {{"kind", kind}, {"hidden_size", 24}, {"bottleneck", 4}}}}, "test");
+  config.gru = gru;
+  RecurrentAgent net = make_agent(config, task->spec());
+  torch::manual_seed(3);
+  const std::vector<int> lengths = {5, 2, 5, 1, 3};
+  const int64_t T = 5, N = 5, D = task->spec().input_dim();
+  const torch::Tensor x = torch::randn({T, N, D});
+  // The acting step over every row (rows past an episode's end are never read).
+  ActingStep step(net->acting_weights());
+  torch::Tensor states = torch::zeros({T, N, 24});
+  ActingStep::Matrix h = ActingStep::Matrix::Zero(N, 24);
+  for (int64_t t = 0; t < T; ++t) {
+    step(to_matrix(x[t]), h);
+    std::memcpy(states[t].data_ptr<float>(), h.data(), sizeof(float) * N * 24);
+  }
+  const PackedSteps p = pack_episodes(lengths);
+  const torch::Tensor xp = p.gather(x);
+  const AgentOutput ref = net->forward(x, net->initial_state(N));
+  const torch::Tensor R = torch::randn({T, N, ref.logits.size(2)}), V = torch::randn({T, N});
+  const auto loss_of = [&](const AgentOutput& o, bool packed) {
+    const torch::Tensor r = packed ? p.gather(R) : R, v = packed ? p.gather(V) : V;
+    torch::Tensor l = (o.logits * r).sum() + (o.values * v).sum() + o.bottleneck.pow(2).sum();
+    if (packed) return l;
+    const torch::Tensor live = p.scatter(torch::ones({p.rows()}));  // masks the padded rows out
+    return (o.logits * r * live.unsqueeze(-1)).sum() + (o.values * v * live).sum() +
+           (o.bottleneck.pow(2) * live.unsqueeze(-1)).sum();
+  };
+  std::vector<torch::Tensor> grads_ref;
+  net->zero_grad();
+  loss_of(ref, false).backward();
+  for (const auto& q : net->parameters()) grads_ref.push_back(q.grad().defined() ? q.grad().clone() : torch::Tensor());
+  for (const bool from_acting : {true, false}) {
+    SCOPED_TRACE(from_acting ? "states from the acting step" : "states computed");
+    net->zero_grad();
+    const AgentOutput out = net->forward_packed(xp, p, from_acting ? p.gather(states) : torch::Tensor());
+    EXPECT_LT((out.logits - p.gather(ref.logits)).abs().max().item<float>(), 1e-5F);
+    EXPECT_LT((out.values - p.gather(ref.values)).abs().max().item<float>(), 1e-5F);
+    EXPECT_LT((out.bottleneck - p.gather(ref.bottleneck)).abs().max().item<float>(), 1e-5F);
+    loss_of(out, true).backward();
+    const auto params = net->parameters();
+    for (size_t k = 0; k < params.size(); ++k) {
+      ASSERT_EQ(params[k].grad().defined(), grads_ref[k].defined()) << "parameter " << k;
+      if (grads_ref[k].defined())
+        EXPECT_TRUE(torch::allclose(params[k].grad(), grads_ref[k], 1e-4, 1e-5)) << "parameter " << k;
+    }
+  }
+}
+
+}  // namespace
+
+TEST(ActingStep, PackedUpdateFromItsStatesMatchesTheForward) {
+  for (const std::string kind : {"rl2", "predictive", "joint_rl"})
+    for (const bool gru : {false, true})
+      for (const char* task : {"tiger_s08", "bandit"}) expect_packed_update_matches_forward(task, kind, gru);
 }
 
 }  // namespace metarl
