@@ -38,8 +38,8 @@ int main(int argc, char** argv) {
 #else
   const char* build = "Eigen with the baseline flags";
 #endif
-  std::printf("%s | %d rows | one thread\n%-10s %-6s %14s %14s %8s\n", build, rows, "weight", "", "Eigen us", "BLAS us",
-              "BLAS x");
+  std::printf("%s | %d rows | one thread\n%-10s %-6s %14s %14s %14s %8s\n", build, rows, "weight", "", "Eigen us",
+              "BLAS us", "BLAS W^T us", "BLAS x");
   for (int gates : {1, 3})
     for (int hidden : {64, 256}) {
       const Matrix x = Matrix::Random(rows, hidden), w = Matrix::Random(gates * hidden, hidden);
@@ -49,8 +49,14 @@ int main(int argc, char** argv) {
         metarl::gemm_rows<float>(rows, gates * hidden, hidden, x.data(), hidden, w.data(), hidden, true, 0.0F,
                                  out.data(), gates * hidden);
       });
-      std::printf("%4dx%-5d %-6s %14.2f %14.2f %7.2fx\n", gates * hidden, hidden, gates == 1 ? "rnn" : "gru",
-                  eigen * 1e6, blas * 1e6, eigen / blas);
+      // The same product from a weight transposed beforehand ([in, out]): BLAS's other layout.
+      const Matrix wt = w.transpose();
+      const double blas_t = seconds_per_call([&] {
+        metarl::gemm_rows<float>(rows, gates * hidden, hidden, x.data(), hidden, wt.data(), gates * hidden, false, 0.0F,
+                                 out.data(), gates * hidden);
+      });
+      std::printf("%4dx%-5d %-6s %14.2f %14.2f %14.2f %7.2fx\n", gates * hidden, hidden, gates == 1 ? "rnn" : "gru",
+                  eigen * 1e6, blas * 1e6, blas_t * 1e6, eigen / blas);
     }
   return 0;
 }

@@ -4,7 +4,8 @@
 # machine hits both), from the same config; the medians and the new/old ratio are printed.
 # Timing is the trainer's own (metrics.csv wall_s of the last row: training only, no startup).
 #   bash bench/compare_train.sh OLD_METARL NEW_METARL [REPEATS] [SCALE]
-# SCALE multiplies every case's update count (default 1).
+# SCALE multiplies every case's update count (default 1); ONLY=REGEX keeps the cases whose
+# label matches.
 set -euo pipefail
 old=${1:?old metarl binary}
 new=${2:?new metarl binary}
@@ -47,6 +48,7 @@ printf "old: %s\nnew: %s\n%d alternating pairs per case, medians\n\n" "$old" "$n
 printf "%-30s %12s %12s %14s %14s %8s %8s\n" case "old upd/s" "new upd/s" "old steps/s" "new steps/s" "upd x" "steps x"
 for c in "${cases[@]}"; do
   IFS='|' read -r label config sets updates <<< "$c"
+  if [ -n "${ONLY:-}" ] && ! [[ $label =~ $ONLY ]]; then continue; fi
   updates=$(( updates * scale ))
   : > "$tmp/ou"; : > "$tmp/nu"; : > "$tmp/os"; : > "$tmp/ns"; : > "$tmp/ru"; : > "$tmp/rs"
   for _ in $(seq "$repeats"); do

@@ -39,10 +39,10 @@ void gemm_rows(int64_t m, int64_t n, int64_t k, const T* a, int64_t lda, const T
 }
 
 template <typename T>
-void affine_rows(int64_t m, int64_t n, int64_t k, const T* in, int64_t lda, const T* w, const T* bias, T* out,
+void affine_rows(int64_t m, int64_t n, int64_t k, const T* in, int64_t lda, const T* w_t, const T* bias, T* out,
                  int64_t ldc) {
   for (int64_t r = 0; r < m; ++r) std::copy(bias, bias + n, out + r * ldc);
-  gemm_rows<T>(m, n, k, in, lda, w, k, true, T(1), out, ldc);
+  gemm_rows<T>(m, n, k, in, lda, w_t, n, false, T(1), out, ldc);
 }
 
 template void gemm_rows<float>(int64_t, int64_t, int64_t, const float*, int64_t, const float*, int64_t, bool, float,

@@ -13,9 +13,11 @@ template <typename T>
 void gemm_rows(int64_t m, int64_t n, int64_t k, const T* a, int64_t lda, const T* b, int64_t ldb, bool b_transposed,
                T beta, T* c, int64_t ldc);
 
-// out[m, n] = in[m, k] W^T + bias, W stored [n, k] (torch's Linear layout).
+// out[m, n] = in[m, k] W^T + bias. w_t is W^T stored [k, n] (a Linear weight transposed once):
+// for a few rows, BLAS multiplies this layout 1.3-2.5x faster than W's own [n, k]
+// (bench_acting_products, OpenBLAS 0.3.21).
 template <typename T>
-void affine_rows(int64_t m, int64_t n, int64_t k, const T* in, int64_t lda, const T* w, const T* bias, T* out,
+void affine_rows(int64_t m, int64_t n, int64_t k, const T* in, int64_t lda, const T* w_t, const T* bias, T* out,
                  int64_t ldc);
 
 }  // namespace metarl

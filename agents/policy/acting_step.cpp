@@ -4,15 +4,20 @@
 #include "metarl/core/error.h"
 
 namespace metarl {
-namespace {
 
-void affine(const ActingStep::Matrix& in, const torch::Tensor& w, const torch::Tensor& b, ActingStep::Matrix& out) {
-  out.resize(in.rows(), w.size(0));
-  affine_rows<float>(in.rows(), w.size(0), w.size(1), in.data(), in.cols(), w.data_ptr<float>(), b.data_ptr<float>(),
-                     out.data(), out.cols());
+const float* ActingStep::Transposed::get() {
+  if (source._version() != version || !data.defined()) {
+    data = source.detach().t().contiguous();
+    version = source._version();
+  }
+  return data.data_ptr<float>();
 }
 
-}  // namespace
+void ActingStep::affine(const Matrix& in, Transposed& w, const torch::Tensor& b, Matrix& out) {
+  out.resize(in.rows(), w.source.size(0));
+  affine_rows<float>(in.rows(), w.source.size(0), w.source.size(1), in.data(), in.cols(), w.get(), b.data_ptr<float>(),
+                     out.data(), out.cols());
+}
 
 ActingWeights acting_weights_of(torch::nn::Module& recurrent, bool gru, const torch::nn::Linear& bottleneck,
                                 bool bottleneck_tanh, const torch::nn::Linear& hidden, const torch::nn::Linear& actor) {
@@ -43,24 +48,30 @@ ActingStep::ActingStep(ActingWeights weights) : w_(std::move(weights)) {
       throw Error("ActingStep: an embedding's weights do not match its stream");
   if (w_.w_ih.size(0) != (w_.gru ? 3 : 1) * w_.w_hh.size(1))
     throw Error("ActingStep: recurrent weights do not match the cell type");
+  w_ih_.source = w_.w_ih;
+  w_hh_.source = w_.w_hh;
+  w_bottleneck_.source = w_.w_bottleneck;
+  w_hidden_.source = w_.w_hidden;
+  w_actor_.source = w_.w_actor;
+  for (const EmbeddingWeights& e : w_.embedding) w_embedding_.push_back({e.w, {}, -1});
 }
 
 const ActingStep::Matrix& ActingStep::operator()(const Matrix& x, Matrix& h) {
   const int64_t H = hidden_size();
   if (w_.embedding.empty()) {
-    affine(x, w_.w_ih, w_.b_ih, input_gates_);
+    affine(x, w_ih_, w_.b_ih, input_gates_);
   } else {
     const auto E = static_cast<int64_t>(w_.embedding.front().w.size(0));
     embedded_.resize(x.rows(), E * static_cast<int64_t>(w_.embedding.size()));
     for (size_t k = 0; k < w_.embedding.size(); ++k) {
       const EmbeddingWeights& e = w_.embedding[k];
-      affine_rows<float>(x.rows(), E, e.width, x.data() + e.offset, x.cols(), e.w.data_ptr<float>(),
+      affine_rows<float>(x.rows(), E, e.width, x.data() + e.offset, x.cols(), w_embedding_[k].get(),
                          e.b.data_ptr<float>(), embedded_.data() + static_cast<int64_t>(k) * E, embedded_.cols());
     }
     embedded_ = embedded_.cwiseMax(0.0F);
-    affine(embedded_, w_.w_ih, w_.b_ih, input_gates_);
+    affine(embedded_, w_ih_, w_.b_ih, input_gates_);
   }
-  affine(h, w_.w_hh, w_.b_hh, hidden_gates_);
+  affine(h, w_hh_, w_.b_hh, hidden_gates_);
   if (!w_.gru) {
     h = (input_gates_ + hidden_gates_).array().tanh().matrix();
   } else {
@@ -71,17 +82,17 @@ const ActingStep::Matrix& ActingStep::operator()(const Matrix& x, Matrix& h) {
     const auto n = (input_gates_.rightCols(H).array() + r * hidden_gates_.rightCols(H).array()).tanh().eval();
     h = ((1.0F - z) * n + z * h.array()).matrix();
   }
-  affine(h, w_.w_bottleneck, w_.b_bottleneck, bottleneck_);
+  affine(h, w_bottleneck_, w_.b_bottleneck, bottleneck_);
   if (w_.bottleneck_tanh) bottleneck_ = bottleneck_.array().tanh().matrix();
   if (w_.policy_obs_dim > 0) {
     policy_in_.resize(x.rows(), bottleneck_.cols() + w_.policy_obs_dim);
     policy_in_ << bottleneck_, x.leftCols(w_.policy_obs_dim);
-    affine(policy_in_, w_.w_hidden, w_.b_hidden, mlp_);
+    affine(policy_in_, w_hidden_, w_.b_hidden, mlp_);
   } else {
-    affine(bottleneck_, w_.w_hidden, w_.b_hidden, mlp_);
+    affine(bottleneck_, w_hidden_, w_.b_hidden, mlp_);
   }
   mlp_ = mlp_.array().tanh().matrix();
-  affine(mlp_, w_.w_actor, w_.b_actor, out_);
+  affine(mlp_, w_actor_, w_.b_actor, out_);
   return out_;
 }
 

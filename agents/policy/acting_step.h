@@ -46,7 +46,18 @@ class ActingStep {
   int64_t hidden_size() const { return w_.w_hh.size(1); }
 
  private:
+  // A weight's transpose [in, out], the layout BLAS multiplies a few rows by fastest; copied
+  // again whenever the weight changed in place (its version counter: optimizer steps, loads).
+  struct Transposed {
+    torch::Tensor source, data;
+    int64_t version = -1;
+    const float* get();
+  };
+  void affine(const Matrix& in, Transposed& w, const torch::Tensor& b, Matrix& out);
+
   ActingWeights w_;
+  Transposed w_ih_, w_hh_, w_bottleneck_, w_hidden_, w_actor_;
+  std::vector<Transposed> w_embedding_;
   Matrix embedded_, input_gates_, hidden_gates_, bottleneck_, policy_in_, mlp_, out_;  // scratch, reused
 };
 

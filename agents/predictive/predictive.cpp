@@ -69,11 +69,24 @@ AgentOutput PredictiveNetImpl::forward(const torch::Tensor& inputs, const torch:
 }
 
 AgentOutput PredictiveNetImpl::forward_packed(const torch::Tensor& inputs, const PackedSteps& steps,
-                                              const torch::Tensor& states) {
+                                              const torch::Tensor& states, bool encoder_graph) {
   AgentOutput out;
-  out.recurrent = packed_states(inputs, steps, states);
-  heads(out, inputs);
+  if (!encoder_graph && states.defined() && !options_.policy_gradient_to_encoder) {
+    // The policy reads a detached belief and nothing else needs the encoder's graph.
+    out.recurrent = states;
+    torch::NoGradGuard no_grad;
+    out.bottleneck = bottleneck_->forward(states);
+  } else {
+    out.recurrent = packed_states(inputs, steps, states);
+    out.bottleneck = bottleneck_->forward(out.recurrent);
+  }
+  policy_heads(out, inputs);
   return out;
+}
+
+torch::Tensor PredictiveNetImpl::encode_packed(const torch::Tensor& inputs, const PackedSteps& steps,
+                                               const torch::Tensor& states) {
+  return bottleneck_->forward(packed_states(inputs, steps, states));
 }
 
 torch::Tensor PredictiveNetImpl::packed_states(const torch::Tensor& inputs, const PackedSteps& steps,
@@ -86,6 +99,10 @@ torch::Tensor PredictiveNetImpl::packed_states(const torch::Tensor& inputs, cons
 
 void PredictiveNetImpl::heads(AgentOutput& out, const torch::Tensor& inputs) {
   out.bottleneck = bottleneck_->forward(out.recurrent);
+  policy_heads(out, inputs);
+}
+
+void PredictiveNetImpl::policy_heads(AgentOutput& out, const torch::Tensor& inputs) {
   // The stop-gradient of SPEC §3.3: the encoder learns only from the ELBO.
   const torch::Tensor belief = options_.policy_gradient_to_encoder ? out.bottleneck : out.bottleneck.detach();
   const torch::Tensor z = torch::tanh(hidden_->forward(policy_input(belief, inputs)));

@@ -43,8 +43,8 @@ class PredictiveNetImpl : public RecurrentAgentImpl {
   // bottleneck = (mu, logvar) with the encoder's graph attached (the VAE loss reuses it);
   // logits and values come from the policy on b_t, detached unless joint_rl.
   AgentOutput forward(const torch::Tensor& inputs, const torch::Tensor& h0) override;
-  AgentOutput forward_packed(const torch::Tensor& inputs, const PackedSteps& steps,
-                             const torch::Tensor& states) override;
+  AgentOutput forward_packed(const torch::Tensor& inputs, const PackedSteps& steps, const torch::Tensor& states,
+                             bool encoder_graph = true) override;
   torch::Tensor policy_from_bottleneck(const torch::Tensor& bottleneck, const torch::Tensor& inputs) override;
   torch::Tensor policy_from_recurrent(const torch::Tensor& recurrent, const torch::Tensor& inputs) override;
   ActingWeights acting_weights() override;
@@ -53,6 +53,9 @@ class PredictiveNetImpl : public RecurrentAgentImpl {
   int num_actions() const override { return options_.num_actions; }
   torch::Tensor log_std() const override { return log_std_; }
   std::vector<torch::Tensor> policy_parameters() override;
+  // The belief b_t = (mu, logvar) [K, 2L] over packed steps, with the encoder's graph: what
+  // the VAE loss needs, without the policy's layers.
+  torch::Tensor encode_packed(const torch::Tensor& inputs, const PackedSteps& steps, const torch::Tensor& states = {});
   std::vector<torch::Tensor> vae_parameters();  // encoder and decoders
   std::vector<torch::Tensor> encoder_parameters();
   const PredictiveOptions& options() const { return options_; }
@@ -68,7 +71,8 @@ class PredictiveNetImpl : public RecurrentAgentImpl {
  private:
   // The recurrent layer's states over packed steps (forward_packed), and the layers after it.
   torch::Tensor packed_states(const torch::Tensor& inputs, const PackedSteps& steps, const torch::Tensor& states);
-  void heads(AgentOutput& out, const torch::Tensor& inputs);
+  void heads(AgentOutput& out, const torch::Tensor& inputs);         // bottleneck and policy from out.recurrent
+  void policy_heads(AgentOutput& out, const torch::Tensor& inputs);  // policy from out.bottleneck
   // What the policy MLP reads: b_t, and o_t from the step's inputs under policy_obs.
   torch::Tensor policy_input(const torch::Tensor& belief, const torch::Tensor& inputs) const;
   int policy_obs_dim() const { return options_.policy_obs ? options_.obs_dim : 0; }

@@ -61,13 +61,13 @@ void cell_rows(bool gru, const scalar_t* gx, const scalar_t* gh, const scalar_t*
 }
 
 template <typename scalar_t>
-void forward_steps(bool gru, const scalar_t* gx, const scalar_t* h0, const scalar_t* w_hh, const scalar_t* b_hh,
+void forward_steps(bool gru, const scalar_t* gx, const scalar_t* h0, const scalar_t* w_hh_t, const scalar_t* b_hh,
                    const Layout& l, int64_t H, scalar_t* gh, scalar_t* states) {
   const int64_t GH = (gru ? 3 : 1) * H;
   for (int64_t t = 0; t < l.steps(); ++t) {
     const int64_t n = l.batch_sizes[t];
     const scalar_t* prev = t == 0 ? h0 : states + l.offsets[t - 1] * H;
-    affine_rows<scalar_t>(n, GH, H, prev, H, w_hh, b_hh, gh, GH);
+    affine_rows<scalar_t>(n, GH, H, prev, H, w_hh_t, b_hh, gh, GH);
     cell_rows<scalar_t>(gru, gx + l.offsets[t] * GH, gh, prev, states + l.offsets[t] * H, n, H);
   }
 }
@@ -78,9 +78,10 @@ Tensor forward_states(bool gru, const Tensor& x, const Tensor& h0, const Tensor&
   const Tensor gx = torch::addmm(b_ih, x, w_ih.t());  // every step's input gates in one product
   Tensor states = torch::empty({l.rows, H}, x.options());
   Tensor gh = torch::empty({l.steps() ? l.batch_sizes[0] : 0, w_hh.size(0)}, x.options());
-  const Tensor w = w_hh.contiguous(), b = b_hh.contiguous();
+  // W_hh^T once for all steps: the layout BLAS multiplies a few rows by fastest (blas/gemm.h).
+  const Tensor w_t = w_hh.t().contiguous(), b = b_hh.contiguous();
   AT_DISPATCH_FLOATING_TYPES(x.scalar_type(), "packed_recurrence_forward", [&] {
-    forward_steps<scalar_t>(gru, gx.data_ptr<scalar_t>(), h0.data_ptr<scalar_t>(), w.data_ptr<scalar_t>(),
+    forward_steps<scalar_t>(gru, gx.data_ptr<scalar_t>(), h0.data_ptr<scalar_t>(), w_t.data_ptr<scalar_t>(),
                             b.data_ptr<scalar_t>(), l, H, gh.data_ptr<scalar_t>(), states.data_ptr<scalar_t>());
   });
   return states;

@@ -40,7 +40,7 @@ AgentOutput RL2NetImpl::forward(const torch::Tensor& inputs, const torch::Tensor
 }
 
 AgentOutput RL2NetImpl::forward_packed(const torch::Tensor& inputs, const PackedSteps& steps,
-                                       const torch::Tensor& states) {
+                                       const torch::Tensor& states, bool /*encoder_graph: A2C trains it*/) {
   AgentOutput out;
   out.recurrent = packed_states(inputs, steps, states);
   heads(out, inputs);

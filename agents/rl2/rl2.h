@@ -25,8 +25,8 @@ class RL2NetImpl : public RecurrentAgentImpl {
  public:
   explicit RL2NetImpl(const RL2Options& options);
   AgentOutput forward(const torch::Tensor& inputs, const torch::Tensor& h0) override;
-  AgentOutput forward_packed(const torch::Tensor& inputs, const PackedSteps& steps,
-                             const torch::Tensor& states) override;
+  AgentOutput forward_packed(const torch::Tensor& inputs, const PackedSteps& steps, const torch::Tensor& states,
+                             bool encoder_graph = true) override;
   torch::Tensor policy_from_bottleneck(const torch::Tensor& bottleneck, const torch::Tensor& inputs) override;
   torch::Tensor policy_from_recurrent(const torch::Tensor& recurrent, const torch::Tensor& inputs) override;
   ActingWeights acting_weights() override;

@@ -377,7 +377,9 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
     const torch::Tensor episode_inputs = inputs.narrow(0, 0, t + 1);
     const PackedSteps packed = pack_episodes(lengths);
     const torch::Tensor packed_inputs = packed.gather(episode_inputs);
-    AgentOutput out = net->forward_packed(packed_inputs, packed, packed.gather(states));
+    // With a replay buffer the VAE trains on replayed episodes, so the rollout's pass needs no
+    // gradient into the predictive agent's encoder (joint_rl's policy gradient aside).
+    AgentOutput out = net->forward_packed(packed_inputs, packed, packed.gather(states), !buffer);
     const torch::Tensor bootstrap =
         config.bootstrap_truncation ? truncation_values(*net, episode_inputs, lengths, truncated) : torch::Tensor();
     episode_returns(rew_ptr, bootstrap.defined() ? bootstrap.data_ptr<float>() : nullptr, lengths.data(),
@@ -414,13 +416,12 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
           const EpisodeBatch batch = buffer->sample(config.batch_episodes, vae_rng);
           const int64_t steps = batch.mask.size(0);
           const PackedSteps bp = pack_episodes(batch.mask);
-          const torch::Tensor b = net->forward_packed(bp.gather(batch.inputs), bp, {}).bottleneck;
+          const torch::Tensor b = vae->encode_packed(bp.gather(batch.inputs), bp);
           // Drawn padded, as many as before the packing: the stream stays the same.
           const torch::Tensor eps = bp.gather(standard_normal(vae_rng, {steps, batch.mask.size(1), L}));
           vl = vae_loss(*vae, b, bp.gather(batch.inputs, 1), bp, eps, vae_settings);
         } else {
-          const torch::Tensor b =
-              step == 0 ? out.bottleneck : net->forward_packed(packed_inputs, packed, {}).bottleneck;
+          const torch::Tensor b = step == 0 ? out.bottleneck : vae->encode_packed(packed_inputs, packed);
           const torch::Tensor eps = packed.gather(standard_normal(vae_rng, {t, N, L}));
           vl = vae_loss(*vae, b, packed.gather(episode_inputs, 1), packed, eps, vae_settings);
         }
