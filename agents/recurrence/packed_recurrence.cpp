@@ -226,4 +226,11 @@ torch::Tensor packed_recurrence(const RecurrentWeights& w, const torch::Tensor& 
   return PackedRecurrenceFunction::apply(x.contiguous(), h0.contiguous(), w.w_ih, w.w_hh, w.b_ih, w.b_hh, args);
 }
 
+torch::Tensor packed_states_from_zero(torch::nn::Module& recurrent, bool gru, const torch::Tensor& x,
+                                      const PackedSteps& steps, const torch::Tensor& computed) {
+  const RecurrentWeights w = recurrent_weights(recurrent, gru);
+  const torch::Tensor h0 = torch::zeros({steps.steps() > 0 ? steps.batch_sizes[0] : 0, w.w_hh.size(1)}, x.options());
+  return packed_recurrence(w, x, h0, steps, computed);
+}
+
 }  // namespace metarl

@@ -29,4 +29,9 @@ RecurrentWeights recurrent_weights(torch::nn::Module& recurrent, bool gru);
 torch::Tensor packed_recurrence(const RecurrentWeights& weights, const torch::Tensor& x, const torch::Tensor& h0,
                                 const PackedSteps& steps, const torch::Tensor& computed = {});
 
+// packed_recurrence of a one-layer torch::nn::RNN or GRU from the zero state (the agents'
+// initial state) over inputs x [K, in] already embedded.
+torch::Tensor packed_states_from_zero(torch::nn::Module& recurrent, bool gru, const torch::Tensor& x,
+                                      const PackedSteps& steps, const torch::Tensor& computed = {});
+
 }  // namespace metarl

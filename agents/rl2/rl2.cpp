@@ -49,10 +49,9 @@ AgentOutput RL2NetImpl::forward_packed(const torch::Tensor& inputs, const Packed
 
 torch::Tensor RL2NetImpl::packed_states(const torch::Tensor& inputs, const PackedSteps& steps,
                                         const torch::Tensor& states) {
-  const torch::Tensor x = embedding_ ? embedding_->forward(inputs) : inputs;
   torch::nn::Module& recurrent = options_.gru ? static_cast<torch::nn::Module&>(*gru_) : *rnn_;
-  const torch::Tensor h0 = initial_state(steps.steps() > 0 ? steps.batch_sizes[0] : 0).select(0, 0);
-  return packed_recurrence(recurrent_weights(recurrent, options_.gru), x, h0, steps, states);
+  return packed_states_from_zero(recurrent, options_.gru, embedding_ ? embedding_->forward(inputs) : inputs, steps,
+                                 states);
 }
 
 void RL2NetImpl::heads(AgentOutput& out, const torch::Tensor& /*inputs*/) {
