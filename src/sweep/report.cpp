@@ -64,6 +64,39 @@ std::string pm(const Summary& x, int digits, double scale = 1.0) {
   return buf;
 }
 
+// SPEC §1.8 for one agent kind on one variant: solved when >= 5 seeds were evaluated and the
+// mean of their expected returns reaches the variant's threshold (one threshold for all runs).
+struct SeedMeanVerdict {
+  json solved;     // true / false, or null when it cannot be judged
+  json threshold;  // null when the runs name none (or disagree)
+  std::string text;
+};
+constexpr size_t kSeedsToJudge = 5;
+
+SeedMeanVerdict seed_mean_verdict(const Summary& expected_return, const std::vector<double>& thresholds, size_t runs) {
+  SeedMeanVerdict v;
+  const bool one_threshold =
+      !thresholds.empty() && thresholds.size() == runs &&
+      std::all_of(thresholds.begin(), thresholds.end(), [&](double t) { return t == thresholds.front(); });
+  if (!one_threshold) {
+    v.text = "–";
+    return v;
+  }
+  v.threshold = thresholds.front();
+  const auto n = static_cast<size_t>(expected_return.s.count());
+  const bool reaches = n > 0 && expected_return.s.mean() >= thresholds.front();
+  char buf[96];
+  if (n < kSeedsToJudge) {
+    std::snprintf(buf, sizeof buf, "– (%zu seeds; mean %s %.3g)", n, reaches ? ">=" : "<", thresholds.front());
+    v.text = buf;
+    return v;
+  }
+  v.solved = reaches;
+  std::snprintf(buf, sizeof buf, "%s (>= %.3g)", reaches ? "yes" : "no", thresholds.front());
+  v.text = buf;
+  return v;
+}
+
 json stats_json(const Summary& x) {
   return {{"n", x.s.count()},
           {"mean", x.s.count() ? json(x.s.mean()) : json()},
@@ -194,8 +227,8 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
   // ---- returns ----
   md << "## Returns (final checkpoint, sampled policy)\n\n"
      << "| variant | agent | seeds | return | gap to Bayes | return (control variate) | Bayes-optimal | random | "
-        "normalized score | solved | train s |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "normalized score | runs solved | solved (§1.8) | train s |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   sum["returns"] = json::array();
   for (const auto& g : groups)
     for (const auto& k : kinds) {
@@ -203,7 +236,10 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
       if (sel.empty()) continue;
       Summary ret, gap, cv, bayes, random, norm, secs;
       int solved = 0, judged = 0;
+      std::vector<double> thresholds;
       for (const RunData* r : sel) {
+        if (r->eval.contains("solved_threshold") && r->eval["solved_threshold"].is_number())
+          thresholds.push_back(r->eval["solved_threshold"].get<double>());
         ret.add(r->eval.at("return_mean").get<double>());
         gap.add(r->eval.at("bayes_return").get<double>() - r->eval.at("return_mean").get<double>());
         // Only where eval knew the exact Bayes return (the bandit): see compare_with_references.
@@ -217,9 +253,12 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
       }
       const std::string solved_text = judged ? std::to_string(solved) + "/" + std::to_string(judged) : "–";
       const bool all_cv = cv.s.count() == static_cast<int64_t>(sel.size());
+      // SPEC §1.8: the kind solves the variant when the mean over >= 5 seeds of its runs'
+      // expected returns (the control variate where every run has it) reaches the threshold.
+      const SeedMeanVerdict verdict = seed_mean_verdict(all_cv ? cv : ret, thresholds, sel.size());
       md << "| " << g << " | " << k << " | " << sel.size() << " | " << pm(ret, 2) << " | " << pm(gap, 3) << " | "
          << (all_cv ? pm(cv, 3) : "–") << " | " << pm(bayes, 2) << " | " << pm(random, 2) << " | " << pm(norm, 3)
-         << " | " << solved_text << " | " << fmt_num(secs.s.mean(), 1) << " |\n";
+         << " | " << solved_text << " | " << verdict.text << " | " << fmt_num(secs.s.mean(), 1) << " |\n";
       sum["returns"].push_back({{"variant", g},
                                 {"agent", k},
                                 {"return", stats_json(ret)},
@@ -230,6 +269,8 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
                                 {"normalized_score", stats_json(norm)},
                                 {"solved", solved},
                                 {"judged", judged},
+                                {"solved_seed_mean", verdict.solved},
+                                {"threshold", verdict.threshold},
                                 {"train_seconds", stats_json(secs)}});
     }
 

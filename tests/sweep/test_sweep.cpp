@@ -152,8 +152,9 @@ TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
     const int seed = run.axes["seed"];
     const double ret = (kind == "rl2" ? 0.0 : 1.0) + seed;
     write_file_atomic(r / "config.json", json({{"agent", {{"kind", kind}}}, {"seed", seed}}).dump());
-    json eval = {{"task", "tiger_s08"},           {"return_mean", ret},  {"bayes_return", 5.0}, {"random_return", 0.0},
-                 {"normalized_score", ret / 5.0}, {"solved", ret >= 3.0}};
+    json eval = {
+        {"task", "tiger_s08"},           {"return_mean", ret},   {"bayes_return", 5.0},    {"random_return", 0.0},
+        {"normalized_score", ret / 5.0}, {"solved", ret >= 3.0}, {"solved_threshold", 3.0}};
     if (kind == "predictive") eval["return_cv_mean"] = ret + 0.5;  // as if the exact Bayes return were 5.5
     write_file_atomic(r / "eval.json", eval.dump());
     write_file_atomic(r / "metrics.csv", "update,env_steps,wall_s,charts/episode_return\n10,100,1.5," +
@@ -180,6 +181,9 @@ TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
   EXPECT_NE(rep.markdown.find("| 3.00 ± 1.00 | 2.000 ± 1.000 | 3.500 ± 1.000 |"), std::string::npos) << rep.markdown;
   EXPECT_EQ(returns[0]["solved"], 1);  // rl2: only seed 3 reaches 3
   EXPECT_EQ(returns[1]["solved"], 2);
+  EXPECT_TRUE(returns[0]["solved_seed_mean"].is_null());  // SPEC §1.8 needs >= 5 seeds
+  EXPECT_EQ(returns[0]["threshold"], 3.0);
+  EXPECT_NE(rep.markdown.find("– (3 seeds; mean < 3)"), std::string::npos) << rep.markdown;
   EXPECT_NEAR(returns[0]["train_seconds"]["mean"].get<double>(), 3.0, 1e-12);
   int checked = 0;
   for (const auto& cell : rep.summary["sms"]) {
@@ -212,6 +216,41 @@ TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
 }  // namespace metarl
 
 namespace metarl {
+// SPEC §1.8 over 5 seeds: the seed mean decides, not the count of solved runs, and the
+// control variate replaces the sampled mean where every run has it.
+TEST(SweepReport, SolvedBySeedMeanOverFiveSeeds) {
+  const fs::path dir = fresh_dir("report_rule");
+  const SweepSpec spec = load_sweep_spec(write_spec(dir, R"J({"name": "rule", "config": ")J" + kConfigs +
+                                                             R"J(/tiger_s08/{agent}.json",
+      "axes": {"agent": ["rl2", "predictive"], "seed": [1, 2, 3, 4, 5]}})J"));
+  const fs::path sweep = dir / "out";
+  prepare_sweep_dir(spec, sweep);
+  for (const SweepRun& run : spec.runs) {
+    const fs::path r = run_dir_of(sweep, run);
+    fs::create_directories(r);
+    const std::string kind = run.axes["agent"];
+    const int seed = run.axes["seed"];
+    // rl2: 2.9 x 4 and a collapsed -10: 4 of 5 runs solved, the mean (0.32) is not.
+    // predictive: sampled 2.8 (no run solved on its own), control variate 3.05: solved.
+    const double ret = kind == "rl2" ? (seed == 5 ? -10.0 : 2.9) : 2.8;
+    write_file_atomic(r / "config.json", json({{"agent", {{"kind", kind}}}, {"seed", seed}}).dump());
+    json eval = {{"task", "tiger_s08"},      {"return_mean", ret},   {"bayes_return", 3.4},    {"random_return", -45.0},
+                 {"normalized_score", 0.99}, {"solved", ret >= 2.9}, {"solved_threshold", 2.9}};
+    if (kind == "predictive") eval["return_cv_mean"] = 3.05;
+    write_file_atomic(r / "eval.json", eval.dump());
+  }
+  const SweepReport rep = write_sweep_report({sweep}, sweep / "report");
+  const json& returns = rep.summary["returns"];
+  ASSERT_EQ(returns.size(), 2u);
+  EXPECT_EQ(returns[0]["solved"], 4);
+  EXPECT_EQ(returns[0]["solved_seed_mean"], false);
+  EXPECT_EQ(returns[1]["solved"], 0);
+  EXPECT_EQ(returns[1]["solved_seed_mean"], true);
+  EXPECT_NE(rep.markdown.find("| 4/5 | no (>= 2.9) |"), std::string::npos) << rep.markdown;
+  EXPECT_NE(rep.markdown.find("| 0/5 | yes (>= 2.9) |"), std::string::npos) << rep.markdown;
+  fs::remove_all(dir);
+}
+
 TEST(Sweep, EveryShippedExperimentExpands) {
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(kConfigs + "/experiments")) {
