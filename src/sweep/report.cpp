@@ -43,6 +43,7 @@ struct RunData {
   json sms;                                 // null if not analysed
   std::vector<double> curve_steps, curve_return;
   double train_seconds = kNaN;
+  json budget;  // {"updates", "hidden_size"} from its config.json (null entries if absent)
 };
 
 struct Summary {
@@ -95,6 +96,21 @@ SeedMeanVerdict seed_mean_verdict(const Summary& expected_return, const std::vec
   std::snprintf(buf, sizeof buf, "%s (>= %.3g)", reaches ? "yes" : "no", thresholds.front());
   v.text = buf;
   return v;
+}
+
+// The training budget of a cell's runs: their common {"updates", "hidden_size"}, or the list
+// of the distinct ones when the runs differ.
+json common_budget(const std::vector<const RunData*>& runs) {
+  json distinct = json::array();
+  for (const RunData* r : runs)
+    if (std::find(distinct.begin(), distinct.end(), r->budget) == distinct.end()) distinct.push_back(r->budget);
+  return distinct.size() == 1 ? distinct[0] : distinct;
+}
+
+std::string budget_text(const json& budget) {
+  if (!budget.is_object() || !budget["updates"].is_number() || !budget["hidden_size"].is_number()) return "–";
+  return std::to_string(budget["updates"].get<int64_t>()) + " × " +
+         std::to_string(budget["hidden_size"].get<int64_t>());
 }
 
 json stats_json(const Summary& x) {
@@ -191,6 +207,8 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
       r.kind = config.at("agent").at("kind").get<std::string>();
       if (sweep_dirs.size() > 1) r.kind += " [" + label + "]";
       r.seed = config.at("seed").get<uint64_t>();
+      r.budget = {{"updates", config.contains("train") ? config["train"].value("updates", json()) : json()},
+                  {"hidden_size", config["agent"].value("hidden_size", json())}};
       r.eval = load_json_file((dir / "eval.json").string());
       if (r.group.empty()) r.group = r.eval.at("task").get<std::string>();
       for (const auto& [label, task] : spec.eval_tasks) {
@@ -227,8 +245,8 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
   // ---- returns ----
   md << "## Returns (final checkpoint, sampled policy)\n\n"
      << "| variant | agent | seeds | return | gap to Bayes | return (control variate) | Bayes-optimal | random | "
-        "normalized score | runs solved | solved (§1.8) | train s |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "normalized score | runs solved | solved (§1.8) | train s | budget (updates × units) |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   sum["returns"] = json::array();
   for (const auto& g : groups)
     for (const auto& k : kinds) {
@@ -256,9 +274,11 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
       // SPEC §1.8: the kind solves the variant when the mean over >= 5 seeds of its runs'
       // expected returns (the control variate where every run has it) reaches the threshold.
       const SeedMeanVerdict verdict = seed_mean_verdict(all_cv ? cv : ret, thresholds, sel.size());
+      const json budget = common_budget(sel);
       md << "| " << g << " | " << k << " | " << sel.size() << " | " << pm(ret, 2) << " | " << pm(gap, 3) << " | "
          << (all_cv ? pm(cv, 3) : "–") << " | " << pm(bayes, 2) << " | " << pm(random, 2) << " | " << pm(norm, 3)
-         << " | " << solved_text << " | " << verdict.text << " | " << fmt_num(secs.s.mean(), 1) << " |\n";
+         << " | " << solved_text << " | " << verdict.text << " | " << fmt_num(secs.s.mean(), 1) << " | "
+         << budget_text(budget) << " |\n";
       sum["returns"].push_back({{"variant", g},
                                 {"agent", k},
                                 {"return", stats_json(ret)},
@@ -271,6 +291,7 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
                                 {"judged", judged},
                                 {"solved_seed_mean", verdict.solved},
                                 {"threshold", verdict.threshold},
+                                {"budget", budget},
                                 {"train_seconds", stats_json(secs)}});
     }
 

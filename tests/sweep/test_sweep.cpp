@@ -233,7 +233,10 @@ TEST(SweepReport, SolvedBySeedMeanOverFiveSeeds) {
     // rl2: 2.9 x 4 and a collapsed -10: 4 of 5 runs solved, the mean (0.32) is not.
     // predictive: sampled 2.8 (no run solved on its own), control variate 3.05: solved.
     const double ret = kind == "rl2" ? (seed == 5 ? -10.0 : 2.9) : 2.8;
-    write_file_atomic(r / "config.json", json({{"agent", {{"kind", kind}}}, {"seed", seed}}).dump());
+    const json config = {{"agent", {{"kind", kind}, {"hidden_size", 256}}},
+                         {"train", {{"updates", kind == "rl2" ? 300000 : 3000000}}},
+                         {"seed", seed}};
+    write_file_atomic(r / "config.json", config.dump());
     json eval = {{"task", "tiger_s08"},      {"return_mean", ret},   {"bayes_return", 3.4},    {"random_return", -45.0},
                  {"normalized_score", 0.99}, {"solved", ret >= 2.9}, {"solved_threshold", 2.9}};
     if (kind == "predictive") eval["return_cv_mean"] = 3.05;
@@ -248,6 +251,10 @@ TEST(SweepReport, SolvedBySeedMeanOverFiveSeeds) {
   EXPECT_EQ(returns[1]["solved_seed_mean"], true);
   EXPECT_NE(rep.markdown.find("| 4/5 | no (>= 2.9) |"), std::string::npos) << rep.markdown;
   EXPECT_NE(rep.markdown.find("| 0/5 | yes (>= 2.9) |"), std::string::npos) << rep.markdown;
+  // Each cell records its training budget.
+  EXPECT_EQ(returns[0]["budget"], json({{"updates", 300000}, {"hidden_size", 256}}));
+  EXPECT_EQ(returns[1]["budget"]["updates"], 3000000);
+  EXPECT_NE(rep.markdown.find("| 300000 × 256 |"), std::string::npos) << rep.markdown;
   fs::remove_all(dir);
 }
 
