@@ -92,9 +92,10 @@ std::shared_ptr<spdlog::logger> make_train_logger(const fs::path& log_path, bool
   return logger;
 }
 
-// V(x_len) of each episode cut by a time limit, at row len of a [T + 1, N] tensor (zero
-// elsewhere), or undefined when none was cut. Rare (no built-in task truncates), so these
-// few episodes are simply replayed through the network's forward.
+}  // namespace
+
+// Rare (no built-in task truncates), so these few episodes are simply replayed through the
+// network's forward.
 torch::Tensor truncation_values(RecurrentAgentImpl& net, const torch::Tensor& inputs, const std::vector<int>& lengths,
                                 const std::vector<uint8_t>& truncated) {
   std::vector<int64_t> envs;
@@ -112,8 +113,6 @@ torch::Tensor truncation_values(RecurrentAgentImpl& net, const torch::Tensor& in
   }
   return out;
 }
-
-}  // namespace
 
 fs::path resume_checkpoint(const fs::path& run_dir) {
   const fs::path dir = run_dir / "checkpoints";
@@ -320,7 +319,6 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
   // The recurrent states the acting step computed, [T, N, H] (rows past an episode's end unused).
   const int64_t H = config.hidden_size;
   torch::Tensor states = torch::zeros({T, N, H});
-  torch::Tensor mask = torch::zeros({T, N});
   torch::Tensor returns = torch::zeros({T, N});
   ActionBatch step_actions = vec.make_actions();
   std::vector<int> lengths(N, 0);
@@ -335,7 +333,6 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
     // ---- rollout: one episode per env, no autograd ----
     vec.reset_all();
     policy.begin(vec);
-    mask.zero_();
     rewards.zero_();
     actions.zero_();
     int t = 0;
@@ -343,7 +340,6 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
     int64_t* act_ptr = continuous ? nullptr : actions.data_ptr<int64_t>();
     float* box_ptr = continuous ? actions.data_ptr<float>() : nullptr;
     float* rew_ptr = rewards.data_ptr<float>();
-    float* mask_ptr = mask.data_ptr<float>();
     float* states_ptr = states.data_ptr<float>();
     while (vec.num_active() > 0) {
       std::memcpy(in_ptr + static_cast<size_t>(t) * N * D, vec.inputs(), sizeof(float) * N * D);
@@ -359,7 +355,6 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
         else
           act_ptr[k] = step_actions.index[i];
         rew_ptr[k] = static_cast<float>(vec.rewards()[i] * config.reward_scale);
-        mask_ptr[k] = 1.0F;
       }
       ++t;
     }
@@ -394,7 +389,7 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
       for (auto& group : vae_optimizer->param_groups())
         static_cast<torch::optim::AdamOptions&>(group.options()).lr(vae_lr);
     // The loss's gradient w.r.t. the outputs is written out (a2c_gradients); autograd takes it
-    // from there through the network. Rows past the last step get zero gradient.
+    // from there through the network.
     // Packed rows as a [K, 1] batch: every row is a live step.
     const int64_t K = packed.rows();
     const A2CGradients loss =

@@ -6,6 +6,7 @@
 #include "metarl/registry.h"
 #include "metarl/vec_env.h"
 #include "trainer/run_config.h"
+#include "trainer/trainer.h"
 
 namespace metarl {
 
@@ -197,6 +198,35 @@ TEST(A2CHorizon, HorizonEndedEpisodesGetPlainDiscountedSums) {
       }
     }
   }
+}
+
+}  // namespace metarl
+
+namespace metarl {
+
+// The bootstrap for episodes cut by a time limit: V of the input after each cut episode's
+// last step, at row len of that env's column, from the network's own forward; nothing for
+// the episodes that ended, and nothing at all when none was cut.
+TEST(A2CHorizon, TruncationValuesAreTheCriticAtEachCutEpisodesEnd) {
+  const auto task = make_task("tiger_s08");
+  const RunConfig config =
+      RunConfig::from_json({{"task", "tiger_s08"}, {"agent", {{"kind", "rl2"}, {"hidden_size", 8}}}}, "test");
+  RecurrentAgent net = make_agent(config, task->spec());
+  torch::manual_seed(2);
+  const int64_t T = 5, N = 4, D = task->spec().input_dim();
+  const torch::Tensor inputs = torch::randn({T + 1, N, D});
+  const std::vector<int> lengths = {5, 2, 3, 4};
+  EXPECT_FALSE(truncation_values(*net, inputs, lengths, {0, 0, 0, 0}).defined());
+  const torch::Tensor v = truncation_values(*net, inputs, lengths, {1, 0, 1, 0});
+  ASSERT_TRUE(v.defined());
+  ASSERT_EQ(v.sizes(), torch::IntArrayRef({T + 1, N}));
+  torch::NoGradGuard no_grad;
+  const torch::Tensor ref = net->forward(inputs, net->initial_state(N)).values;
+  for (int64_t t = 0; t <= T; ++t)
+    for (int64_t i = 0; i < N; ++i) {
+      const bool bootstrap = (i == 0 || i == 2) && t == lengths[i];
+      EXPECT_NEAR(v[t][i].item<float>(), bootstrap ? ref[t][i].item<float>() : 0.0F, 1e-6) << t << " " << i;
+    }
 }
 
 }  // namespace metarl
