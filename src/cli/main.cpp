@@ -266,8 +266,9 @@ int main(int argc, char** argv) {
       std::printf("variants:\n");
       for (const auto& v : metarl::task_variants()) std::printf("  %-12s = %s\n", v.id.c_str(), v.task_string.c_str());
     } else if (*sweep) {
-      const metarl::SweepSpec spec = metarl::load_sweep_spec(sweep_spec);
+      metarl::SweepSpec spec = metarl::load_sweep_spec(sweep_spec);
       const fs::path dir = sweep_out.empty() ? fs::path("runs") / "sweeps" / spec.name : fs::path(sweep_out);
+      metarl::bind_sweep_dir(spec, dir);
       const fs::path self = fs::read_symlink("/proc/self/exe");
       std::vector<int> todo;
       for (size_t i = 0; i < spec.runs.size(); ++i)

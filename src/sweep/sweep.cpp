@@ -265,6 +265,21 @@ SweepSpec sweep_from_json(const json& j, const std::string& source) {
   }
 }
 
+namespace {
+void replace_in_strings(json& j, const std::string& key, const std::string& value) {
+  if (j.is_string()) {
+    j = substitute(j.get<std::string>(), {{key, value}});
+  } else if (j.is_structured()) {
+    for (auto& v : j) replace_in_strings(v, key, value);
+  }
+}
+}  // namespace
+
+void bind_sweep_dir(SweepSpec& spec, const fs::path& sweep_dir) {
+  const std::string sweeps = fs::absolute(sweep_dir).lexically_normal().parent_path().string();
+  for (SweepRun& run : spec.runs) replace_in_strings(run.config, "sweeps", sweeps);
+}
+
 void prepare_sweep_dir(const SweepSpec& spec, const fs::path& sweep_dir) {
   const fs::path file = sweep_dir / "sweep.json";
   const json now = sweep_to_json(spec);

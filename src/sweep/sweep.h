@@ -44,6 +44,10 @@ SweepSpec load_sweep_spec(const std::filesystem::path& spec_path);
 // sweep.json in the sweep directory: the expanded runs (what `sweep-run` and `report` read).
 json sweep_to_json(const SweepSpec& spec);
 SweepSpec sweep_from_json(const json& j, const std::string& source);
+// Replaces "{sweeps}" in every string of the runs' configs by the directory that holds
+// sweep_dir (absolute): how one sweep names another's runs (oracle_transfer's pretrained
+// weights) wherever the sweeps are written, not relative to the working directory.
+void bind_sweep_dir(SweepSpec& spec, const std::filesystem::path& sweep_dir);
 // Writes sweep.json, or checks that the one there describes the same runs.
 void prepare_sweep_dir(const SweepSpec& spec, const std::filesystem::path& sweep_dir);
 SweepSpec load_sweep_dir(const std::filesystem::path& sweep_dir);

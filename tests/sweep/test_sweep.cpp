@@ -258,6 +258,20 @@ TEST(SweepReport, SolvedBySeedMeanOverFiveSeeds) {
   fs::remove_all(dir);
 }
 
+// {sweeps}: the directory holding the sweep's own, so a sweep finds another's runs there.
+TEST(Sweep, SweepsPlaceholderNamesTheDirectoryHoldingTheSweep) {
+  const fs::path dir = fresh_dir("sweeps_placeholder");
+  SweepSpec spec = load_sweep_spec(write_spec(dir, R"J({"name": "t", "config": ")J" + kConfigs +
+                                                       R"J(/tiger_s08/{agent}.json",
+      "axes": {"agent": ["rl2"], "seed": [2]},
+      "set": {"train.init_checkpoint": "{sweeps}/pre/runs/{agent}-seed{seed}/checkpoints/final.pt"}})J"));
+  EXPECT_EQ(spec.runs[0].config["train"]["init_checkpoint"], "{sweeps}/pre/runs/rl2-seed2/checkpoints/final.pt");
+  bind_sweep_dir(spec, dir / "all" / "t");
+  EXPECT_EQ(spec.runs[0].config["train"]["init_checkpoint"].get<std::string>(),
+            (fs::absolute(dir) / "all" / "pre/runs/rl2-seed2/checkpoints/final.pt").lexically_normal().string());
+  fs::remove_all(dir);
+}
+
 TEST(Sweep, EveryShippedExperimentExpands) {
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(kConfigs + "/experiments")) {
