@@ -88,12 +88,12 @@ SeedMeanVerdict seed_mean_verdict(const Summary& expected_return, const std::vec
   const bool reaches = n > 0 && expected_return.s.mean() >= thresholds.front();
   char buf[96];
   if (n < kSeedsToJudge) {
-    std::snprintf(buf, sizeof buf, "– (%zu seeds; mean %s %.3g)", n, reaches ? ">=" : "<", thresholds.front());
+    std::snprintf(buf, sizeof buf, "– (%zu seeds; mean %s %g)", n, reaches ? ">=" : "<", thresholds.front());
     v.text = buf;
     return v;
   }
   v.solved = reaches;
-  std::snprintf(buf, sizeof buf, "%s (>= %.3g)", reaches ? "yes" : "no", thresholds.front());
+  std::snprintf(buf, sizeof buf, "%s (>= %g)", reaches ? "yes" : "no", thresholds.front());
   v.text = buf;
   return v;
 }
