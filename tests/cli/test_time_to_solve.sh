@@ -25,6 +25,10 @@ echo "$out"
 # Rows (1-based) 2-6 hold 0,0,5,5,5: mean 3.0 >= 2.9 first at row 6 = update 600.
 echo "$out" | grep -q "| tiger_s08 | rl2 | 1 | yes (≥ 2.9) | 600 | 6000 | 6.5 | not evaluated | – | – | – | 3.10 ± 0.07 | yes | 10.5 |" ||
   { echo "wrong first-hold row"; exit 1; }
+# --of-bayes 0.9 with a Bayes return of 5: threshold 4.5, first held by rows 4-8 (mean 5.0) = update 800.
+sed -i 's/"return_sem": 0.07}/"return_sem": 0.07, "bayes_return": 5.0}/' "$run/eval.json"
+out=$(bash "$src/scripts/time_to_solve.sh" --of-bayes 0.9 "$run")
+echo "$out" | grep -q "| tiger_s08 | rl2 | 1 | yes (≥ 4.5) | 800 | 8000 | 8.5 |" || { echo "wrong --of-bayes row: $out"; exit 1; }
 # Evaluated checkpoints: 300 and 900 solved, 200 not; the first solved is 300 (numeric order,
 # not the file names' order).
 for u in 200 300 900; do echo "{\"solved\": $([ $u = 200 ] && echo false || echo true)}" >"$run/eval_update_$u.json"; done
