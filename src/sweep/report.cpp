@@ -171,6 +171,76 @@ std::string fmt_num(double v, int digits) {
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
   return buf;
 }
+
+// A run's return on its own variant (label empty) or on the further evaluation `label`;
+// NaN where the run lacks it. `control_variate`: the expected return of SPEC §1.8 instead.
+double run_return(const RunData& r, const std::string& label, bool control_variate) {
+  const json* e = &r.eval;
+  if (!label.empty()) {
+    const auto it = r.extra_evals.find(label);
+    if (it == r.extra_evals.end()) return kNaN;
+    e = &it->second;
+  }
+  const char* key = control_variate ? "return_cv_mean" : "return_mean";
+  return e->contains(key) && (*e)[key].is_number() ? (*e)[key].get<double>() : kNaN;
+}
+
+std::string fmt_p(double p) {
+  if (!std::isfinite(p)) return "–";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, p < 1e-4 ? "%.1e" : "%.4f", p);
+  return buf;
+}
+
+// Each kind against RL² on each variant and each further evaluation: the difference of the
+// seed means and Welch's two-sided test, which the paper's claims between kinds rest on. The
+// control variate is compared where every run of both cells has it (SPEC §1.8).
+void write_kind_comparison(const std::vector<RunData>& runs, const std::vector<std::string>& groups,
+                           const std::vector<std::string>& kinds,
+                           const std::vector<std::pair<std::string, std::string>>& eval_tasks, std::ostream& md,
+                           json& sum) {
+  const auto base = std::find(kinds.begin(), kinds.end(), "rl2");
+  if (base == kinds.end() || kinds.size() < 2) return;
+  std::vector<std::pair<std::string, std::string>> tasks = {{"", ""}};  // (label, task): "" is the own variant
+  tasks.insert(tasks.end(), eval_tasks.begin(), eval_tasks.end());
+  std::ostringstream rows;
+  sum["kinds_compared"] = json::array();
+  for (const auto& [label, task] : tasks)
+    for (const auto& g : groups)
+      for (const auto& k : kinds) {
+        if (k == *base) continue;
+        std::vector<const RunData*> cells;
+        for (const auto& r : runs)
+          if (r.group == g && (r.kind == k || r.kind == *base)) cells.push_back(&r);
+        const bool cv = !cells.empty() && std::all_of(cells.begin(), cells.end(), [&](const RunData* r) {
+          return std::isfinite(run_return(*r, label, true));
+        });
+        Summary a, b;
+        for (const RunData* r : cells) (r->kind == k ? a : b).add(run_return(*r, label, cv));
+        if (a.s.count() == 0 || b.s.count() == 0) continue;
+        const WelchResult w = welch_t_test(a.values, b.values);
+        const double diff = a.s.mean() - b.s.mean();
+        rows << "| " << g << " | " << (label.empty() ? "its own" : "`" + task + "`") << " | " << k << " − " << *base
+             << " | " << a.s.count() << " / " << b.s.count() << " | " << fmt_num(diff, 3)
+             << (cv ? " (control variate)" : "") << " | " << fmt_num(w.t, 2) << " | " << fmt_num(w.df, 1) << " | "
+             << fmt_p(w.p) << " |\n";
+        sum["kinds_compared"].push_back({{"variant", g},
+                                         {"task", label.empty() ? json() : json(task)},
+                                         {"agent", k},
+                                         {"against", *base},
+                                         {"n", {a.s.count(), b.s.count()}},
+                                         {"difference", diff},
+                                         {"control_variate", cv},
+                                         {"t", std::isfinite(w.t) ? json(w.t) : json()},
+                                         {"df", std::isfinite(w.df) ? json(w.df) : json()},
+                                         {"p", std::isfinite(w.p) ? json(w.p) : json()}});
+      }
+  if (rows.str().empty()) return;
+  md << "\n## Kinds compared (returns, Welch's t-test, two-sided)\n\n"
+     << "| variant | evaluated on | kinds | seeds | difference of the means | t | df | p |\n"
+     << "|---|---|---|---|---|---|---|---|\n"
+     << rows.str();
+}
 }  // namespace
 
 SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs::path& out_dir) {
@@ -324,6 +394,8 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
                                         {"normalized_score", stats_json(norm)}});
         }
   }
+
+  write_kind_comparison(runs, groups, kinds, eval_tasks, md, sum);
 
   // ---- SMS tables, the paper's layout ----
   const bool any_sms = std::any_of(runs.begin(), runs.end(), [](const RunData& r) { return !r.sms.is_null(); });

@@ -185,6 +185,21 @@ TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
   EXPECT_EQ(returns[0]["threshold"], 3.0);
   EXPECT_NE(rep.markdown.find("– (3 seeds; mean < 3)"), std::string::npos) << rep.markdown;
   EXPECT_NEAR(returns[0]["train_seconds"]["mean"].get<double>(), 3.0, 1e-12);
+  // Kinds compared: predictive (2, 3, 4) against rl2 (1, 2, 3), sampled returns since rl2 has no
+  // control variate: t = 1 / sqrt(1/3 + 1/3), df = 4, p = 1 - x(3 - x^2)/2 with x = t / sqrt(t^2 + 4).
+  ASSERT_EQ(rep.summary["kinds_compared"].size(), 1u);
+  const json& cmp = rep.summary["kinds_compared"][0];
+  EXPECT_EQ(cmp["agent"], "predictive");
+  EXPECT_EQ(cmp["against"], "rl2");
+  EXPECT_FALSE(cmp["control_variate"].get<bool>());
+  EXPECT_NEAR(cmp["difference"].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(cmp["t"].get<double>(), std::sqrt(1.5), 1e-12);
+  EXPECT_NEAR(cmp["df"].get<double>(), 4.0, 1e-12);
+  const double x = std::sqrt(1.5) / std::sqrt(1.5 + 4.0);
+  EXPECT_NEAR(cmp["p"].get<double>(), 1.0 - x * (3.0 - x * x) / 2.0, 1e-9);
+  EXPECT_NE(rep.markdown.find("| tiger_s08 | its own | predictive − rl2 | 3 / 3 | 1.000 | 1.22 | 4.0 | 0.2879 |"),
+            std::string::npos)
+      << rep.markdown;
   int checked = 0;
   for (const auto& cell : rep.summary["sms"]) {
     if (cell["measure"] != "D_s" || cell["layer"] != "bottleneck" || cell["direction"] != "meta_to_bayes") continue;
@@ -255,6 +270,9 @@ TEST(SweepReport, SolvedBySeedMeanOverFiveSeeds) {
   EXPECT_EQ(returns[0]["budget"], json({{"updates", 300000}, {"hidden_size", 256}}));
   EXPECT_EQ(returns[1]["budget"]["updates"], 3000000);
   EXPECT_NE(rep.markdown.find("| 300000 × 256 |"), std::string::npos) << rep.markdown;
+  // rl2 has no control variate, so the kinds are compared on sampled returns: 2.8 against 0.32.
+  EXPECT_NEAR(rep.summary["kinds_compared"][0]["difference"].get<double>(), 2.8 - (4 * 2.9 - 10.0) / 5, 1e-12);
+  EXPECT_FALSE(rep.summary["kinds_compared"][0]["control_variate"].get<bool>());
   fs::remove_all(dir);
 }
 
