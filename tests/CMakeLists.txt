@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Env and core tests never touch LibTorch: they build in seconds.
-add_executable(test_core core/test_config.cpp core/test_rng.cpp)
+add_executable(test_core core/test_config.cpp core/test_rng.cpp core/test_files.cpp)
 target_link_libraries(test_core PRIVATE metarl_envs GTest::gtest_main)
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)
 

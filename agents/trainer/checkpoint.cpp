@@ -1,11 +1,32 @@
 #include "trainer/checkpoint.h"
 
+#include <sstream>
+
 #include "metarl/core/error.h"
 #include "metarl/core/files.h"
+#include "metarl/core/sealed_archive.h"
 
 namespace metarl {
 namespace {
-constexpr int64_t kFormatVersion = 1;
+// 1: before the seal (no run config inside); 2: sealed, with the run's resolved config.
+constexpr int64_t kFormatVersion = kSealedFormat;
+
+std::string first_line(const c10::Error& e) {
+  const std::string what = e.what_without_backtrace();
+  return what.substr(0, what.find('\n'));
+}
+
+// The file's bytes, checked by our own seal (or, for format 1, the zip directory) before
+// LibTorch reads any of them.
+std::string read_checked(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error("checkpoint " + path.string() + ": no such file");
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error("checkpoint " + path.string() + ": not a regular file");
+  std::string bytes = read_file(path, "checkpoint");
+  const SealCheck check = check_sealed_archive(bytes);
+  if (!check.ok) throw Error("checkpoint " + path.string() + ": unreadable: " + check.problem);
+  return bytes;
+}
 
 torch::Tensor pack_states(const std::vector<Rng::State>& states) {
   torch::Tensor t = torch::empty({static_cast<int64_t>(states.size()), 4}, torch::kInt64);
@@ -29,6 +50,7 @@ void save_checkpoint(const std::filesystem::path& path, torch::nn::Module& model
                      const TrainingState& state) {
   torch::serialize::OutputArchive archive;
   archive.write("format_version", torch::tensor(kFormatVersion));
+  archive.write("run_config", c10::IValue(state.run_config));
   torch::serialize::OutputArchive model_archive;
   model.save(model_archive);
   archive.write("model", model_archive);
@@ -59,20 +81,29 @@ void save_checkpoint(const std::filesystem::path& path, torch::nn::Module& model
     archive.write("buffer_lengths", state.buffer->lengths);
     archive.write("buffer_cursor", torch::tensor({state.buffer->size, state.buffer->next}, torch::kInt64));
   }
-  write_atomic_with(path, [&](const std::filesystem::path& tmp) { archive.save_to(tmp.string()); });
+  std::ostringstream bytes;
+  try {
+    archive.save_to(bytes);
+  } catch (const c10::Error& e) {
+    throw Error("cannot write checkpoint " + path.string() + ": " + first_line(e));
+  }
+  write_file_atomic(path, seal_archive(std::move(bytes).str()));
 }
 
 TrainingState load_checkpoint(const std::filesystem::path& path, torch::nn::Module& model, Optimizers optimizers) {
-  if (!std::filesystem::exists(path)) throw Error("checkpoint " + path.string() + ": no such file");
+  const std::string bytes = read_checked(path);
   TrainingState state;
   try {
     torch::serialize::InputArchive archive;
-    archive.load_from(path.string());
+    archive.load_from(bytes.data(), bytes.size());
     torch::Tensor version;
     archive.read("format_version", version);
-    if (version.item<int64_t>() != kFormatVersion)
-      throw Error("checkpoint " + path.string() + ": format version " + std::to_string(version.item<int64_t>()) +
-                  ", expected " + std::to_string(kFormatVersion));
+    const int64_t v = version.item<int64_t>();
+    if (v != 1 && v != kFormatVersion)
+      throw Error("checkpoint " + path.string() + ": format version " + std::to_string(v) + ", this metarl reads 1 to " +
+                  std::to_string(kFormatVersion));
+    if (c10::IValue config; archive.try_read("run_config", config) && config.isString())
+      state.run_config = config.toStringRef();
     torch::serialize::InputArchive model_archive;
     archive.read("model", model_archive);
     // InputArchive::read resizes tensors to what the file holds, so a checkpoint of another
@@ -144,24 +175,44 @@ TrainingState load_checkpoint(const std::filesystem::path& path, torch::nn::Modu
       state.buffer = b;
     }
   } catch (const c10::Error& e) {
-    std::string what = e.what_without_backtrace();
-    throw Error("checkpoint " + path.string() +
-                ": cannot load (corrupt, or written for another model): " + what.substr(0, what.find('\n')));
+    throw Error("checkpoint " + path.string() + ": cannot load (corrupt, or written for another model): " +
+                first_line(e));
   }
   return state;
 }
 
+void require_checkpoint_of(const std::filesystem::path& path, const TrainingState& state,
+                           const nlohmann::json& resolved, torch::nn::Module& model) {
+  if (!state.run_config.empty()) {
+    const nlohmann::json written = nlohmann::json::parse(state.run_config, nullptr, false);
+    if (written.is_discarded() || !written.is_object())
+      throw Error("checkpoint " + path.string() + ": its recorded run config is not JSON (corrupt?)");
+    auto describe = [](const nlohmann::json& c) {
+      return c.value("task", nlohmann::json()).dump() + " (agent " +
+             c.value("agent", nlohmann::json::object()).value("kind", std::string("?")) + ")";
+    };
+    for (const char* key : {"task", "agent"})
+      if (written.value(key, nlohmann::json()) != resolved.value(key, nlohmann::json()))
+        throw Error("checkpoint " + path.string() + ": written by a run of " + describe(written) + ", this run is " +
+                    describe(resolved) + " (its '" + key +
+                    "' differs): evaluate a checkpoint from its own run directory; --task evaluates on another task");
+  }
+  for (const auto& p : model.named_parameters())
+    if (!torch::isfinite(p.value()).all().item<bool>())
+      throw Error("checkpoint " + path.string() + ": parameter '" + p.key() +
+                  "' is not finite (the run diverged): nothing to evaluate");
+}
+
 int64_t checkpoint_update(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) throw Error("checkpoint " + path.string() + ": no such file");
+  const std::string bytes = read_checked(path);
   try {
     torch::serialize::InputArchive archive;
-    archive.load_from(path.string());
+    archive.load_from(bytes.data(), bytes.size());
     torch::Tensor t;
     archive.read("update", t);
     return t.item<int64_t>();
   } catch (const c10::Error& e) {
-    std::string what = e.what_without_backtrace();
-    throw Error("checkpoint " + path.string() + ": cannot read (corrupt?): " + what.substr(0, what.find('\n')));
+    throw Error("checkpoint " + path.string() + ": cannot read (corrupt?): " + first_line(e));
   }
 }
 

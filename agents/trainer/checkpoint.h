@@ -1,8 +1,12 @@
 #pragma once
 // Checkpoints: model, optimizers (A2C, and the VAE's for predictive agents), counters and
-// every RNG state, in one torch archive written
-// atomically. Loading names the file in every error (missing, corrupt, wrong architecture).
+// every RNG state and the run's resolved config, in one torch archive sealed with our own
+// checksum (core/sealed_archive.h) and written atomically. Loading checks the seal before
+// LibTorch parses the file, and names the file in every error (missing, corrupt, wrong
+// architecture).
 #include <torch/torch.h>
+
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <optional>
@@ -28,6 +32,9 @@ struct TrainingState {
   int64_t last_row_env_steps = 0;
   double last_logged_return = 0;
   std::optional<EpisodeBuffer::State> buffer;  // the VAE's replay buffer
+  // The resolved config (JSON) of the run that wrote the checkpoint; empty in checkpoints
+  // written before format 2.
+  std::string run_config;
 };
 
 // The optimizers a checkpoint holds; either may be null (not saved / not loaded).
@@ -42,6 +49,11 @@ void save_checkpoint(const std::filesystem::path& path, torch::nn::Module& model
                      const TrainingState& state);
 // Loads into `model` (and the optimizers given); returns the counters and RNG states.
 TrainingState load_checkpoint(const std::filesystem::path& path, torch::nn::Module& model, Optimizers optimizers);
+// For eval and analyse: throws unless the checkpoint was written by a run of `resolved`'s task
+// and agent (checkpoints before format 2 record no config and pass), and unless every weight
+// of `model` (loaded from it) is finite.
+void require_checkpoint_of(const std::filesystem::path& path, const TrainingState& state,
+                           const nlohmann::json& resolved, torch::nn::Module& model);
 // The update count a checkpoint was written at (reads the file; names it in errors).
 int64_t checkpoint_update(const std::filesystem::path& path);
 

@@ -2,6 +2,7 @@
 
 #include "metarl/core/error.h"
 #include "metarl/core/files.h"
+#include "metarl/core/run_lock.h"
 #include "metarl/evaluate.h"
 #include "metarl/registry.h"
 #include "policy/agent_policy.h"
@@ -35,7 +36,9 @@ nlohmann::json run_evaluation(const EvalRequest& req, fs::path* written) {
   uint64_t seed = req.seed;
   int64_t episodes = req.episodes.value_or(50000);
   int num_envs = req.num_envs;
+  std::unique_ptr<RunLock> lock;  // eval writes its result into the run directory
   if (!req.run_dir.empty()) {
+    lock = std::make_unique<RunLock>(req.run_dir, "eval");
     const fs::path config_path = req.run_dir / "config.json";
     if (!fs::exists(config_path))
       throw Error("run directory " + req.run_dir.string() + ": no config.json (not a metarl run)");
@@ -52,6 +55,7 @@ nlohmann::json run_evaluation(const EvalRequest& req, fs::path* written) {
     RecurrentAgent net = make_agent(config, trained_task->spec());
     const fs::path ckpt = resolve_checkpoint(req.run_dir, req.checkpoint);
     const TrainingState state = load_checkpoint(ckpt, *net, {});
+    require_checkpoint_of(ckpt, state, config.resolved, *net);
     net->eval();
     policy = std::make_unique<AgentPolicy>(net, config.agent_kind, seed, "eval_actions");
     result["agent"] = config.agent_kind;

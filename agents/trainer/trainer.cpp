@@ -5,7 +5,9 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cinttypes>
 #include <cstdio>
 #include <cstring>
@@ -13,6 +15,7 @@
 #include "a2c/a2c.h"
 #include "metarl/core/error.h"
 #include "metarl/core/files.h"
+#include "metarl/core/run_lock.h"
 #include "metarl/core/stats.h"
 #include "metarl/registry.h"
 #include "policy/agent_policy.h"
@@ -114,50 +117,74 @@ torch::Tensor truncation_values(RecurrentAgentImpl& net, const torch::Tensor& in
   return out;
 }
 
-fs::path resume_checkpoint(const fs::path& run_dir) {
+// Divergence stops the run before the bad step reaches the weights, so every checkpoint
+// already written stays a finite model.
+void require_finite(double value, const char* what, int64_t update, const std::string& last_checkpoint) {
+  if (std::isfinite(value)) return;
+  throw Error("training diverged at update " + std::to_string(update) + ": " + what + " is " +
+              (std::isnan(value) ? "NaN" : "infinite") + "; stopped before the step, so the last checkpoint, " +
+              last_checkpoint + ", holds finite weights (lower train.lr or a2c.reward_scale, or set a2c.max_grad_norm > 0)");
+}
+
+std::vector<fs::path> resume_candidates(const fs::path& run_dir, std::vector<std::string>* skipped) {
   const fs::path dir = run_dir / "checkpoints";
   if (fs::exists(dir / "final.pt"))
     throw Error("run " + run_dir.string() + " has finished (checkpoints/final.pt exists): nothing to resume");
-  fs::path best;
-  int64_t best_update = -1;
+  std::vector<std::pair<int64_t, fs::path>> found;  // (2 * update + is resume.pt, path)
   if (fs::is_directory(dir)) {
     for (const auto& entry : fs::directory_iterator(dir)) {
       const std::string name = entry.path().filename().string();
       // Periodic and untrained checkpoints carry their update in the name; only resume.pt's
       // must be read from the file.
       int64_t u = -1;
-      if (name == "resume.pt")
-        u = checkpoint_update(entry.path());
-      else if (name == "untrained.pt")
+      if (name == "resume.pt") {
+        try {
+          u = checkpoint_update(entry.path());
+        } catch (const Error& e) {
+          skipped->push_back(e.what());
+          continue;
+        }
+      } else if (name == "untrained.pt") {
         u = 0;
-      else if (entry.path().extension() != ".pt" || std::sscanf(name.c_str(), "update_%" SCNd64 ".pt", &u) != 1)
+      } else if (entry.path().extension() != ".pt" || std::sscanf(name.c_str(), "update_%" SCNd64 ".pt", &u) != 1) {
         continue;
-      if (u > best_update || (u == best_update && name == "resume.pt")) best_update = u, best = entry.path();
+      }
+      found.emplace_back(2 * u + (name == "resume.pt" ? 1 : 0), entry.path());
     }
   }
-  if (best.empty()) throw Error("run " + run_dir.string() + " holds no checkpoint to resume from (checkpoints/*.pt)");
-  return best;
+  std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<fs::path> out;
+  for (const auto& [key, path] : found) out.push_back(path);
+  if (out.empty())
+    throw Error("run " + run_dir.string() + " holds no readable checkpoint to resume from (checkpoints/*.pt)" +
+                (skipped->empty() ? "" : ": " + skipped->front()));
+  return out;
 }
 
 TrainSummary train(const RunConfig& config, const fs::path& run_dir, const TrainOptions& options) {
-  fs::path resume_from;
+  const RunLock lock(run_dir, options.resume ? "train --resume" : "train");
+  std::vector<fs::path> candidates;
+  std::vector<std::string> skipped;  // unreadable checkpoints passed over, for the log
   if (options.resume) {
     const fs::path config_path = run_dir / "config.json";
     if (!fs::exists(config_path))
       throw Error("cannot resume " + run_dir.string() + ": it holds no run (no config.json)");
     if (load_saved_config(config_path.string()) != config.resolved)
       throw Error("cannot resume " + run_dir.string() + ": its config.json differs from the config given");
-    resume_from = resume_checkpoint(run_dir);
+    candidates = resume_candidates(run_dir, &skipped);
   } else {
     if (fs::exists(run_dir / "config.json"))
       throw Error("run directory " + run_dir.string() +
                   " already holds a run (config.json exists); choose another --out, or --resume it");
+    require_empty_dir(run_dir, "run directory");
     fs::create_directories(run_dir / "checkpoints");
     write_file_atomic(run_dir / "config.json", config.resolved.dump(2) + "\n");
   }
 
   const bool terminal = ::isatty(STDERR_FILENO) == 1;
   auto log = make_train_logger(run_dir / "train.log", terminal);
+  if (const int stale = remove_stale_temporaries(run_dir))
+    log->info("removed {} temporary file(s) a killed writer left in {}", stale, run_dir.string());
 
   const auto task = make_task(config.task);
   const TaskSpec& spec = task->spec();
@@ -232,7 +259,16 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
     return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
 
+  const std::string config_text = config.resolved.dump();
+  std::string last_checkpoint = "(none)";
   auto checkpoint = [&](const std::string& name) {
+    // A step can overflow the weights with a finite loss; the next loss would be NaN, but the
+    // checkpoint written in between must not hold them.
+    const bool finite = torch::isfinite(policy_flat.tensor()).all().item<bool>() &&
+                        (!vae_flat || torch::isfinite(vae_flat->tensor()).all().item<bool>());
+    if (!finite)
+      throw Error("training diverged by update " + std::to_string(state.update) + ": the weights are not finite, so " +
+                  name + " was not written; the last checkpoint, " + last_checkpoint + ", holds finite weights");
     state.env_rngs = vec.rng_states();
     state.policy_rng = policy.rng().state();
     state.vae_rng = vae_rng.state();
@@ -245,15 +281,19 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
     // Only a resume point needs the replay buffer; the other checkpoints are models to evaluate.
     state.buffer.reset();
     if (buffer && name == "resume.pt") state.buffer = buffer->state();
+    state.run_config = config_text;
     save_checkpoint(run_dir / "checkpoints" / name, *net, {&optimizer, vae_optimizer.get()}, state);
+    last_checkpoint = (run_dir / "checkpoints" / name).string();
   };
-  if (options.resume) {
-    state = load_checkpoint(resume_from, *net, {&optimizer, vae_optimizer.get()});
+  // Loads one resume point into the model, optimizers and streams; throws if it cannot be
+  // continued from bit for bit.
+  auto restore = [&](const fs::path& from) {
+    state = load_checkpoint(from, *net, {&optimizer, vae_optimizer.get()});
     // Loading replaced the parameters' storage: make them views of the flat buffers again.
     policy_flat.repack();
     if (vae_flat) vae_flat->repack();
     if (static_cast<int>(state.env_rngs.size()) != N)
-      throw Error("checkpoint " + resume_from.string() + ": holds " + std::to_string(state.env_rngs.size()) +
+      throw Error("checkpoint " + from.string() + ": holds " + std::to_string(state.env_rngs.size()) +
                   " env streams, the run has " + std::to_string(N));
     vec.set_rng_states(state.env_rngs);
     policy.rng().set_state(state.policy_rng);
@@ -261,21 +301,38 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
     if (state.interval_stats.size() == interval.size()) {
       for (size_t i = 0; i < interval.size(); ++i) *interval[i] = state.interval_stats[i];
     } else if (!state.interval_stats.empty() || (state.update % config.log_interval != 0)) {
-      throw Error("checkpoint " + resume_from.string() +
+      throw Error("checkpoint " + from.string() +
                   ": holds no logging-interval state (written by an older metarl?); cannot resume mid-interval");
     }
     if (buffer && state.buffer)
       buffer->restore(*state.buffer);
     else if (buffer && state.update > 0)
-      throw Error("checkpoint " + resume_from.string() +
+      throw Error("checkpoint " + from.string() +
                   ": holds no replay buffer, which only checkpoints/resume.pt keeps; a replay run cannot resume "
                   "bit for bit without it");
+  };
+  if (options.resume) {
+    fs::path resumed_from;
+    for (const fs::path& candidate : candidates) {
+      try {
+        restore(candidate);
+        resumed_from = candidate;
+        break;
+      } catch (const Error& e) {
+        skipped.push_back(e.what());
+      }
+    }
+    for (const std::string& why : skipped) log->warn("skipped a checkpoint: {}", why);
+    if (resumed_from.empty())
+      throw Error("cannot resume " + run_dir.string() + ": no checkpoint can be continued from (" +
+                  std::to_string(skipped.size()) + " tried; the newest: " + skipped.front() + ")");
     wall_before = state.wall_seconds;
     last_row_wall = state.last_row_wall_seconds;
     last_row_steps = state.last_row_env_steps;
     summary.final_return = state.last_logged_return;
     summary.resumed_from = state.update;
-    log->info("resumed from {} at update {} ({} env steps)", resume_from.string(), state.update, state.env_steps);
+    last_checkpoint = resumed_from.string();
+    log->info("resumed from {} at update {} ({} env steps)", resumed_from.string(), state.update, state.env_steps);
   } else {
     if (!config.init_checkpoint.empty()) {
       // Transfer: the weights of another run; the optimizers, counters and streams start afresh.
@@ -396,6 +453,7 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
         a2c_gradients(out.logits.view({K, 1, -1}), out.values.view({K, 1}), packed.gather(actions).unsqueeze(1),
                       packed.gather(returns).unsqueeze(1), torch::ones({K, 1}), K, config.value_coef, entropy_coef,
                       continuous ? net->log_std() : torch::Tensor());
+    require_finite(loss.total, "the A2C loss", update, last_checkpoint);
     std::vector<torch::Tensor> roots = {out.logits, out.values},
                                root_grads = {loss.logits.view_as(out.logits), loss.values.view_as(out.values)};
     if (continuous) roots.push_back(net->log_std()), root_grads.push_back(loss.log_std);
@@ -421,24 +479,32 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
           vl = vae_loss(*vae, b, packed.gather(episode_inputs, 1), packed, eps, vae_settings);
         }
         vae_optimizer->zero_grad();
+        const double elbo = vl.total.item<double>();
+        require_finite(elbo, "the VAE loss", update, last_checkpoint);
         if (step == 0) {
           roots.push_back(vl.total), root_grads.push_back(torch::ones_like(vl.total));
           torch::autograd::backward(roots, root_grads);
-          l_grad.add(torch::nn::utils::clip_grad_norm_(policy_params, policy_clip));
+          const double norm = torch::nn::utils::clip_grad_norm_(policy_params, policy_clip);
+          require_finite(norm, "the policy gradient's norm", update, last_checkpoint);
+          l_grad.add(norm);
           optimizer.step();
         } else {
           vl.total.backward();
         }
-        l_vae_grad.add(torch::nn::utils::clip_grad_norm_(vae_params, vae_clip));
+        const double vae_norm = torch::nn::utils::clip_grad_norm_(vae_params, vae_clip);
+        require_finite(vae_norm, "the VAE gradient's norm", update, last_checkpoint);
+        l_vae_grad.add(vae_norm);
         vae_optimizer->step();
-        l_elbo.add(vl.total.item<double>());
+        l_elbo.add(elbo);
         l_reward_nll.add(vl.reward_nll.item<double>());
         l_obs_nll.add(vl.obs_nll.item<double>());
         l_kl.add(vl.kl.item<double>());
       }
     } else {
       torch::autograd::backward(roots, root_grads);
-      l_grad.add(torch::nn::utils::clip_grad_norm_(policy_params, policy_clip));
+      const double norm = torch::nn::utils::clip_grad_norm_(policy_params, policy_clip);
+      require_finite(norm, "the policy gradient's norm", update, last_checkpoint);
+      l_grad.add(norm);
       optimizer.step();
     }
     state.update = update;

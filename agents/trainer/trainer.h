@@ -5,6 +5,8 @@
 // also take a VAE step on the fresh episodes or on a replay batch.
 #include <atomic>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "metarl/env.h"
 #include "policy/recurrent_agent.h"
@@ -49,10 +51,12 @@ struct TrainOptions {
 // live progress line replaces the per-interval log lines on stderr.
 TrainSummary train(const RunConfig& config, const std::filesystem::path& run_dir, const TrainOptions& options = {});
 
-// The checkpoint a resumed run continues from: the one written at the highest update among
-// checkpoints/resume.pt, update_<N>.pt and untrained.pt (resume.pt on a tie: only it holds
-// the replay buffer). Throws if the run has finished
-// (final.pt exists) or holds no checkpoint.
-std::filesystem::path resume_checkpoint(const std::filesystem::path& run_dir);
+// The checkpoints a resumed run may continue from, newest first: checkpoints/resume.pt,
+// update_<N>.pt and untrained.pt by update (resume.pt first on a tie: only it holds the
+// replay buffer). The run tries them in turn, so an unreadable newest one is skipped; a
+// resume.pt whose update cannot be read is left out and its error added to `skipped`.
+// Throws if the run has finished (final.pt exists) or holds no checkpoint.
+std::vector<std::filesystem::path> resume_candidates(const std::filesystem::path& run_dir,
+                                                     std::vector<std::string>* skipped);
 
 }  // namespace metarl

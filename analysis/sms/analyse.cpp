@@ -10,6 +10,7 @@
 
 #include "metarl/core/error.h"
 #include "metarl/core/files.h"
+#include "metarl/core/run_lock.h"
 #include "metarl/registry.h"
 #include "pca/pca.h"
 #include "plot/svg_scatter.h"
@@ -133,6 +134,7 @@ json run_analysis(const AnalyseRequest& req) {
   const fs::path config_path = req.run_dir / "config.json";
   if (!fs::exists(config_path))
     throw Error("run directory " + req.run_dir.string() + ": no config.json (not a metarl run)");
+  const RunLock lock(req.run_dir, "analyse");  // the analysis is written into the run directory
   json user = load_saved_config(config_path.string());
   for (const auto& o : req.overrides) {
     if (o.rfind("analysis.", 0) != 0)
@@ -194,6 +196,7 @@ json run_analysis(const AnalyseRequest& req) {
     const fs::path ckpt = resolve_checkpoint(req.run_dir, which);
     RecurrentAgent net = make_agent(config, spec);
     const TrainingState state = load_checkpoint(ckpt, *net, {});
+    require_checkpoint_of(ckpt, state, config.resolved, *net);
     net->eval();
     const AgentStates agent_train = teacher_force(*net, train), agent_test = teacher_force(*net, test);
     const std::string key = file_safe(fs::path(which).stem().string());

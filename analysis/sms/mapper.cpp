@@ -55,6 +55,9 @@ MapperFit Mapper::fit(const Eigen::MatrixXf& x, const Eigen::MatrixXf& y, int va
   }
 
   const torch::Tensor x_all = to_tensor(x), y_all = to_tensor(y);
+  for (const auto& [t, what] : {std::pair{&x_all, "inputs"}, {&y_all, "targets"}})
+    if (!torch::isfinite(*t).all().item<bool>())
+      throw Error(std::string("mapper: its ") + what + " are not all finite (a diverged model's states?)");
   const torch::Tensor x_train = x_all.slice(0, 0, validation_begin), y_train = y_all.slice(0, 0, validation_begin);
   x_mean_ = x_train.mean(0);
   // Constant inputs (a saturated unit, an unused entry) keep scale 1 instead of dividing by 0.
@@ -110,6 +113,10 @@ MapperFit Mapper::fit(const Eigen::MatrixXf& x, const Eigen::MatrixXf& y, int va
       break;
     }
   }
+  // A NaN validation loss is never "better": with no finite epoch there is no fit to keep.
+  if (best.empty())
+    throw Error("mapper: the validation loss was not finite in any of " + std::to_string(fit.epochs) +
+                " epochs (train loss " + std::to_string(fit.train_loss) + "): nothing to map with");
   torch::NoGradGuard no_grad;
   const auto params = net_->parameters();
   for (size_t i = 0; i < params.size(); ++i) params[i].copy_(best[i]);

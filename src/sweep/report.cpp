@@ -247,6 +247,7 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
   if (sweep_dirs.empty()) throw Error("report: no sweep directory given");
   std::vector<RunData> runs;
   std::vector<std::string> missing, groups;
+  json failed = json::array();  // runs whose last attempt failed: {run, stage, error}
   std::string name;
   size_t total_runs = 0;
   std::vector<std::pair<std::string, std::string>> eval_tasks;  // over all the sweeps
@@ -269,8 +270,17 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
         if (axis == "seed" || axis == "agent" || axis == "agent.kind") continue;
         r.group += (r.group.empty() ? "" : " ") + run_name_part(axis, run.axes.at(axis));
       }
+      if (fs::exists(dir / kFailedFile)) {
+        json f = json::object();
+        try {
+          f = load_json_file((dir / kFailedFile).string());
+        } catch (const Error& e) {
+          f = {{"stage", "?"}, {"error", e.what()}};
+        }
+        failed.push_back({{"run", run.name}, {"stage", f.value("stage", "?")}, {"error", f.value("error", "?")}});
+      }
       if (!fs::exists(dir / "eval.json")) {
-        missing.push_back(run.name);
+        if (!fs::exists(dir / kFailedFile)) missing.push_back(run.name);
         continue;
       }
       const json config = load_json_file((dir / "config.json").string());
@@ -307,9 +317,11 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
   sum["runs"] = total_runs;
   sum["evaluated"] = runs.size();
   sum["missing"] = missing;
+  sum["failed"] = failed;
   std::ostringstream md, tex;
   md << "# Sweep `" << name << "`\n\n" << runs.size() << " of " << total_runs << " runs evaluated";
   if (!missing.empty()) md << " (not yet: " << missing.size() << ")";
+  if (!failed.empty()) md << " (**failed: " << failed.size() << "**, listed at the end)";
   md << ". Mean ± std over seeds.\n\n";
 
   // ---- returns ----
@@ -589,6 +601,14 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
     md << "\nNot evaluated yet:";
     for (const auto& m : missing) md << " `" << m << "`";
     md << "\n";
+  }
+  if (!failed.empty()) {
+    md << "\n## Failed runs\n\n";
+    for (const auto& f : failed) {
+      const std::string error = f["error"].get<std::string>();
+      md << "- `" << f["run"].get<std::string>() << "` (" << f["stage"].get<std::string>()
+         << "): " << error.substr(0, error.find('\n')) << "\n";
+    }
   }
   rep.markdown = md.str();
   rep.latex = tex.str();

@@ -313,12 +313,14 @@ const char* status_name(RunStatus s) {
       return "trained";
     case RunStatus::Done:
       return "done";
+    case RunStatus::Failed:
+      return "failed";
   }
   return "?";
 }
 
-RunStatus run_status(const SweepSpec& spec, const fs::path& sweep_dir, const SweepRun& run) {
-  const fs::path dir = run_dir_of(sweep_dir, run);
+namespace {
+RunStatus status_from_files(const SweepSpec& spec, const fs::path& dir) {
   if (!fs::exists(dir / "config.json")) return RunStatus::Pending;
   if (!fs::exists(dir / "checkpoints" / "final.pt")) return RunStatus::Partial;
   if (!fs::exists(dir / "eval.json")) return RunStatus::Trained;
@@ -326,6 +328,13 @@ RunStatus run_status(const SweepSpec& spec, const fs::path& sweep_dir, const Swe
     if (!fs::exists(dir / eval_file_name("final", task))) return RunStatus::Trained;
   if (spec.analyse && !fs::exists(dir / "analysis" / "sms.json")) return RunStatus::Trained;
   return RunStatus::Done;
+}
+}  // namespace
+
+RunStatus run_status(const SweepSpec& spec, const fs::path& sweep_dir, const SweepRun& run) {
+  const fs::path dir = run_dir_of(sweep_dir, run);
+  const RunStatus s = status_from_files(spec, dir);
+  return s != RunStatus::Done && fs::exists(dir / kFailedFile) ? RunStatus::Failed : s;
 }
 
 PoolResult run_local(const SweepSpec& spec, const fs::path& sweep_dir, int jobs, const fs::path& metarl_binary) {

@@ -58,9 +58,14 @@ std::string run_name_part(const std::string& axis, const json& value);
 
 std::filesystem::path run_dir_of(const std::filesystem::path& sweep_dir, const SweepRun& run);
 
-enum class RunStatus { Pending, Partial, Trained, Done };
+enum class RunStatus { Pending, Partial, Trained, Done, Failed };
 const char* status_name(RunStatus s);
-// From the files: Done when trained, evaluated (every evaluation) and analysed if asked.
+// What a run's worker writes into its directory when the run fails (a diverged training, a
+// refused checkpoint, a full disk): {"stage", "error", "exit_status", "time"}. Running the
+// sweep again retries the run (and removes the file first).
+constexpr const char* kFailedFile = "failed.json";
+// From the files: Done when trained, evaluated (every evaluation) and analysed if asked;
+// Failed when its last attempt failed and it is not done.
 RunStatus run_status(const SweepSpec& spec, const std::filesystem::path& sweep_dir, const SweepRun& run);
 
 // The local backend: `jobs` worker processes, each `<self> sweep-run --sweep DIR --index I`,

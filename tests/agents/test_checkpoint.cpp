@@ -1,9 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+
+#include <csignal>
 #include <fstream>
 #include <limits>
 
 #include "metarl/core/error.h"
+#include "metarl/core/files.h"
+#include "metarl/core/sealed_archive.h"
 #include "metarl/evaluate.h"
 #include "metarl/registry.h"
 #include "policy/agent_policy.h"
@@ -137,6 +142,72 @@ TEST(Checkpoint, CheckpointsWithoutInputEmbeddingsLoadOrFailClearly) {
   }
   fs::remove(p);
   fs::remove(q);
+}
+
+}  // namespace metarl
+
+namespace metarl {
+
+// Our seal is checked before LibTorch reads the file: a flipped byte anywhere, or a file cut
+// short, is an error naming the file and the damage.
+TEST(Checkpoint, DamagedSealedCheckpointsAreRefusedBeforeLibTorchReadsThem) {
+  RL2Net a = make_net(1);
+  const fs::path p = temp_path("sealed.pt");
+  save_checkpoint(p, *a, nullptr, TrainingState{});
+  const std::string bytes = read_file(p);
+  EXPECT_EQ(check_sealed_archive(bytes).format, kSealedFormat);
+  for (size_t at : {size_t{100}, bytes.size() / 2, bytes.size() - 200}) {
+    std::string damaged = bytes;
+    damaged[at] = static_cast<char>(damaged[at] ^ 0x20);
+    write_file_atomic(p, damaged);
+    try {
+      load_checkpoint(p, *a, nullptr);
+      ADD_FAILURE() << "a checkpoint damaged at byte " << at << " loaded";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos) << e.what();
+    }
+  }
+  write_file_atomic(p, bytes.substr(0, bytes.size() - 1000));
+  EXPECT_THROW(load_checkpoint(p, *a, nullptr), Error);
+  fs::remove(p);
+}
+
+// Checkpoints written before the seal (format 1) pass the structural check and load.
+TEST(Checkpoint, CheckpointsBeforeTheSealStillPassTheCheck) {
+  const fs::path old = fs::path(METARL_SOURCE_DIR) / "tests/data/before_packed/rl2/checkpoints/update_20.pt";
+  const SealCheck check = check_sealed_archive(read_file(old));
+  EXPECT_TRUE(check.ok) << check.problem;
+  EXPECT_EQ(check.format, 1);
+}
+
+// A save that fails (here: the file-size limit, as a full disk) is an Error naming the file,
+// not an abort; the checkpoint already there is kept and no temporary is left.
+TEST(Checkpoint, AFailedSaveKeepsTheOldCheckpoint) {
+  RL2Net a = make_net(1);
+  const fs::path dir = temp_path("full_disk");
+  fs::create_directories(dir);
+  const fs::path p = dir / "update_100.pt";
+  save_checkpoint(p, *a, nullptr, TrainingState{});
+  const std::string before = read_file(p);
+  TrainingState big;
+  big.env_rngs.assign(20000, Rng(1).state());  // a larger file than the limit below
+  std::signal(SIGXFSZ, SIG_IGN);
+  rlimit old{};
+  getrlimit(RLIMIT_FSIZE, &old);
+  rlimit limit = old;
+  limit.rlim_cur = before.size() + 1000;
+  setrlimit(RLIMIT_FSIZE, &limit);
+  std::string what;
+  try {
+    save_checkpoint(p, *a, nullptr, big);
+  } catch (const Error& e) {
+    what = e.what();
+  }
+  setrlimit(RLIMIT_FSIZE, &old);
+  EXPECT_NE(what.find("failed writing " + p.string()), std::string::npos) << what;
+  EXPECT_EQ(read_file(p), before);
+  for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path(), p);
+  fs::remove_all(dir);
 }
 
 }  // namespace metarl

@@ -9,6 +9,7 @@
 #include "a2c/a2c.h"
 #include "metarl/core/config.h"
 #include "metarl/core/error.h"
+#include "metarl/core/files.h"
 #include "metarl/registry.h"
 #include "rl2/rl2.h"
 #include "trainer/checkpoint.h"
@@ -201,17 +202,17 @@ TEST(Training, OnlyTheResumePointHoldsTheReplayBuffer) {
   ASSERT_TRUE(resume_point.buffer.has_value());
   EXPECT_EQ(resume_point.update, 20);
   EXPECT_EQ(resume_point.buffer->size, 50);                              // 20 updates x 4 envs, capped at the capacity
-  EXPECT_EQ(resume_checkpoint(run), run / "checkpoints" / "resume.pt");  // the tie with update_20.pt
-  // Without it the run cannot continue bit for bit, and says why.
+  std::vector<std::string> skipped;
+  EXPECT_EQ(resume_candidates(run, &skipped).front(), run / "checkpoints" / "resume.pt");  // the tie with update_20.pt
+  // Without it the periodic checkpoints cannot be continued from bit for bit: each is skipped,
+  // saying why, and the run starts again from untrained.pt (whose buffer is empty).
   fs::remove(run / "checkpoints" / "resume.pt");
   TrainOptions resume;
   resume.resume = true;
-  try {
-    train(cfg, run, resume);
-    ADD_FAILURE() << "resumed without the replay buffer";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("replay buffer"), std::string::npos) << e.what();
-  }
+  EXPECT_EQ(train(cfg, run, resume).resumed_from, 0);
+  const std::string log = read_file(run / "train.log");
+  EXPECT_NE(log.find("update_20.pt: holds no replay buffer"), std::string::npos) << log;
+  EXPECT_NE(log.find("update_10.pt: holds no replay buffer"), std::string::npos) << log;
   fs::remove_all(run);
 }
 
@@ -232,6 +233,104 @@ TEST(Training, RunsWrittenBeforeTheNewAgentKeysLoadAsTheyWereTrained) {
   const auto task = make_task(cfg.task);
   for (const auto& p : make_agent(cfg, task->spec())->named_parameters())
     EXPECT_EQ(p.key().find("embedding"), std::string::npos) << p.key();
+  fs::remove_all(dir);
+}
+
+// A newest checkpoint cut short (a full disk before the seal existed, a damaged file) is
+// skipped with a warning and the run continues from the one before, still bit for bit.
+TEST(Training, ResumeSkipsAnUnreadableNewestCheckpoint) {
+  RunConfig cfg = small_config(8);
+  cfg.checkpoint_interval = 10;
+  const fs::path whole = fresh_dir("skip_whole"), parts = fresh_dir("skip_parts");
+  train(cfg, whole);
+  TrainOptions kill;
+  kill.kill_after_update = 47;
+  train(cfg, parts, kill);
+  const fs::path newest = parts / "checkpoints" / "update_40.pt";
+  const std::string bytes = read_file(newest);
+  write_file_atomic(newest, bytes.substr(0, bytes.size() / 2));
+  TrainOptions resume;
+  resume.resume = true;
+  const TrainSummary s = train(cfg, parts, resume);
+  EXPECT_EQ(s.resumed_from, 30);
+  EXPECT_EQ(metrics_without_timing(whole), metrics_without_timing(parts));
+  EXPECT_NE(read_file(parts / "train.log").find("skipped a checkpoint: checkpoint " + newest.string()),
+            std::string::npos);
+  fs::remove_all(whole);
+  fs::remove_all(parts);
+}
+
+// A diverging run stops at the first non-finite loss, naming the update, before the step:
+// the checkpoints it leaves hold finite weights, and eval refuses a non-finite model.
+TEST(Training, DivergenceStopsTheRunAndKeepsTheLastCheckpointFinite) {
+  const fs::path dir = fresh_dir("diverge");
+  json user = json::parse(R"({"task": "tiger_s08", "agent": {"hidden_size": 16},
+                              "train": {"updates": 60, "num_envs": 8, "lr": 1.0},
+                              "a2c": {"max_grad_norm": 0, "reward_scale": 1e300}})");
+  const RunConfig cfg = RunConfig::from_json(user, "test");
+  try {
+    train(cfg, dir);
+    FAIL() << "a NaN loss trained on";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("training diverged at update 1: the A2C loss is NaN"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "checkpoints" / "final.pt"));
+  const auto task = make_task(cfg.task);
+  RecurrentAgent net = make_agent(cfg, task->spec());
+  const fs::path untrained = dir / "checkpoints" / "untrained.pt";
+  const TrainingState st = load_checkpoint(untrained, *net, {});
+  EXPECT_NO_THROW(require_checkpoint_of(untrained, st, cfg.resolved, *net));
+  // The same checkpoint with a NaN weight: eval refuses it.
+  {
+    torch::NoGradGuard no_grad;
+    net->parameters()[0].view(-1)[0] = std::numeric_limits<float>::quiet_NaN();
+  }
+  save_checkpoint(dir / "checkpoints" / "final.pt", *net, {}, st);
+  EvalRequest req;
+  req.run_dir = dir;
+  try {
+    run_evaluation(req);
+    ADD_FAILURE() << "a NaN model was evaluated";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("is not finite (the run diverged)"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+// A checkpoint records the run it belongs to: eval refuses another task's weights even when
+// every shape fits (tiger_s08 and tiger_d07 share them), naming both.
+TEST(Training, EvalRefusesACheckpointOfAnotherTask) {
+  const fs::path a = fresh_dir("foreign_a"), b = fresh_dir("foreign_b");
+  RunConfig ca = small_config(1), cb = small_config(1);
+  ca.updates = cb.updates = 2;
+  json user = cb.resolved;
+  user["task"] = "tiger_d07";
+  cb = RunConfig::from_json(user, "test");
+  train(ca, a);
+  train(cb, b);
+  fs::copy_file(a / "checkpoints" / "final.pt", b / "checkpoints" / "final.pt", fs::copy_options::overwrite_existing);
+  EvalRequest req;
+  req.run_dir = b;
+  try {
+    run_evaluation(req);
+    ADD_FAILURE() << "another task's checkpoint was evaluated";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("written by a run of \"tiger_s08\""), std::string::npos) << what;
+    EXPECT_NE(what.find("this run is \"tiger_d07\""), std::string::npos) << what;
+  }
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST(Training, ANewRunRefusesADirectoryHoldingOtherFiles) {
+  const fs::path dir = fresh_dir("not_empty");
+  fs::create_directories(dir / "checkpoints");
+  write_file_atomic(dir / "checkpoints" / "update_7.pt", "stale");
+  write_file_atomic(dir / "metrics.csv", "old");
+  EXPECT_THROW(train(small_config(1), dir), Error);
+  EXPECT_EQ(read_file(dir / "metrics.csv"), "old");
   fs::remove_all(dir);
 }
 

@@ -5,9 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
+#include "metarl/core/error.h"
 #include "metarl/registry.h"
 #include "sms/agent_states.h"
+#include "sms/mapper.h"
 #include "sms/simulation.h"
 #include "trainer/run_config.h"
 #include "trainer/trainer.h"
@@ -294,4 +297,22 @@ TEST(Reference, BayesReadoutIsRobustToSmallErrorsOnEveryTask) {
 }
 
 }  // namespace
+}  // namespace metarl
+
+namespace metarl {
+// A diverged model's states (NaN) used to leave the mapper with no best epoch and crash when
+// it restored it; now it is an error naming the cause.
+TEST(Mapper, NonFiniteStatesAreAnErrorNotACrash) {
+  Eigen::MatrixXf x = Eigen::MatrixXf::Random(40, 3), y = Eigen::MatrixXf::Random(40, 2);
+  x(5, 1) = std::numeric_limits<float>::quiet_NaN();
+  MapperSettings s;
+  s.max_epochs = 5;
+  Mapper m(s);
+  try {
+    m.fit(x, y, 30);
+    ADD_FAILURE() << "a mapper fitted NaN inputs";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("inputs are not all finite"), std::string::npos) << e.what();
+  }
+}
 }  // namespace metarl

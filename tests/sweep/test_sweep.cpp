@@ -302,3 +302,36 @@ TEST(Sweep, EveryShippedExperimentExpands) {
   EXPECT_GE(files, 7);
 }
 }  // namespace metarl
+
+namespace metarl {
+// A run whose worker failed (failed.json) is "failed" in the status and listed as failed, with
+// its stage and error, in the report, not as "not evaluated yet".
+TEST(SweepReport, FailedRunsAreMarkedFailed) {
+  const fs::path dir = fresh_dir("report_failed");
+  const SweepSpec spec = load_sweep_spec(write_spec(dir, R"J({"name": "fail", "config": ")J" + kConfigs +
+                                                             R"J(/tiger_s08/rl2.json", "axes": {"seed": [1, 2, 3]}})J"));
+  const fs::path sweep = dir / "out";
+  prepare_sweep_dir(spec, sweep);
+  for (const SweepRun& run : spec.runs) {
+    const fs::path r = run_dir_of(sweep, run);
+    write_file_atomic(r / "config.json", json({{"agent", {{"kind", "rl2"}}}, {"seed", run.axes["seed"]}}).dump());
+    if (run.axes["seed"] == 2) {
+      write_file_atomic(r / kFailedFile, json({{"stage", "train"}, {"error", "training diverged at update 7"}}).dump());
+      continue;
+    }
+    write_file_atomic(r / "checkpoints" / "final.pt", "x");
+    json eval = {{"task", "tiger_s08"}, {"return_mean", 1.0}, {"bayes_return", 5.0}, {"random_return", 0.0},
+                 {"normalized_score", 0.2}, {"solved", false}, {"solved_threshold", 3.0}};
+    write_file_atomic(r / "eval.json", eval.dump());
+  }
+  EXPECT_EQ(run_status(spec, sweep, spec.runs[1]), RunStatus::Failed);
+  EXPECT_STREQ(status_name(RunStatus::Failed), "failed");
+  EXPECT_EQ(run_status(spec, sweep, spec.runs[0]), RunStatus::Done);
+  const SweepReport rep = write_sweep_report({sweep}, sweep / "report");
+  ASSERT_EQ(rep.summary["failed"].size(), 1u);
+  EXPECT_EQ(rep.summary["failed"][0]["run"], "seed2");
+  EXPECT_TRUE(rep.summary["missing"].empty());
+  EXPECT_NE(rep.markdown.find("- `seed2` (train): training diverged at update 7"), std::string::npos) << rep.markdown;
+  fs::remove_all(dir);
+}
+}  // namespace metarl

@@ -1,16 +1,18 @@
 #pragma once
-// Atomic file writes: write to a temporary file beside the target, flush, then rename, so a
-// reader (or a crash) never sees a half-written file and an old file is never lost.
+// Atomic file writes: the contents go to a temporary file beside the target, every write is
+// checked (a full disk is an Error naming the file), the file is synced and its size checked,
+// and only then renamed over the target. A reader or a crash never sees a half-written file,
+// an old file is never lost, and a failed write leaves no temporary behind.
 #include <filesystem>
-#include <functional>
 #include <string>
+#include <string_view>
 
 namespace metarl {
 
-void write_file_atomic(const std::filesystem::path& path, const std::string& contents);
-// For writers that need a path (e.g. torch::save): `write` gets the temporary path.
-void write_atomic_with(const std::filesystem::path& path,
-                       const std::function<void(const std::filesystem::path& tmp)>& write);
+void write_file_atomic(const std::filesystem::path& path, std::string_view contents);
 std::string read_file(const std::filesystem::path& path, const std::string& what = "file");
+// Temporaries a killed writer left beside `dir`'s files (`*.tmp.<pid>`), removed; returns how
+// many. Call only while holding the directory's lock (core/run_lock.h).
+int remove_stale_temporaries(const std::filesystem::path& dir);
 
 }  // namespace metarl
