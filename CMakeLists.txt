@@ -22,7 +22,8 @@ find_package(BLAS REQUIRED)  # the acting step multiplies through it (OpenBLAS a
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 
 # Layer 0: config, RNG, files, errors (no Eigen, no LibTorch).
-add_library(metarl_core STATIC src/core/config.cpp src/core/files.cpp src/core/run_lock.cpp src/core/sealed_archive.cpp
+add_library(metarl_core STATIC src/core/config.cpp src/core/files.cpp src/core/resources.cpp src/core/run_lock.cpp
+            src/core/sealed_archive.cpp
             src/core/system.cpp)
 target_include_directories(metarl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(metarl_core PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog)

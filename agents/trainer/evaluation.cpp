@@ -69,7 +69,7 @@ nlohmann::json run_evaluation(const EvalRequest& req, fs::path* written) {
     if (req.reference_agent == "bayes") {
       auto solvers = task->make_solvers();
       std::shared_ptr<BayesSolver> solver = std::move(solvers.front());
-      solver->solve();
+      solve_within_limits(*solver, task->spec().id);
       policy = std::make_unique<BayesPolicy>(solver);
     } else if (req.reference_agent == "random") {
       policy = std::make_unique<RandomPolicy>(seed);

@@ -15,6 +15,7 @@
 #include "a2c/a2c.h"
 #include "metarl/core/error.h"
 #include "metarl/core/files.h"
+#include "metarl/core/resources.h"
 #include "metarl/core/run_lock.h"
 #include "metarl/core/stats.h"
 #include "metarl/registry.h"
@@ -126,6 +127,25 @@ void require_finite(double value, const char* what, int64_t update, const std::s
               last_checkpoint + ", holds finite weights (lower train.lr or a2c.reward_scale, or set a2c.max_grad_norm > 0)");
 }
 
+ResourceEstimate training_memory(const RunConfig& c, const TaskSpec& spec) {
+  const double T = spec.horizon, D = spec.input_dim(), H = c.hidden_size, A = spec.action.input_width();
+  // Floats per env step of an update: the rollout (inputs, states, rewards, actions,
+  // returns) and its packed copies, then the forward's activations and their gradients
+  // (embeddings, recurrence, bottleneck, policy MLP, heads), and the VAE's where it trains on
+  // the rollout. A factor 2 for the allocator's slack and temporaries.
+  double per_step = 2 * (D + H) + 4 + 3 * (3 * c.embed_dim + 4 * H + c.bottleneck + 2 * c.mlp_hidden + A + 2);
+  const double vae_per_step = c.predictive() ? 3 * (2 * c.decoder_hidden + 4 * c.bottleneck + D + 2) : 0;
+  double steps = T * c.num_envs, bytes = 2 * 4 * steps * (per_step + (c.buffer_episodes > 0 ? 0 : vae_per_step));
+  if (c.buffer_episodes > 0) {
+    bytes += 4.0 * c.buffer_episodes * (T + 1) * D + 8.0 * c.buffer_episodes;  // the replay buffer
+    bytes += 2 * 4 * T * c.batch_episodes * (3 * (3 * c.embed_dim + 4 * H + c.bottleneck) + vae_per_step);
+  }
+  char detail[160];
+  std::snprintf(detail, sizeof detail, "%d envs x %d steps an update, %.0f floats a step%s", c.num_envs, spec.horizon,
+                per_step, c.buffer_episodes > 0 ? ", and the replay buffer" : "");
+  return {bytes, 0, detail};
+}
+
 std::vector<fs::path> resume_candidates(const fs::path& run_dir, std::vector<std::string>* skipped) {
   const fs::path dir = run_dir / "checkpoints";
   if (fs::exists(dir / "final.pt"))
@@ -163,6 +183,11 @@ std::vector<fs::path> resume_candidates(const fs::path& run_dir, std::vector<std
 
 TrainSummary train(const RunConfig& config, const fs::path& run_dir, const TrainOptions& options) {
   const RunLock lock(run_dir, options.resume ? "train --resume" : "train");
+  // Before anything is written: a run refused for its size leaves its directory empty.
+  const auto task = make_task(config.task);
+  const TaskSpec& spec = task->spec();
+  check_resources(training_memory(config, spec), "training " + spec.id + " (train.num_envs, agent.hidden_size, "
+                                                                      "vae.buffer_episodes)");
   std::vector<fs::path> candidates;
   std::vector<std::string> skipped;  // unreadable checkpoints passed over, for the log
   if (options.resume) {
@@ -186,8 +211,6 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
   if (const int stale = remove_stale_temporaries(run_dir))
     log->info("removed {} temporary file(s) a killed writer left in {}", stale, run_dir.string());
 
-  const auto task = make_task(config.task);
-  const TaskSpec& spec = task->spec();
   RecurrentAgent net = make_agent(config, spec);
   // The parameter groups are fixed for the run: build them once, not every update.
   // Packed into one buffer each: the optimizer step and clipping are then a few ops in all.

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "metarl/core/resources.h"
 #include "metarl/env.h"
 #include "policy/recurrent_agent.h"
 #include "trainer/run_config.h"
@@ -50,6 +51,10 @@ struct TrainOptions {
 // at every periodic checkpoint (so a killed run resumes) and removes when it finishes. On a terminal a
 // live progress line replaces the per-interval log lines on stderr.
 TrainSummary train(const RunConfig& config, const std::filesystem::path& run_dir, const TrainOptions& options = {});
+
+// The peak memory of training `config` on `spec`, from the sizes alone (checked before the
+// run allocates anything).
+ResourceEstimate training_memory(const RunConfig& config, const TaskSpec& spec);
 
 // The checkpoints a resumed run may continue from, newest first: checkpoints/resume.pt,
 // update_<N>.pt and untrained.pt by update (resume.pt first on a tie: only it holds the

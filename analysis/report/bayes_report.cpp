@@ -19,7 +19,7 @@ nlohmann::json bayes_report(const Task& task, int64_t episodes, uint64_t seed) {
   for (auto& owned : task.make_solvers()) {
     std::shared_ptr<BayesSolver> solver = std::move(owned);
     const auto start = std::chrono::steady_clock::now();
-    solver->solve();
+    solve_within_limits(*solver, task.spec().id);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     BayesPolicy policy(solver);
     const EvalStats mc = evaluate(policy, task, episodes, 1000, seed, "eval", true);

@@ -10,7 +10,7 @@ References compute_references(const Task& task, int64_t episodes, uint64_t seed,
   auto solvers = task.make_solvers();
   std::shared_ptr<BayesSolver> reference = std::move(solvers.front());
   const auto start = std::chrono::steady_clock::now();
-  reference->solve();
+  solve_within_limits(*reference, task.spec().id);
   refs.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   refs.solver = reference->name();
   refs.bayes_value = reference->initial_value();

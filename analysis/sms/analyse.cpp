@@ -148,7 +148,7 @@ json run_analysis(const AnalyseRequest& req) {
 
   auto solvers = task->make_solvers();
   std::shared_ptr<BayesSolver> solver = std::move(solvers.front());
-  solver->solve();
+  solve_within_limits(*solver, spec.id);
   const ReferenceSet train = collect_reference(*task, solver, settings.train_episodes, settings.seed, "sms_train");
   const ReferenceSet test = collect_reference(*task, solver, settings.test_episodes, settings.seed, "sms_test");
   spdlog::info("analyse {}: Bayes reference ({}) {} training episodes ({} steps), {} test episodes ({} steps)",

@@ -74,6 +74,7 @@ class BanditDPSolver final : public BayesSolver {
   std::unique_ptr<BeliefFilter> make_filter() const override { return std::make_unique<BanditFilter>(); }
   int act(const Eigen::VectorXd& belief, int steps_to_go) const override;
   nlohmann::json info() const override;
+  ResourceEstimate estimate() const override;
   // V at successes/failures (s1, f1, s2, f2) with T - (s1+f1+s2+f2) steps to go.
   double value(int s1, int f1, int s2, int f2) const;
 
@@ -105,6 +106,7 @@ class BanditGittinsSolver final : public BayesSolver {
   std::unique_ptr<BeliefFilter> make_filter() const override { return std::make_unique<BanditFilter>(); }
   int act(const Eigen::VectorXd& belief, int steps_to_go) const override;
   nlohmann::json info() const override;
+  ResourceEstimate estimate() const override;
 
  private:
   double index_of(int s, int f) const { return index_[static_cast<size_t>(s) * (params_.horizon + 1) + f]; }

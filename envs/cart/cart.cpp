@@ -121,13 +121,25 @@ double CartGridSolver::q(double b, double x, double a, const std::vector<double>
   return value + kGamma * future;
 }
 
+// A beliefs x positions table per stage; each cell tries every action over the quadrature
+// nodes (measured 8.5e-8 s a cell-action-node).
+ResourceEstimate CartGridSolver::estimate() const {
+  const double cells = static_cast<double>(grid_.beliefs) * grid_.positions, stages = params_.horizon;
+  return {8 * cells * (stages + 1), 8.5e-8 * cells * stages * grid_.actions * grid_.quadrature,
+          std::to_string(params_.horizon) + " stages x " + std::to_string(grid_.beliefs) + " x " +
+              std::to_string(grid_.positions) + " cells x " + std::to_string(grid_.actions) + " actions x " +
+              std::to_string(grid_.quadrature) + " nodes"};
+}
+
 void CartGridSolver::solve() {
   if (grid_.beliefs < 2 || grid_.positions < 2 || grid_.actions < 2 || grid_.quadrature < 1)
     throw Error("cart solver: every grid size must be >= 2 (quadrature >= 1)");
   gauss_hermite(grid_.quadrature, nodes_, weights_);
   const int nb = grid_.beliefs, nx = grid_.positions;
   v_.assign(params_.horizon + 1, std::vector<double>(static_cast<size_t>(nb) * nx, 0.0));
+  Progress progress("solving the cart's grid value iteration", params_.horizon);
   for (int k = 1; k <= params_.horizon; ++k) {
+    progress.update(k - 1);
     const std::vector<double> none;
     const auto& next = k == 1 ? none : v_[k - 1];
     for (int i = 0; i < nb; ++i)

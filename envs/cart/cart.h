@@ -98,6 +98,7 @@ class CartGridSolver final : public BayesSolver {
   int act(const Eigen::VectorXd& belief, int steps_to_go) const override;
   void act_continuous(const Eigen::VectorXd& belief, int steps_to_go, float* action) const override;
   nlohmann::json info() const override;
+  ResourceEstimate estimate() const override;
   double value(double b, double x, int steps_to_go) const;
 
  private:

@@ -8,6 +8,11 @@ void BayesSolver::act_continuous(const Eigen::VectorXd& /*belief*/, int /*steps_
   throw std::logic_error(name() + ": this solver has discrete actions only");
 }
 
+void solve_within_limits(BayesSolver& solver, const std::string& task) {
+  check_resources(solver.estimate(), "the " + solver.name() + " solve of " + task);
+  solver.solve();
+}
+
 EvalStats evaluate(BatchPolicy& policy, const Task& task, int64_t episodes, int num_envs, uint64_t seed,
                    const std::string& stream, bool greedy) {
   EvalStats stats;

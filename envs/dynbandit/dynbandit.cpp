@@ -111,6 +111,13 @@ double DynBanditGridSolver::q(const Eigen::Vector2d& b, int arm, int steps_to_go
          (1 - pr) * kGamma * interpolate(v, DynBanditFilter::next(params_, b, arm, false));
 }
 
+// A grid x grid table of doubles per stage, kept for acting; measured 1.1e-8 s a cell-stage.
+ResourceEstimate DynBanditGridSolver::estimate() const {
+  const double cells = static_cast<double>(grid_) * grid_, stages = params_.horizon + 1.0;
+  return {8 * cells * stages + 208 * cells, 1.1e-8 * cells * stages,
+          std::to_string(params_.horizon) + " stages x " + std::to_string(grid_) + "^2 grid values"};
+}
+
 void DynBanditGridSolver::solve() {
   if (grid_ < 2) throw Error("dynamic bandit solver: grid must be >= 2");
   const int T = params_.horizon;
@@ -147,7 +154,9 @@ void DynBanditGridSolver::solve() {
       }
     }
   v_.assign(T + 1, std::vector<double>(cells, 0.0));
+  Progress progress("solving the dynamic bandit's grid value iteration", T);
   for (int k = 1; k <= T; ++k) {
+    progress.update(k - 1);
     const auto& prev = v_[k - 1];
     auto& cur = v_[k];
     for (size_t c = 0; c < cells; ++c) {

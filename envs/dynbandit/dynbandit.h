@@ -76,6 +76,7 @@ class DynBanditGridSolver final : public BayesSolver {
   std::unique_ptr<BeliefFilter> make_filter() const override { return std::make_unique<DynBanditFilter>(params_); }
   int act(const Eigen::VectorXd& belief, int steps_to_go) const override;
   nlohmann::json info() const override { return {{"grid", grid_}, {"stages", params_.horizon}}; }
+  ResourceEstimate estimate() const override;
   double value(const Eigen::Vector2d& b, int steps_to_go) const;
 
  private:

@@ -77,6 +77,11 @@ class OracleSolver final : public BayesSolver {
   std::unique_ptr<BeliefFilter> make_filter() const override { return std::make_unique<OracleFilter>(params_); }
   int act(const Eigen::VectorXd& belief, int steps_to_go) const override;
   nlohmann::json info() const override { return {{"subsets", 1 << OracleParams::kArms}, {"horizon", params_.horizon}}; }
+  // A table of 2^10 values per stage; 11 actions a subset, each a sum over the subset.
+  ResourceEstimate estimate() const override {
+    const double entries = (params_.horizon + 1.0) * ((1 << OracleParams::kArms) + 1);
+    return {8 * entries, 2e-7 * entries, std::to_string(params_.horizon) + " stages x 1025 subsets"};
+  }
   // Q(subset, action) with `steps_to_go` steps left.
   double q(unsigned subset, int action, int steps_to_go) const;
   double value(unsigned subset, int steps_to_go) const;

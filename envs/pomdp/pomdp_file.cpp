@@ -1,6 +1,8 @@
 #include "pomdp/pomdp_file.h"
 
 #include <cmath>
+#include <filesystem>
+#include <unordered_set>
 #include <cstdlib>
 #include <functional>
 #include <map>
@@ -50,7 +52,7 @@ bool parse_number(const std::string& s, double* out) {
   return true;
 }
 
-std::vector<Token> tokenize(const std::string& text) {
+std::vector<Token> tokenize(const std::string& text, const std::string& name) {
   std::vector<Token> out;
   int line = 1;
   std::string cur;
@@ -76,6 +78,9 @@ std::vector<Token> tokenize(const std::string& text) {
     } else if (std::isspace(static_cast<unsigned char>(c))) {
       flush();
     } else {
+      if (cur.size() >= kPomdpMaxTokenChars)
+        throw Error(name + ":" + std::to_string(line) + ": a token longer than " +
+                    std::to_string(kPomdpMaxTokenChars) + " characters (not a .POMDP file?)");
       cur += c;
     }
   }
@@ -85,7 +90,7 @@ std::vector<Token> tokenize(const std::string& text) {
 
 class Parser {
  public:
-  Parser(const std::string& text, std::string name) : tokens_(tokenize(text)), name_(std::move(name)) {
+  Parser(const std::string& text, std::string name) : tokens_(tokenize(text, name)), name_(std::move(name)) {
     m_.file = name_;
   }
 
@@ -180,14 +185,14 @@ class Parser {
       return names;
     }
     std::vector<std::string> names;
+    std::unordered_set<std::string> seen;  // a linear search made 100,000 names 5e9 comparisons
     --pos_;
     while (pos_ < tokens_.size() && !is_keyword(tokens_[pos_].text)) {
       const Token& t = tokens_[pos_++];
       double ignored = 0;
       if (t.text == ":" || t.text == "*" || parse_number(t.text, &ignored))
         fail(t.line, "expected a count or a list of " + what + " names, got '" + t.text + "'");
-      for (const auto& n : names)
-        if (n == t.text) fail(t.line, "the " + what + " name '" + t.text + "' appears twice");
+      if (!seen.insert(t.text).second) fail(t.line, "the " + what + " name '" + t.text + "' appears twice");
       if (names.size() >= 100000) fail(t.line, "more than 100000 " + what);
       names.push_back(t.text);
     }
@@ -453,6 +458,19 @@ Eigen::MatrixXd PomdpModel::expected_reward() const {
 
 PomdpModel parse_pomdp(const std::string& text, const std::string& name) { return Parser(text, name).parse(); }
 
-PomdpModel load_pomdp_file(const std::string& path) { return parse_pomdp(read_file(path, "POMDP file"), path); }
+PomdpModel load_pomdp_file(const std::string& path) {
+  // Checked before reading: /dev/zero or a FIFO would be read forever, a huge file whole.
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) throw Error("POMDP file " + path + ": cannot open (missing or unreadable)");
+  if (!std::filesystem::is_regular_file(status))
+    throw Error("POMDP file " + path + ": not a regular file (a device, FIFO or directory cannot be a model)");
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) throw Error("POMDP file " + path + ": cannot read its size (" + ec.message() + ")");
+  if (size > kPomdpMaxFileBytes)
+    throw Error("POMDP file " + path + ": " + std::to_string(size) + " bytes, more than the reader's limit of " +
+                std::to_string(kPomdpMaxFileBytes) + " (a model past it is past the dense solvers too)");
+  return parse_pomdp(read_file(path, "POMDP file"), path);
+}
 
 }  // namespace metarl

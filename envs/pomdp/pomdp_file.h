@@ -4,6 +4,7 @@
 // was expected; nothing else is thrown and no input makes the reader loop or allocate
 // without bound (sizes are capped before anything is allocated).
 #include <Eigen/Dense>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,11 @@ struct PomdpModel {
 constexpr double kPomdpSumTolerance = 1e-4;
 // Largest dense model the reader builds (entries of the reward array A*S*S*O).
 constexpr double kPomdpMaxEntries = 2e7;
+// Largest file the reader opens (only regular files: a device or FIFO is refused unread),
+// and longest token: a model within kPomdpMaxEntries written out in full takes a few
+// hundred MB at most; no name or number needs more than a few dozen characters.
+constexpr uintmax_t kPomdpMaxFileBytes = 256ull << 20;
+constexpr size_t kPomdpMaxTokenChars = 1024;
 
 // `name` is used in messages only.
 PomdpModel parse_pomdp(const std::string& text, const std::string& name);

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "metarl/core/error.h"
+#include "metarl/core/resources.h"
 #include "pomdp/simplex_lp.h"
 
 namespace metarl {
@@ -49,10 +50,22 @@ int SignalModel::find_signal(int observation, double reward) const {
   return -1;
 }
 
+namespace {
+// The kernels are A x Z dense S x S matrices: checked before they are allocated.
+void check_kernel_memory(const PomdpModel& m, int signals) {
+  const double S = m.num_states();
+  check_resources({8.0 * m.num_actions() * signals * S * S, 0,
+                   std::to_string(m.num_actions()) + " actions x " + std::to_string(signals) + " signals x " +
+                       std::to_string(m.num_states()) + "^2 states"},
+                  "the signal model of " + m.file);
+}
+}  // namespace
+
 SignalModel observation_signal_model(const PomdpModel& m) {
   SignalModel out = base_model(m);
   const int S = m.num_states(), O = m.num_observations();
   out.num_signals = O;
+  check_kernel_memory(m, O);
   out.kernel.assign(out.num_actions, std::vector<Eigen::MatrixXd>(O, Eigen::MatrixXd::Zero(S, S)));
   for (int a = 0; a < out.num_actions; ++a)
     for (int o = 0; o < O; ++o) out.kernel[a][o] = m.transition[a] * m.observation[a].col(o).asDiagonal();
@@ -75,12 +88,17 @@ SignalModel observation_reward_signal_model(const PomdpModel& m) {
           for (size_t z = 0; z < out.signal_observation.size() && !known; ++z)
             known = out.signal_observation[z] == o && same_reward(out.signal_reward[z], r);
           if (!known) {
+            if (out.signal_observation.size() >= kPomdpMaxSignals)
+              throw Error(m.file + ": more than " + std::to_string(kPomdpMaxSignals) +
+                          " distinct (observation, reward) pairs: the rewards must take few values for the "
+                          "agent's POMDP (it sees its rewards)");
             out.signal_observation.push_back(o);
             out.signal_reward.push_back(r);
           }
         }
       }
   out.num_signals = static_cast<int>(out.signal_observation.size());
+  check_kernel_memory(m, out.num_signals);
   out.kernel.assign(A, std::vector<Eigen::MatrixXd>(out.num_signals, Eigen::MatrixXd::Zero(S, S)));
   for (int a = 0; a < A; ++a)
     for (int s = 0; s < S; ++s)

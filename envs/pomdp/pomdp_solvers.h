@@ -36,6 +36,9 @@ struct SignalModel {
 // Rewards the reward-augmented model (and the task's reward classes) treat as one value.
 bool same_reward(double a, double b);
 
+// Distinct (observation, reward) signals the agent's model may have (each is an S x S
+// kernel per action; the search for them is linear in their number).
+constexpr size_t kPomdpMaxSignals = 4096;
 SignalModel observation_signal_model(const PomdpModel& model);
 SignalModel observation_reward_signal_model(const PomdpModel& model);
 

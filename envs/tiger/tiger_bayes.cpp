@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "metarl/core/error.h"
+#include "metarl/core/resources.h"
 #include "tiger/tiger.h"
 
 namespace metarl {
@@ -91,6 +92,8 @@ void TigerAlphaSolver::solve() {
   const TigerParams& p = params_;
   stages_.assign(p.horizon + 1, {});
   std::vector<Alpha> next = {{0.0, 0.0, -1}};  // steps-to-go 0: nothing more to earn
+  size_t held = 0;
+  Progress progress("solving Tiger's alpha vectors", p.horizon);
   const double s = p.stay_prob;
   for (int k = 1; k <= p.horizon; ++k) {
     // g_{o,alpha}(s) = P(o | s) * sum_s' T(s, s') alpha(s'): observation first, then the move.
@@ -111,6 +114,13 @@ void TigerAlphaSolver::solve() {
                             TigerParams::kListen});
     stages_[k] = prune(candidates);
     next = stages_[k];
+    // How many lines survive pruning shows only while solving: the limit is checked as it grows.
+    held += stages_[k].size() * sizeof(Alpha);
+    check_resources({static_cast<double>(held + 4 * candidates.size() * sizeof(Alpha)), 0,
+                     std::to_string(k) + " of " + std::to_string(p.horizon) + " stages solved, " +
+                         std::to_string(stages_[k].size()) + " alpha vectors in the last"},
+                    "the finite_horizon_alpha solve");
+    progress.update(k);
   }
 }
 

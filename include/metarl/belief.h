@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "metarl/core/resources.h"
 #include "metarl/env.h"
 
 namespace metarl {
@@ -67,6 +68,13 @@ class BayesSolver {
   virtual void act_continuous(const Eigen::VectorXd& belief, int steps_to_go, float* action) const;
   // Solver settings for reports (grid sizes, iterations, ...).
   virtual nlohmann::json info() const { return nlohmann::json::object(); }
+  // Memory and time of solve(), from the parameters alone (core/resources.h); the default
+  // says "small". Solvers whose size shows only while solving check the limit as they go.
+  virtual ResourceEstimate estimate() const { return {}; }
 };
+
+// What every caller uses instead of solve(): refuses (Error) when the estimate is past the
+// limits, naming `task`, then solves.
+void solve_within_limits(BayesSolver& solver, const std::string& task);
 
 }  // namespace metarl

@@ -334,6 +334,25 @@ TEST(Training, ANewRunRefusesADirectoryHoldingOtherFiles) {
   fs::remove_all(dir);
 }
 
+// train.num_envs = 1,000,000 used to die inside LibTorch; the estimate refuses it before the
+// run writes anything.
+TEST(Training, ARunPastTheMemoryLimitIsRefusedBeforeItWritesAnything) {
+  const fs::path dir = fresh_dir("too_big");
+  RunConfig cfg = small_config(1);
+  cfg.num_envs = 1000000;
+  const ResourceEstimate e = training_memory(cfg, make_task(cfg.task)->spec());
+  EXPECT_GT(e.bytes, 5e10);  // 10^6 envs x 20 steps x ~500 floats (16 units) x 4 bytes, twice
+  EXPECT_LT(training_memory(small_config(1), make_task(cfg.task)->spec()).bytes, 1e8);
+  try {
+    train(cfg, dir);
+    ADD_FAILURE() << "a run of 10^6 envs started";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("1000000 envs x 20 steps an update"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(fs::is_empty(dir));
+  fs::remove_all(dir);
+}
+
 TEST(Training, ResumeRefusesAnotherConfigOrAnEmptyDirectory) {
   const fs::path a = fresh_dir("resume_errors");
   TrainOptions resume;

@@ -6,11 +6,14 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <cstdlib>
+#include <functional>
 #include <filesystem>
 #include <string>
 
 #include "metarl/core/error.h"
 #include "metarl/core/files.h"
+#include "metarl/core/resources.h"
 #include "metarl/core/run_lock.h"
 #include "metarl/core/sealed_archive.h"
 
@@ -159,4 +162,59 @@ TEST(SealedArchive, ASealedArchivePassesAndEveryDamageIsNamed) {
   EXPECT_NE(check_sealed_archive(bad_offset).problem.find("outside the file"), std::string::npos);
 }
 
+}  // namespace metarl
+
+namespace metarl {
+namespace {
+// Sets an environment variable for one scope.
+struct ScopedEnv {
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old, had_ = true;
+    ::setenv(name, value, 1);
+  }
+  ~ScopedEnv() { had_ ? (void)::setenv(name_, old_.c_str(), 1) : (void)::unsetenv(name_); }
+  const char* name_;
+  std::string old_;
+  bool had_ = false;
+};
+}  // namespace
+
+TEST(Resources, LimitsComeFromTheEnvironmentAndRlimitAs) {
+  {
+    const ScopedEnv e("METARL_MEMORY_LIMIT", "1.5G");
+    EXPECT_DOUBLE_EQ(memory_limit_bytes(), 1.5 * 1024 * 1024 * 1024);
+  }
+  {
+    const ScopedEnv e("METARL_SOLVE_TIME_LIMIT", "2h");
+    EXPECT_DOUBLE_EQ(solve_time_limit_seconds(), 7200);
+  }
+  for (const char* bad : {"lots", "-3G", "12X", "0"}) {
+    const ScopedEnv e("METARL_MEMORY_LIMIT", bad);
+    const std::string what = error_of([] { memory_limit_bytes(); });
+    EXPECT_NE(what.find("METARL_MEMORY_LIMIT='" + std::string(bad) + "'"), std::string::npos) << what;
+  }
+  rlimit old{};
+  getrlimit(RLIMIT_AS, &old);
+  rlimit low = old;
+  low.rlim_cur = 3ull << 30;
+  ASSERT_EQ(setrlimit(RLIMIT_AS, &low), 0);
+  const double limit = memory_limit_bytes();
+  setrlimit(RLIMIT_AS, &old);
+  EXPECT_LE(limit, 3.0 * (1ull << 30));
+}
+
+TEST(Resources, AnEstimatePastALimitIsRefusedWithTheEstimateAndTheRemedy) {
+  const ScopedEnv m("METARL_MEMORY_LIMIT", "1G");
+  const ScopedEnv t("METARL_SOLVE_TIME_LIMIT", "60");
+  EXPECT_NO_THROW(check_resources({1e8, 30, ""}, "a small solve"));
+  const std::string memory = error_of([] { check_resources({3e9, 0, "a table"}, "the big solve"); });
+  EXPECT_NE(memory.find("the big solve needs about 2.8 GiB of memory (a table), more than the limit of 1.0 GiB"),
+            std::string::npos)
+      << memory;
+  EXPECT_NE(memory.find("METARL_MEMORY_LIMIT"), std::string::npos) << memory;
+  const std::string time = error_of([] { check_resources({1e6, 7200, ""}, "the long solve"); });
+  EXPECT_NE(time.find("the long solve would take about 2.0 h, more than the limit of 60 s"), std::string::npos)
+      << time;
+  EXPECT_NE(time.find("METARL_SOLVE_TIME_LIMIT"), std::string::npos) << time;
+}
 }  // namespace metarl

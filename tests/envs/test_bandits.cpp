@@ -105,6 +105,28 @@ TEST(Bandit, ExpectedEpisodeReturnOfThePolicyIsExact) {
   EXPECT_GT(exact, *find_variant(*task)->solved_return);
 }
 
+// Sizes inside the documented ranges can be past the machine: the estimate refuses them
+// before a byte is allocated (bandit(horizon=200): (T+1)^4 entries, about 24 GiB).
+TEST(Bandit, ASolvePastTheMemoryLimitIsRefusedBeforeItStarts) {
+  ::setenv("METARL_MEMORY_LIMIT", "4G", 1);
+  BanditParams p;
+  p.horizon = 200;
+  BanditDPSolver dp(p);
+  EXPECT_NEAR(dp.estimate().bytes, 16 * std::pow(201.0, 4), 1);
+  try {
+    solve_within_limits(dp, "bandit(horizon=200)");
+    ADD_FAILURE() << "a 24 GiB solve started";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("the finite_horizon_dp solve of bandit(horizon=200) needs about 24.3 GiB"),
+              std::string::npos)
+        << e.what();
+  }
+  ::unsetenv("METARL_MEMORY_LIMIT");
+  p.horizon = 10;
+  BanditDPSolver small(p);
+  EXPECT_NO_THROW(solve_within_limits(small, "bandit(horizon=10)"));
+}
+
 TEST(Bandit, GittinsIndexMatchesPublishedTable) {
   // Gittins' table: Beta(1, 1) at discount 0.9 has index 0.7029.
   EXPECT_NEAR(gittins_index(1, 1, 0.9, 400), 0.7029, 1e-4);

@@ -356,6 +356,26 @@ TEST(PomdpTask, BadParametersAreClearErrors) {
             std::string::npos);
 }
 
+// Inputs that used to grow without bound: a device (/dev/zero read forever), a directory, a
+// token as long as the file.
+TEST(PomdpFile, NonRegularFilesAndEndlessTokensAreRefused) {
+  for (const char* path : {"/dev/zero", "/dev/urandom", "/tmp"}) {
+    try {
+      load_pomdp_file(path);
+      ADD_FAILURE() << path << " was read";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+    }
+  }
+  try {
+    parse_pomdp("discount: 0.9\nstates: " + std::string(5000, 'x') + "\n", "long.POMDP");
+    ADD_FAILURE() << "a 5000-character token was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("long.POMDP:2: a token longer than 1024 characters"), std::string::npos)
+        << e.what();
+  }
+}
+
 // ---- the LP and pruning ----
 
 TEST(PomdpSolvers, SimplexSolvesASmallLp) {
