@@ -150,6 +150,9 @@ nlohmann::json parse_task_string(const std::string& text_in) {
       throw Error("task string '" + text_in + "': expected key=value, got '" + item + "'");
     const std::string key = item.substr(0, eq);
     const std::string val = item.substr(eq + 1);
+    if (key == "name" || out.contains(key))
+      throw Error("task string '" + text_in + "': parameter '" + key + "' " +
+                  (key == "name" ? "is the family's name, not a parameter" : "is given twice"));
     try {
       out[key] = nlohmann::json::parse(val);
     } catch (const nlohmann::json::parse_error&) {

@@ -26,6 +26,16 @@ using metarl::json;
 
 namespace {
 
+// CLI11's PositiveNumber prints its range as 0 to 1.79e308 written out in full.
+const CLI::Validator kPositiveCount(
+    [](std::string& text) {
+      char* end = nullptr;
+      const long long v = std::strtoll(text.c_str(), &end, 10);
+      if (text.empty() || *end != '\0' || v < 1) return "expected a whole number >= 1, got '" + text + "'";
+      return std::string();
+    },
+    "INT >= 1");
+
 void print_eval(const json& r) {
   std::printf("task %s | agent %s | checkpoint %s | %lld episodes\n", r["task"].get<std::string>().c_str(),
               r["agent"].get<std::string>().c_str(),
@@ -95,7 +105,7 @@ int main(int argc, char** argv) {
   eval->add_option("--checkpoint", checkpoint, "untrained | final | PATH (default final)");
   eval->add_option("--task", eval_task, "Task to evaluate on (default: the run's task)");
   eval->add_option("--episodes", episodes, "Evaluation episodes (default: the run's eval.episodes, 50000)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositiveCount);
   eval->add_option("--agent", agent, "Evaluate a reference agent instead of a run: bayes | random")
       ->check(CLI::IsMember({"bayes", "random"}));
   eval->add_option("--seed", eval_seed, "Seed for a reference agent's evaluation (a run uses its own)");
@@ -118,7 +128,7 @@ int main(int argc, char** argv) {
   uint64_t bayes_seed = 1;
   bool bayes_json = false;
   bayes->add_option("--task", bayes_task, "Task id or task string, e.g. tiger_s08 or tiger(accuracy=0.7)")->required();
-  bayes->add_option("--episodes", bayes_episodes, "Monte Carlo episodes per policy")->check(CLI::PositiveNumber);
+  bayes->add_option("--episodes", bayes_episodes, "Monte Carlo episodes per policy")->check(kPositiveCount);
   bayes->add_option("--seed", bayes_seed, "Seed of the evaluation stream");
   bayes->add_flag("--json", bayes_json, "Print the result as one JSON object");
 
@@ -134,7 +144,7 @@ int main(int argc, char** argv) {
   sweep->add_option("--spec", sweep_spec, "Sweep file (JSON)")->required();
   sweep->add_option("--backend", sweep_backend, "local | slurm (default local)")
       ->check(CLI::IsMember({"local", "slurm"}));
-  sweep->add_option("--jobs", sweep_jobs, "Local backend: worker processes (default 1)")->check(CLI::PositiveNumber);
+  sweep->add_option("--jobs", sweep_jobs, "Local backend: worker processes (default 1)")->check(kPositiveCount);
   sweep->add_option("--out", sweep_out, "Sweep directory (default runs/sweeps/<name>)");
   sweep->add_flag("--dry-run", sweep_dry_run, "Slurm backend: print the batch script, submit nothing");
   sweep->add_flag("--wait", sweep_wait, "Slurm backend: return when the job array has finished (sbatch --wait)");

@@ -170,7 +170,7 @@ json ConfigSchema::resolve(const json& user, const std::string& source) const {
   return out;
 }
 
-void ConfigSchema::apply_override(json& user, const std::string& assignment) const {
+void ConfigSchema::apply_override(json& user, const std::string& assignment, const std::string& source) const {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) throw Error("--set " + assignment + ": expected key.path=value");
   const std::string path = assignment.substr(0, eq);
@@ -186,6 +186,7 @@ void ConfigSchema::apply_override(json& user, const std::string& assignment) con
   } catch (const json::parse_error&) {
     value = text;
   }
+  validate_value(*find(path), value, source.empty() ? "--set " + assignment : source);
   json* node = &user;
   const auto parts = split_path(path);
   for (size_t i = 0; i + 1 < parts.size(); ++i) {
@@ -208,8 +209,55 @@ std::string ConfigSchema::markdown() const {
   return ss.str();
 }
 
+void reject_duplicate_keys(const std::string& text, const std::string& source) {
+  // JSON allows a repeated key and the parser keeps the last: a config then silently loses
+  // the first value. A parse with a callback walks every object's keys.
+  struct Frame {
+    bool object;
+    std::string path, last_key;
+    std::set<std::string> keys;
+  };
+  std::vector<Frame> stack;
+  auto child_path = [&] {
+    if (stack.empty()) return std::string();
+    const Frame& f = stack.back();
+    if (!f.object) return f.path + "[]";
+    return f.path.empty() ? f.last_key : f.path + "." + f.last_key;
+  };
+  json::parser_callback_t check = [&](int, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start:
+        stack.push_back({event == json::parse_event_t::object_start, child_path(), "", {}});
+        break;
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        if (!stack.empty()) stack.pop_back();
+        break;
+      case json::parse_event_t::key: {
+        Frame& f = stack.back();
+        const std::string key = parsed.get<std::string>();
+        if (!f.keys.insert(key).second)
+          throw Error(source + ": key '" + (f.path.empty() ? key : f.path + "." + key) +
+                      "' appears twice in one object (JSON keeps only the last: remove one)");
+        f.last_key = key;
+        break;
+      }
+      case json::parse_event_t::value:
+        break;
+    }
+    return true;
+  };
+  try {
+    (void)json::parse(text, check);
+  } catch (const json::parse_error& e) {
+    throw Error(source + ": invalid JSON: " + e.what());
+  }
+}
+
 json load_json_file(const std::string& path) {
   const std::string text = read_file(path, "config");
+  reject_duplicate_keys(text, path);
   try {
     return json::parse(text);
   } catch (const json::parse_error& e) {

@@ -54,6 +54,24 @@ std::string substitute(std::string text, const std::map<std::string, std::string
   return text;
 }
 
+// A "set" value's string is filled in per run from the axes (and {sweeps}); a placeholder
+// that names neither would reach the run's config as literal text. Strings nested inside a
+// value get {sweeps} only.
+void check_set_placeholders(const json& value, const std::vector<std::string>& axes, const std::string& where,
+                            bool top_level) {
+  if (value.is_structured()) {
+    for (const auto& v : value) check_set_placeholders(v, axes, where, false);
+    return;
+  }
+  if (!value.is_string()) return;
+  for (const std::string& p : placeholders(value.get<std::string>())) {
+    const bool axis = std::find(axes.begin(), axes.end(), p) != axes.end();
+    if (p == "sweeps" || (axis && top_level)) continue;
+    throw Error(where + ": placeholder {" + p + "} " +
+                (axis ? "is filled in only in a top-level string value" : "is not an axis (nor {sweeps})"));
+  }
+}
+
 bool is_config_key(const std::string& name) { return run_config_schema().find(name) != nullptr; }
 
 template <typename T>
@@ -79,6 +97,7 @@ void check_keys(const json& obj, const std::set<std::string>& known, const std::
 SweepSpec load_sweep_spec(const fs::path& spec_path) {
   // load_json_file gives the syntax errors with their line; the ordered parse keeps the
   // axes in the order written, which fixes run names and order.
+  // It also refuses a repeated key.
   (void)load_json_file(spec_path.string());
   const nlohmann::ordered_json j = nlohmann::ordered_json::parse(read_file(spec_path, "sweep spec"));
   const std::string where = "sweep spec " + spec_path.string();
@@ -125,6 +144,7 @@ SweepSpec load_sweep_spec(const fs::path& spec_path) {
       if (!is_config_key(it.key()))
         throw Error(where + ": set." + it.key() + ": not a config key (see docs/config.md)");
       set[it.key()] = json::parse(it.value().dump());
+      check_set_placeholders(set[it.key()], spec.axis_names, where + ": set." + it.key(), true);
     }
   }
   if (j.contains("eval")) {
@@ -188,11 +208,12 @@ SweepSpec load_sweep_spec(const fs::path& spec_path) {
       for (auto it = set.begin(); it != set.end(); ++it) {
         json v = it.value();
         if (v.is_string()) v = substitute(v.get<std::string>(), values);
-        run_config_schema().apply_override(run.config, it.key() + "=" + v.dump());
+        run_config_schema().apply_override(run.config, it.key() + "=" + v.dump(), "set." + it.key());
       }
       for (size_t a = 0; a < axes.size(); ++a)
         if (is_config_key(axes[a].first))
-          run_config_schema().apply_override(run.config, axes[a].first + "=" + axes[a].second[index[a]].dump());
+          run_config_schema().apply_override(run.config, axes[a].first + "=" + axes[a].second[index[a]].dump(),
+                                             "axes." + axes[a].first);
       (void)RunConfig::from_json(run.config, run_where);  // every run's config is valid before any starts
     } catch (const Error& e) {
       throw Error(std::string(e.what()).find(run_where) == 0 ? std::string(e.what()) : run_where + ": " + e.what());

@@ -62,5 +62,28 @@ before=$(md5sum "$tmp/run/checkpoints/final.pt")
 expect_error "already holds a run" "$bin" train --config "$tmp/tiny.json" --out "$tmp/run"
 [ "$before" = "$(md5sum "$tmp/run/checkpoints/final.pt")" ] || { echo "FAIL: final.pt changed"; failures=$((failures + 1)); }
 
+# [4/6]'s probes: each a clear error now.
+expect_error "expected a whole number >= 1, got '0'" "$bin" eval --run "$tmp/run" --episodes 0
+expect_error "--set train.lr=abc: key 'train.lr'" "$bin" train --config "$tmp/tiny.json" --set train.lr=abc --out "$tmp/r8"
+printf '{"seed": 1, "agent": {"hidden_size": 8, "hidden_size": 16}}' > "$tmp/dup.json"
+expect_error "key 'agent.hidden_size' appears twice" "$bin" train --config "$tmp/dup.json" --out "$tmp/r9"
+expect_error "parameter 'accuracy' is given twice" "$bin" bayes --task "tiger(accuracy=0.8,accuracy=0.7)"
+expect_error "not a regular file" "$bin" bayes --task "pomdp(file=/dev/zero,horizon=10)"
+expect_error "needs about 24.3 GiB of memory" env METARL_MEMORY_LIMIT=8G "$bin" bayes --task "bandit(horizon=200)"
+expect_error "1000000 envs x 20 steps" "$bin" train --config "$tmp/tiny.json" --set train.num_envs=1000000 --out "$tmp/r10"
+mkdir -p "$tmp/old" && echo x > "$tmp/old/metrics.csv"
+expect_error "is not empty (metrics.csv)" "$bin" train --config "$tmp/tiny.json" --out "$tmp/old"
+# A second writer beside a live training is refused, naming the holder.
+echo '{"train": {"updates": 200000, "num_envs": 2}, "agent": {"hidden_size": 8}}' > "$tmp/long.json"
+"$bin" train --config "$tmp/long.json" --out "$tmp/live" >/dev/null 2>&1 &
+live=$!
+for _ in $(seq 50); do [ -e "$tmp/live/.lock-holder" ] && break; sleep 0.1; done
+expect_error "is in use by pid $live (metarl train" "$bin" train --resume "$tmp/live"
+kill -INT $live; wait $live
+# Divergence is an error naming the update; the run keeps a finite checkpoint.
+expect_error "training diverged at update 1" "$bin" train --config "$tmp/tiny.json" --set train.lr=1 \
+  --set a2c.max_grad_norm=0 --set a2c.reward_scale=1e300 --out "$tmp/nan"
+[ -e "$tmp/nan/checkpoints/untrained.pt" ] || { echo "FAIL: no checkpoint kept"; failures=$((failures + 1)); }
+
 echo "$failures failures"
 [ $failures -eq 0 ]

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <utility>
+#include <vector>
+
 #include "metarl/core/config.h"
 #include "metarl/core/error.h"
 
@@ -67,6 +70,38 @@ TEST(Config, OverrideParsesJsonThenString) {
   EXPECT_EQ(user["agent"]["kind"].get<std::string>(), "rl2");
   EXPECT_THROW(schema().apply_override(user, "train.nope=1"), Error);
   EXPECT_THROW(schema().apply_override(user, "novalue"), Error);
+}
+
+TEST(Config, AnOverrideIsCheckedAtOnceAndNamesItself) {
+  json user = json::object();
+  try {
+    schema().apply_override(user, "train.lr=abc");
+    FAIL() << "a string learning rate was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--set train.lr=abc: key 'train.lr'"), std::string::npos) << e.what();
+  }
+  try {
+    schema().apply_override(user, "train.updates=0", "set.train.updates");
+    FAIL() << "0 updates accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("set.train.updates: key 'train.updates'", 0), 0u) << e.what();
+  }
+}
+
+TEST(Config, RepeatedKeysAreRefusedWithTheirPath) {
+  EXPECT_NO_THROW(reject_duplicate_keys(R"({"a": {"b": 1, "c": [{"b": 2}, {"b": 3}]}, "b": 4})", "ok.json"));
+  for (const auto& [text, path] : std::vector<std::pair<std::string, std::string>>{
+           {R"({"seed": 1, "seed": 2})", "'seed'"},
+           {R"({"train": {"lr": 1, "updates": 2, "lr": 3}})", "'train.lr'"},
+           {R"({"runs": [{"x": 1, "x": 2}]})", "'runs[].x'"}}) {
+    try {
+      reject_duplicate_keys(text, "dup.json");
+      ADD_FAILURE() << text;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("dup.json: key " + path + " appears twice"), std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 TEST(Config, MarkdownListsEveryKey) {

@@ -55,6 +55,17 @@ TEST(Registry, OutOfRangeParametersNameTheRange) {
   EXPECT_NE(error_of("tiger(accuracy)").find("key=value"), std::string::npos);
 }
 
+TEST(Registry, RepeatedParametersAreRefused) {
+  for (const char* text : {"tiger(accuracy=0.8,accuracy=0.7)", "tiger(name=bandit)"}) {
+    try {
+      make_task(text);
+      ADD_FAILURE() << text;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("parameter '"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Registry, ParseTaskStringWithLists) {
   const auto j = parse_task_string("oracle(targets=[1,2,3],horizon=6)");
   EXPECT_EQ(j["name"], "oracle");

@@ -132,6 +132,13 @@ TEST(Sweep, BadSpecsNameTheFileAndKey) {
   const std::string m6 =
       message(R"J({"name": "x y", "config": ")J" + cfg + R"J(", "axes": {"variant": ["tiger_s08"]}})J");
   EXPECT_NE(m6.find("name"), std::string::npos) << m6;
+  // A placeholder in "set" must be an axis (or {sweeps}): it would reach the config as text.
+  const std::string m7 = message(R"J({"name": "x", "config": ")J" + cfg +
+                                 R"J(", "axes": {"variant": ["tiger_s08"]}, "set": {"train.init_checkpoint": "{sweep}/a.pt"}})J");
+  EXPECT_NE(m7.find("set.train.init_checkpoint: placeholder {sweep} is not an axis"), std::string::npos) << m7;
+  const std::string m8 = message(R"J({"name": "x", "config": ")J" + cfg +
+                                 R"J(", "axes": {"variant": ["tiger_s08"]}, "set": {"train.init_checkpoint": "{variant}.pt"}})J");
+  EXPECT_EQ(m8.find("placeholder"), std::string::npos) << m8;
   fs::remove_all(dir);
 }
 

@@ -37,7 +37,9 @@ class ConfigSchema {
   // for error messages. Throws metarl::Error on unknown keys, wrong types, bad values.
   json resolve(const json& user, const std::string& source) const;
   // Applies "key.path=value" (value parsed as JSON, else taken as a string) to `user`.
-  void apply_override(json& user, const std::string& assignment) const;
+  // The value is checked against the key's type and range at once; errors name `source`
+  // (default "--set key=value"), not the config file the override is applied to.
+  void apply_override(json& user, const std::string& assignment, const std::string& source = "") const;
   const std::vector<ConfigField>& fields() const { return fields_; }
   const ConfigField* find(const std::string& path) const;
   // A Markdown table of every key: path, type, default, meaning.
@@ -56,6 +58,9 @@ std::string range_text(double min, double max, bool min_exclusive, bool max_excl
 
 // Reads and parses a JSON file; errors name the file (and the line of a syntax error).
 json load_json_file(const std::string& path);
+// Throws Error (naming `source` and the key path) when an object repeats a key, which JSON
+// parsers accept by keeping the last value.
+void reject_duplicate_keys(const std::string& text, const std::string& source);
 
 // json_at(j, "a.b.c"): the value at a dotted path (throws metarl::Error if absent).
 const json& json_at(const json& j, const std::string& path);
