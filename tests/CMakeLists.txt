@@ -53,3 +53,11 @@ add_test(NAME scripts.time_to_solve COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli
                                                 ${PROJECT_SOURCE_DIR} $<TARGET_FILE:metarl>)
 add_test(NAME docs.config_table COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_config_docs.sh
                                            $<TARGET_FILE:metarl> ${PROJECT_SOURCE_DIR})
+
+# The fuzz targets (fuzz/) replayed over their committed corpora: every input libFuzzer kept,
+# including any that once found a bug, must still end in a result or a metarl::Error.
+foreach(target pomdp_reader task_string run_config sweep_spec checkpoint_seal)
+  add_executable(fuzz_replay_${target} ${PROJECT_SOURCE_DIR}/fuzz/${target}.cpp ${PROJECT_SOURCE_DIR}/fuzz/replay_main.cpp)
+  target_link_libraries(fuzz_replay_${target} PRIVATE metarl_sweep)
+  add_test(NAME fuzz.replay_${target} COMMAND fuzz_replay_${target} ${PROJECT_SOURCE_DIR}/fuzz/corpus/${target})
+endforeach()

@@ -117,6 +117,13 @@ const std::vector<TaskVariant>& task_variants() {
 }
 
 nlohmann::json parse_task_string(const std::string& text_in) {
+  // Task strings are ASCII: other bytes (invalid UTF-8 among them) would only fail later,
+  // inside the JSON the parameters become (found by fuzzing).
+  for (const char c : text_in) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x80 || (u < 0x20 && !std::isspace(u)))
+      throw Error("task string: byte " + std::to_string(u) + " is not printable ASCII (expected name(key=value,...))");
+  }
   std::string text;
   for (char c : text_in)
     if (!std::isspace(static_cast<unsigned char>(c))) text += c;
@@ -155,7 +162,7 @@ nlohmann::json parse_task_string(const std::string& text_in) {
                   (key == "name" ? "is the family's name, not a parameter" : "is given twice"));
     try {
       out[key] = nlohmann::json::parse(val);
-    } catch (const nlohmann::json::parse_error&) {
+    } catch (const nlohmann::json::exception&) {
       out[key] = val;  // a bare word; the family's parameter check reports the type
     }
   }

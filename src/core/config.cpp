@@ -183,8 +183,13 @@ void ConfigSchema::apply_override(json& user, const std::string& assignment, con
   json value;
   try {
     value = json::parse(text);
-  } catch (const json::parse_error&) {
+  } catch (const json::exception&) {
     value = text;
+    try {
+      (void)value.dump();  // the JSON the value goes into must hold it: valid UTF-8
+    } catch (const json::type_error&) {
+      throw Error((source.empty() ? "--set " + path : source) + ": the value is not valid UTF-8 text");
+    }
   }
   validate_value(*find(path), value, source.empty() ? "--set " + assignment : source);
   json* node = &user;
@@ -250,7 +255,7 @@ void reject_duplicate_keys(const std::string& text, const std::string& source) {
   };
   try {
     (void)json::parse(text, check);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw Error(source + ": invalid JSON: " + e.what());
   }
 }
@@ -260,7 +265,7 @@ json load_json_file(const std::string& path) {
   reject_duplicate_keys(text, path);
   try {
     return json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw Error(path + ": invalid JSON: " + e.what());
   }
 }

@@ -51,6 +51,21 @@ bool central_directory(std::string_view b, size_t end, uint64_t* offset, uint64_
   return true;
 }
 
+// A stored entry's bytes against the CRC-32 the zip directory holds for them: zip's own
+// per-entry check, which catches a damaged unsealed (format 1) checkpoint before LibTorch's
+// reader meets it (fuzzing found that a damaged code entry makes LibTorch abort).
+bool entry_data_is_intact(std::string_view b, size_t cd_entry, size_t local, uint64_t cd_offset, uint64_t i,
+                          std::string* problem) {
+  const uint64_t method = le(b, cd_entry + 10, 2), crc = le(b, cd_entry + 16, 4), size = le(b, cd_entry + 20, 4);
+  if (method != 0 || size == 0xFFFFFFFF) return true;  // compressed, or sizes in a zip64 field: not checked here
+  const uint64_t data = local + 30 + le(b, local + 26, 2) + le(b, local + 28, 2);
+  if (data > cd_offset || size > cd_offset - data)
+    return *problem = "zip entry " + std::to_string(i) + "'s data runs past the archive", false;
+  if (crc32(b.substr(static_cast<size_t>(data), static_cast<size_t>(size))) != crc)
+    return *problem = "zip entry " + std::to_string(i) + " is damaged (its CRC-32 does not match)", false;
+  return true;
+}
+
 // Walks the central directory: every entry inside it, every local header before it.
 bool directory_is_sound(std::string_view b, size_t end, std::string* problem) {
   uint64_t offset = 0, size = 0, entries = 0;
@@ -67,6 +82,7 @@ bool directory_is_sound(std::string_view b, size_t end, std::string* problem) {
     if (p + entry > stop) return *problem = "zip directory entry " + std::to_string(i) + " overruns it", false;
     if (local != 0xFFFFFFFF && (local + 30 > offset || !has_signature(b, static_cast<size_t>(local), 0x04034b50)))
       return *problem = "zip entry " + std::to_string(i) + " points outside the archive", false;
+    if (local != 0xFFFFFFFF && !entry_data_is_intact(b, p, static_cast<size_t>(local), offset, i, problem)) return false;
     p += entry;
   }
   return true;

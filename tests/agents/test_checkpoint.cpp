@@ -180,6 +180,17 @@ TEST(Checkpoint, CheckpointsBeforeTheSealStillPassTheCheck) {
   EXPECT_EQ(check.format, 1);
 }
 
+// Fuzzing found an unsealed checkpoint on which LibTorch's reader aborts the process
+// (fuzz/libtorch_findings): the stored entries' CRC-32 now refuses it before LibTorch reads it.
+TEST(Checkpoint, AnUnsealedCheckpointThatAbortsLibTorchIsRefusedFirst) {
+  const fs::path bad =
+      fs::path(METARL_SOURCE_DIR) / "fuzz/libtorch_findings/terminate_jit_error_report_stored_entry.pt";
+  EXPECT_NE(check_sealed_archive(read_file(bad)).problem.find("is damaged (its CRC-32 does not match)"),
+            std::string::npos);
+  RL2Net a = make_net(1);
+  EXPECT_THROW(load_checkpoint(bad, *a, nullptr), Error);
+}
+
 // A save that fails (here: the file-size limit, as a full disk) is an Error naming the file,
 // not an abort; the checkpoint already there is kept and no temporary is left.
 TEST(Checkpoint, AFailedSaveKeepsTheOldCheckpoint) {
