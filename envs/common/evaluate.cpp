@@ -21,7 +21,12 @@ EvalStats evaluate(BatchPolicy& policy, const Task& task, int64_t episodes, int 
   VecEnv vec(task, n, seed, stream);
   ActionBatch actions = vec.make_actions();
   int64_t remaining = episodes;
+  // A large model's belief filter can make this the slowest part of eval and bayes: it
+  // reports its progress like a long solve does.
+  Progress progress("evaluating " + policy.name() + (greedy ? " (greedy)" : "") + " on " + task.spec().id,
+                    static_cast<double>(episodes));
   while (remaining > 0) {
+    progress.update(static_cast<double>(episodes - remaining));
     vec.reset_all();
     policy.begin(vec);
     while (vec.num_active() > 0) {
