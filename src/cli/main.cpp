@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "metarl/core/error.h"
+#include "metarl/core/run_lock.h"
 #include "metarl/core/files.h"
 #include "metarl/core/system.h"
 #include "metarl/registry.h"
@@ -312,6 +313,8 @@ int main(int argc, char** argv) {
         }
       } else {
         if (sweep_dry_run || sweep_wait) throw metarl::Error("sweep: --dry-run and --wait are for --backend slurm");
+        // One pool per sweep directory (each worker also locks its run's directory).
+        const metarl::RunLock lock(dir, "sweep --jobs " + std::to_string(sweep_jobs));
         metarl::prepare_sweep_dir(spec, dir);
         const metarl::PoolResult r = metarl::run_local(spec, dir, sweep_jobs, self);
         std::printf("sweep %s: %d finished, %d already done, %d failed, %d stopped; %s\n", spec.name.c_str(),

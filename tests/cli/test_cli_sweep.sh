@@ -52,6 +52,11 @@ for _ in $(seq 1 600); do
   [ -f "$tmp/long/runs/seed2/metrics.csv" ] && [ "$(wc -l <"$tmp/long/runs/seed2/metrics.csv")" -gt 2 ] && break
   sleep 0.05
 done
+# A second pool on the same sweep directory is refused while the first runs.
+if "$bin" sweep --spec "$tmp/long.json" --out "$tmp/long" --jobs 1 >"$tmp/second.out" 2>&1; then
+  echo "a second sweep ran beside the first"; exit 1
+fi
+grep -q "is in use by pid $pid (metarl sweep --jobs 2" "$tmp/second.out" || { cat "$tmp/second.out"; exit 1; }
 kill -INT "$pid"
 status=0
 wait "$pid" || status=$?
