@@ -366,6 +366,11 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
       policy_flat.repack();
       if (vae_flat) vae_flat->repack();
       log->info("initial weights from {} (update {} of its run)", from.string(), other.update);
+      // Transfer loads another task's weights by design; the log says which task they learned.
+      const json written = json::parse(other.run_config.empty() ? "{}" : other.run_config, nullptr, false);
+      if (written.is_object() && written.contains("task") && written["task"] != config.resolved.value("task", json()))
+        log->info("the initial weights were trained on task {}; this run trains on {}", written["task"].dump(),
+                  config.resolved.value("task", json()).dump());
     }
     checkpoint("untrained.pt");
   }
