@@ -575,12 +575,20 @@ Table read_metrics(const fs::path& csv) {
 // Adam's normalized steps carry that into the weights; measured, the largest relative
 // deviation over these 40 updates is ~1e-6. A misaligned Adam moment or a wrong gradient
 // moves the losses by percents within a few updates.
-void expect_metrics_close(const Table& now, const Table& before, size_t from_row = 0) {
+// `continuous`: box actions are the network's mean plus noise, so another BLAS's last bits
+// move the returns too (by as little as the losses); discrete actions flip only when a
+// sampled uniform lands within ~1e-7 of a probability, so their returns must be equal.
+void expect_metrics_close(const Table& now, const Table& before, size_t from_row = 0, bool continuous = false) {
   ASSERT_EQ(now.size(), before.size());
   double worst = 0;
   for (size_t r = from_row; r < now.size(); ++r) {
     EXPECT_EQ(now[r].at("env_steps"), before[r].at("env_steps")) << "row " << r;
-    EXPECT_DOUBLE_EQ(now[r].at("charts/episode_return"), before[r].at("charts/episode_return")) << "row " << r;
+    if (continuous)
+      EXPECT_NEAR(now[r].at("charts/episode_return"), before[r].at("charts/episode_return"),
+                  1e-4 * std::abs(before[r].at("charts/episode_return")))
+          << "row " << r;
+    else
+      EXPECT_DOUBLE_EQ(now[r].at("charts/episode_return"), before[r].at("charts/episode_return")) << "row " << r;
     for (const auto& [name, value] : before[r]) {
       if (name.rfind("losses/", 0) != 0) continue;
       const double d = std::abs(now[r].at(name) - value) / std::max(1e-2, std::abs(value));
@@ -588,7 +596,7 @@ void expect_metrics_close(const Table& now, const Table& before, size_t from_row
       EXPECT_LT(d, 1e-4) << name << " row " << r << ": " << now[r].at(name) << " vs " << value;
     }
   }
-  std::printf("largest relative loss deviation from the run before the packed update: %.2e\n", worst);
+  std::printf("largest relative loss deviation from the recorded run: %.2e\n", worst);
 }
 
 RunConfig saved_config(const fs::path& run) {
@@ -622,6 +630,26 @@ TEST(BeforePacked, OldCheckpointsResumeAndContinueAsBefore) {
     EXPECT_EQ(s.resumed_from, 20);
     EXPECT_EQ(s.updates, 40);
     expect_metrics_close(read_metrics(dir / "metrics.csv"), read_metrics(before_packed(name) / "metrics.csv"), 4);
+    fs::remove_all(dir);
+  }
+}
+
+// ---- Runs written by the trainer before its split into parts (tests/data/before_split) ----
+// The split must not change a computation. Tolerance as for the packed update above
+// (relative 1e-4 on every loss, equal env steps; returns equal, or within 1e-4 for box
+// actions): measured on the recording machine the deviation is 0; another CPU's OpenBLAS
+// kernels sum in another order (~1e-7 relative per reduction), which 40 Adam updates carry
+// to ~1e-6, while a changed computation (a lost gradient term, a moved RNG draw) moves the
+// losses by percents within a few updates.
+TEST(BeforeSplit, ShortRunsTrainAsBefore) {
+  for (const char* name : {"rl2", "pred", "joint", "replay", "cart", "cart_pred"}) {
+    SCOPED_TRACE(name);
+    const fs::path recorded = fs::path(METARL_SOURCE_DIR) / "tests/data/before_split" / name;
+    const fs::path dir = fresh_dir(std::string("before_split_") + name);
+    const RunConfig cfg = saved_config(recorded);
+    train(cfg, dir);
+    const bool continuous = !make_task(cfg.task)->spec().action.discrete;
+    expect_metrics_close(read_metrics(dir / "metrics.csv"), read_metrics(recorded / "metrics.csv"), 0, continuous);
     fs::remove_all(dir);
   }
 }
