@@ -170,16 +170,11 @@ json ConfigSchema::resolve(const json& user, const std::string& source) const {
   return out;
 }
 
-void ConfigSchema::apply_override(json& user, const std::string& assignment, const std::string& source) const {
+void ConfigSchema::apply_override(json& user, const std::string& assignment) const {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) throw Error("--set " + assignment + ": expected key.path=value");
   const std::string path = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
-  if (!find(path)) {
-    std::string list;
-    for (const auto& f : fields_) list += (list.empty() ? "" : ", ") + f.path;
-    throw Error("--set: unknown key '" + path + "' (known keys: " + list + ")");
-  }
   json value;
   try {
     value = json::parse(text);
@@ -188,10 +183,21 @@ void ConfigSchema::apply_override(json& user, const std::string& assignment, con
     try {
       (void)value.dump();  // the JSON the value goes into must hold it: valid UTF-8
     } catch (const json::type_error&) {
-      throw Error((source.empty() ? "--set " + path : source) + ": the value is not valid UTF-8 text");
+      throw Error("--set " + path + ": the value is not valid UTF-8 text");
     }
   }
-  validate_value(*find(path), value, source.empty() ? "--set " + assignment : source);
+  apply_override(user, path, value, "--set " + assignment);
+}
+
+void ConfigSchema::apply_override(json& user, const std::string& path, const json& value,
+                                  const std::string& source) const {
+  const ConfigField* field = find(path);
+  if (!field) {
+    std::string list;
+    for (const auto& f : fields_) list += (list.empty() ? "" : ", ") + f.path;
+    throw Error(source + ": unknown key '" + path + "' (known keys: " + list + ")");
+  }
+  validate_value(*field, value, source);
   json* node = &user;
   const auto parts = split_path(path);
   for (size_t i = 0; i + 1 < parts.size(); ++i) {

@@ -208,11 +208,11 @@ SweepSpec load_sweep_spec(const fs::path& spec_path) {
       for (auto it = set.begin(); it != set.end(); ++it) {
         json v = it.value();
         if (v.is_string()) v = substitute(v.get<std::string>(), values);
-        run_config_schema().apply_override(run.config, it.key() + "=" + v.dump(), "set." + it.key());
+        run_config_schema().apply_override(run.config, it.key(), v, "set." + it.key());
       }
       for (size_t a = 0; a < axes.size(); ++a)
         if (is_config_key(axes[a].first))
-          run_config_schema().apply_override(run.config, axes[a].first + "=" + axes[a].second[index[a]].dump(),
+          run_config_schema().apply_override(run.config, axes[a].first, axes[a].second[index[a]],
                                              "axes." + axes[a].first);
       (void)RunConfig::from_json(run.config, run_where);  // every run's config is valid before any starts
     } catch (const Error& e) {

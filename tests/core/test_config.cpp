@@ -81,7 +81,7 @@ TEST(Config, AnOverrideIsCheckedAtOnceAndNamesItself) {
     EXPECT_NE(std::string(e.what()).find("--set train.lr=abc: key 'train.lr'"), std::string::npos) << e.what();
   }
   try {
-    schema().apply_override(user, "train.updates=0", "set.train.updates");
+    schema().apply_override(user, "train.updates", json(0), "set.train.updates");
     FAIL() << "0 updates accepted";
   } catch (const Error& e) {
     EXPECT_EQ(std::string(e.what()).rfind("set.train.updates: key 'train.updates'", 0), 0u) << e.what();

@@ -36,10 +36,11 @@ class ConfigSchema {
   // Merges `user` over the defaults. `source` names where `user` came from (a file path)
   // for error messages. Throws metarl::Error on unknown keys, wrong types, bad values.
   json resolve(const json& user, const std::string& source) const;
-  // Applies "key.path=value" (value parsed as JSON, else taken as a string) to `user`.
-  // The value is checked against the key's type and range at once; errors name `source`
-  // (default "--set key=value"), not the config file the override is applied to.
-  void apply_override(json& user, const std::string& assignment, const std::string& source = "") const;
+  // Applies "key.path=value" (value parsed as JSON, else taken as a string) to `user`,
+  // checked against the key's type and range at once; errors name the --set.
+  void apply_override(json& user, const std::string& assignment) const;
+  // The same with the value as JSON (a sweep's "set" and axes); errors name `source`.
+  void apply_override(json& user, const std::string& path, const json& value, const std::string& source) const;
   const std::vector<ConfigField>& fields() const { return fields_; }
   const ConfigField* find(const std::string& path) const;
   // A Markdown table of every key: path, type, default, meaning.
