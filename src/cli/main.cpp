@@ -1,5 +1,6 @@
-// The `metarl` executable: parses arguments, calls one library function per subcommand,
-// prints. User errors (metarl::Error, bad arguments) exit 2; internal errors exit 1.
+// The `metarl` executable: one class per subcommand (its options, then what it runs: one
+// library call, then the printing); main parses and dispatches. User errors (metarl::Error,
+// bad arguments) exit 2; internal errors exit 1.
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -8,8 +9,8 @@
 #include <iostream>
 
 #include "metarl/core/error.h"
-#include "metarl/core/run_lock.h"
 #include "metarl/core/files.h"
+#include "metarl/core/run_lock.h"
 #include "metarl/core/system.h"
 #include "metarl/registry.h"
 #include "report/bayes_report.h"
@@ -75,6 +76,351 @@ std::string default_run_dir(const metarl::RunConfig& c) {
   return "runs/" + safe + "-" + c.agent_kind + "-seed" + std::to_string(c.seed);
 }
 
+// `metarl train`: a config (or a run to resume) into a run directory.
+class TrainCommand {
+ public:
+  explicit TrainCommand(CLI::App& app) {
+    cmd_ = app.add_subcommand("train", "Train an agent from a JSON config into a run directory");
+    auto* config_opt = cmd_->add_option("--config", config_path, "JSON config file");
+    auto* resume_opt = cmd_->add_option("--resume", resume_dir,
+                                        "Continue the interrupted run in this directory from its newest checkpoint");
+    config_opt->excludes(resume_opt);
+    auto* out_opt = cmd_->add_option("--out", out_dir, "Run directory (default runs/<task>-<agent>-seed<seed>)");
+    auto* set_opt = cmd_->add_option("--set", overrides, "Override a config key: key.path=value (repeatable)");
+    resume_opt->excludes(out_opt)->excludes(set_opt);
+  }
+  bool chosen() const { return cmd_->parsed(); }
+  int run() const {
+    if (config_path.empty() == resume_dir.empty())
+      throw metarl::Error("train: give exactly one of --config FILE or --resume RUN_DIR");
+    metarl::TrainOptions options;
+    fs::path dir;
+    json user;
+    std::string source;
+    if (!resume_dir.empty()) {
+      dir = resume_dir;
+      source = (dir / "config.json").string();
+      if (!fs::exists(source))
+        throw metarl::Error("cannot resume " + dir.string() + ": it holds no run (no config.json)");
+      user = metarl::load_saved_config(source);
+      options.resume = true;
+    } else {
+      source = config_path;
+      user = metarl::load_json_file(config_path);
+      for (const auto& o : overrides) metarl::run_config_schema().apply_override(user, o);
+    }
+    const auto cfg = metarl::RunConfig::from_json(user, source);
+    metarl::configure_threads(cfg.threads);
+    if (dir.empty()) dir = out_dir.empty() ? default_run_dir(cfg) : out_dir;
+    spdlog::info("run directory: {}", dir.string());
+    metarl::install_stop_handlers();
+    options.stop = &metarl::stop_requested();
+    const auto summary = metarl::train(cfg, dir, options);
+    if (summary.interrupted) {
+      std::printf(
+          "interrupted after %lld updates (%lld env steps); checkpoint %s\ncontinue with: metarl train --resume %s\n",
+          static_cast<long long>(summary.updates), static_cast<long long>(summary.env_steps),
+          (dir / "checkpoints" / "resume.pt").string().c_str(), dir.string().c_str());
+      return 128 + metarl::received_stop_signal();
+    }
+    std::printf("trained %lld updates (%lld env steps) in %.1f s; last logged return %.3f\nrun: %s\n",
+                static_cast<long long>(summary.updates), static_cast<long long>(summary.env_steps),
+                summary.wall_seconds, summary.final_return, dir.string().c_str());
+    return 0;
+  }
+
+ private:
+  CLI::App* cmd_ = nullptr;
+  std::string config_path, out_dir;
+  std::vector<std::string> overrides;
+  std::string resume_dir;
+};
+
+// `metarl eval`: a run's checkpoint, or a reference agent, against the references.
+class EvalCommand {
+ public:
+  explicit EvalCommand(CLI::App& app) {
+    cmd_ = app.add_subcommand("eval", "Evaluate a run's checkpoint (or the bayes/random agent) against the references");
+    cmd_->add_option("--run", run_dir, "Run directory to evaluate");
+    cmd_->add_option("--checkpoint", checkpoint, "untrained | final | PATH (default final)");
+    cmd_->add_option("--task", eval_task, "Task to evaluate on (default: the run's task)");
+    cmd_->add_option("--episodes", episodes, "Evaluation episodes (default: the run's eval.episodes, 50000)")
+        ->check(kPositiveCount);
+    cmd_->add_option("--agent", agent, "Evaluate a reference agent instead of a run: bayes | random")
+        ->check(CLI::IsMember({"bayes", "random"}));
+    cmd_->add_option("--seed", eval_seed, "Seed for a reference agent's evaluation (a run uses its own)");
+    cmd_->add_flag("--json", eval_json, "Print the result as one JSON object");
+  }
+  bool chosen() const { return cmd_->parsed(); }
+  int run() const {
+    metarl::EvalRequest req;
+    if (run_dir.empty() == agent.empty())
+      throw metarl::Error("eval: give exactly one of --run DIR or --agent bayes|random");
+    req.run_dir = run_dir;
+    req.checkpoint = checkpoint;
+    if (!eval_task.empty()) req.task = eval_task;
+    if (episodes > 0) req.episodes = episodes;
+    req.reference_agent = agent;
+    req.seed = eval_seed;
+    if (!run_dir.empty()) {
+      const fs::path cfg_path = fs::path(run_dir) / "config.json";
+      if (fs::exists(cfg_path))
+        metarl::configure_threads(
+            metarl::RunConfig::from_json(metarl::load_saved_config(cfg_path.string()), cfg_path.string()).threads);
+    }
+    fs::path written;
+    const json r = metarl::run_evaluation(req, &written);
+    if (eval_json)
+      std::cout << r.dump(2) << "\n";
+    else
+      print_eval(r);
+    if (!written.empty()) spdlog::info("wrote {}", written.string());
+    return 0;
+  }
+
+ private:
+  CLI::App* cmd_ = nullptr;
+  std::string run_dir, checkpoint = "final", eval_task, agent;
+  int64_t episodes = 0;
+  uint64_t eval_seed = 1;
+  bool eval_json = false;
+};
+
+// `metarl analyse`: state machine simulation of a run.
+class AnalyseCommand {
+ public:
+  explicit AnalyseCommand(CLI::App& app) {
+    cmd_ = app.add_subcommand(
+        "analyse", "State machine simulation of a run against the Bayes-optimal agent, and state-space pictures");
+    cmd_->add_option("--run", analyse_run, "Run directory to analyse")->required();
+    cmd_->add_option("--checkpoint", analyse_checkpoints,
+                     "untrained | final | PATH (repeatable; default: untrained and final)");
+    cmd_->add_option("--set", analyse_overrides, "Override an analysis setting: analysis.key=value (repeatable)");
+    cmd_->add_flag("--json", analyse_json, "Print analysis/sms.json instead of the summary");
+  }
+  bool chosen() const { return cmd_->parsed(); }
+  int run() const {
+    const fs::path cfg_path = fs::path(analyse_run) / "config.json";
+    if (fs::exists(cfg_path))
+      metarl::configure_threads(
+          metarl::RunConfig::from_json(metarl::load_saved_config(cfg_path.string()), cfg_path.string()).threads);
+    metarl::AnalyseRequest req;
+    req.run_dir = analyse_run;
+    if (!analyse_checkpoints.empty()) req.checkpoints = analyse_checkpoints;
+    req.overrides = analyse_overrides;
+    const json r = metarl::run_analysis(req);
+    if (analyse_json)
+      std::cout << r.dump(2) << "\n";
+    else
+      std::cout << metarl::format_sms_summary(r);
+    spdlog::info("wrote {}", (fs::path(analyse_run) / "analysis" / "sms.json").string());
+    return 0;
+  }
+
+ private:
+  CLI::App* cmd_ = nullptr;
+  std::string analyse_run;
+  std::vector<std::string> analyse_checkpoints, analyse_overrides;
+  bool analyse_json = false;
+};
+
+// `metarl bayes`: a task's Bayes-optimal agents and their returns.
+class BayesCommand {
+ public:
+  explicit BayesCommand(CLI::App& app) {
+    cmd_ = app.add_subcommand("bayes", "Solve a task's Bayes-optimal agent and estimate its returns");
+    cmd_->add_option("--task", bayes_task, "Task id or task string, e.g. tiger_s08 or tiger(accuracy=0.7)")->required();
+    cmd_->add_option("--episodes", bayes_episodes, "Monte Carlo episodes per policy")->check(kPositiveCount);
+    cmd_->add_option("--seed", bayes_seed, "Seed of the evaluation stream");
+    cmd_->add_flag("--json", bayes_json, "Print the result as one JSON object");
+  }
+  bool chosen() const { return cmd_->parsed(); }
+  int run() const {
+    const auto task = metarl::make_task(bayes_task);
+    const json r = metarl::bayes_report(*task, bayes_episodes, bayes_seed);
+    if (bayes_json)
+      std::cout << r.dump(2) << "\n";
+    else
+      std::cout << metarl::format_bayes_report(r);
+    return 0;
+  }
+
+ private:
+  CLI::App* cmd_ = nullptr;
+  std::string bayes_task;
+  int64_t bayes_episodes = 20000;
+  uint64_t bayes_seed = 1;
+  bool bayes_json = false;
+};
+
+// `metarl tasks`: the registered task families and variants.
+class TasksCommand {
+ public:
+  explicit TasksCommand(CLI::App& app) {
+    cmd_ = app.add_subcommand("tasks", "List the registered task families, parameters and variant ids");
+    cmd_->add_flag("--variants", variants_only, "Print only the variant ids, one per line");
+  }
+  bool chosen() const { return cmd_->parsed(); }
+  int run() const {
+    if (variants_only) {
+      for (const auto& v : metarl::task_variants()) std::printf("%s\n", v.id.c_str());
+      return 0;
+    }
+    for (const auto& f : metarl::task_families()) {
+      std::printf("%s: %s\n", f.name.c_str(), f.help.c_str());
+      for (const auto& p : f.params)
+        std::printf("  %-10s default %-6s %s\n", p.name.c_str(),
+                    p.default_value.is_null() ? "(required)" : p.default_value.dump().c_str(), p.help.c_str());
+    }
+    std::printf("variants:\n");
+    for (const auto& v : metarl::task_variants()) std::printf("  %-12s = %s\n", v.id.c_str(), v.task_string.c_str());
+    return 0;
+  }
+
+ private:
+  CLI::App* cmd_ = nullptr;
+  bool variants_only = false;
+};
+
+// `metarl sweep`: a sweep on the local pool or as a Slurm job array.
+class SweepCommand {
+ public:
+  explicit SweepCommand(CLI::App& app) {
+    cmd_ = app.add_subcommand(
+        "sweep", "Run a sweep (a base config and axes, as JSON) on a local pool of workers or as a Slurm job array");
+    cmd_->add_option("--spec", sweep_spec, "Sweep file (JSON)")->required();
+    cmd_->add_option("--backend", sweep_backend, "local | slurm (default local)")
+        ->check(CLI::IsMember({"local", "slurm"}));
+    cmd_->add_option("--jobs", sweep_jobs, "Local backend: worker processes (default 1)")->check(kPositiveCount);
+    cmd_->add_option("--out", sweep_out, "Sweep directory (default runs/sweeps/<name>)");
+    cmd_->add_flag("--dry-run", sweep_dry_run, "Slurm backend: print the batch script, submit nothing");
+    cmd_->add_flag("--wait", sweep_wait, "Slurm backend: return when the job array has finished (sbatch --wait)");
+    cmd_->add_flag("--status", sweep_status, "Print each run's status and do nothing else");
+  }
+  bool chosen() const { return cmd_->parsed(); }
+  int run() const {
+    metarl::SweepSpec spec = metarl::load_sweep_spec(sweep_spec);
+    const fs::path dir = sweep_out.empty() ? fs::path("runs") / "sweeps" / spec.name : fs::path(sweep_out);
+    metarl::bind_sweep_dir(spec, dir);
+    const fs::path self = fs::read_symlink("/proc/self/exe");
+    std::vector<int> todo;
+    for (size_t i = 0; i < spec.runs.size(); ++i)
+      if (metarl::run_status(spec, dir, spec.runs[i]) != metarl::RunStatus::Done) todo.push_back(static_cast<int>(i));
+    if (sweep_status) {
+      for (size_t i = 0; i < spec.runs.size(); ++i)
+        std::printf("%3zu  %-8s %s\n", i, metarl::status_name(metarl::run_status(spec, dir, spec.runs[i])),
+                    spec.runs[i].name.c_str());
+      std::printf("%zu runs, %zu done, in %s\n", spec.runs.size(), spec.runs.size() - todo.size(),
+                  dir.string().c_str());
+    } else if (sweep_backend == "slurm" && sweep_dry_run) {
+      std::cout << metarl::slurm_script(spec, dir, self, todo);
+    } else if (sweep_backend == "slurm") {
+      metarl::prepare_sweep_dir(spec, dir);
+      if (todo.empty()) {
+        std::printf("sweep %s: all %zu runs are done\n", spec.name.c_str(), spec.runs.size());
+      } else {
+        fs::create_directories(dir / "slurm");
+        const fs::path script = dir / "slurm" / "sweep.sbatch";
+        metarl::write_file_atomic(script, metarl::slurm_script(spec, dir, self, todo));
+        spdlog::info("submitting {} ({} array tasks)", script.string(), todo.size());
+        const std::string job = metarl::submit_slurm(script, sweep_wait);
+        std::printf("submitted job %s: %zu runs of sweep %s in %s\n", job.c_str(), todo.size(), spec.name.c_str(),
+                    dir.string().c_str());
+        if (sweep_wait) {
+          size_t done = 0;
+          for (const auto& r : spec.runs) done += metarl::run_status(spec, dir, r) == metarl::RunStatus::Done;
+          std::printf("job %s finished: %zu of %zu runs done\n", job.c_str(), done, spec.runs.size());
+          if (done != spec.runs.size()) return 1;
+        }
+      }
+    } else {
+      if (sweep_dry_run || sweep_wait) throw metarl::Error("sweep: --dry-run and --wait are for --backend slurm");
+      // One pool per sweep directory (each worker also locks its run's directory).
+      const metarl::RunLock lock(dir, "sweep --jobs " + std::to_string(sweep_jobs));
+      metarl::prepare_sweep_dir(spec, dir);
+      const metarl::PoolResult r = metarl::run_local(spec, dir, sweep_jobs, self);
+      std::printf("sweep %s: %d finished, %d already done, %d failed, %d stopped; %s\n", spec.name.c_str(), r.finished,
+                  r.skipped, r.failed, r.interrupted, dir.string().c_str());
+      if (r.interrupted > 0) return 128 + metarl::received_stop_signal();
+      if (r.failed > 0) return 1;
+    }
+    return 0;
+  }
+
+ private:
+  CLI::App* cmd_ = nullptr;
+  std::string sweep_spec, sweep_backend = "local", sweep_out;
+  int sweep_jobs = 1;
+  bool sweep_dry_run = false, sweep_wait = false, sweep_status = false;
+};
+
+// `metarl sweep-run`: one run of a sweep (the workers' and array tasks' command).
+class SweepRunCommand {
+ public:
+  explicit SweepRunCommand(CLI::App& app) {
+    cmd_ = app.add_subcommand("sweep-run", "One run of a sweep (what the sweep's workers and array tasks run)");
+    cmd_->add_option("--sweep", sweep_run_dir, "Sweep directory")->required();
+    cmd_->add_option("--index", sweep_run_index, "Index of the run in the sweep's sweep.json")->required();
+  }
+  bool chosen() const { return cmd_->parsed(); }
+  int run() const { return metarl::sweep_run(sweep_run_dir, sweep_run_index); }
+
+ private:
+  CLI::App* cmd_ = nullptr;
+  std::string sweep_run_dir;
+  int sweep_run_index = -1;
+};
+
+// `metarl report`: one or more sweeps aggregated over seeds.
+class ReportCommand {
+ public:
+  explicit ReportCommand(CLI::App& app) {
+    cmd_ = app.add_subcommand(
+        "report", "Aggregate a sweep over seeds: return and SMS tables (Markdown, LaTeX), learning curves (SVG)");
+    cmd_->add_option("--sweep", report_sweeps, "Sweep directory (repeatable: several sweeps in one report)")
+        ->required();
+    cmd_->add_option("--out", report_out, "Where the tables and figures go (default SWEEP/report for one sweep)");
+  }
+  bool chosen() const { return cmd_->parsed(); }
+  int run() const {
+    if (report_out.empty() && report_sweeps.size() > 1)
+      throw metarl::Error("report: give --out DIR for a report over several sweeps");
+    const fs::path out = report_out.empty() ? fs::path(report_sweeps[0]) / "report" : fs::path(report_out);
+    const metarl::SweepReport r =
+        metarl::write_sweep_report(std::vector<fs::path>(report_sweeps.begin(), report_sweeps.end()), out);
+    std::cout << r.markdown;
+    spdlog::info("wrote {} (report.md, report.json{}, {} figures)", out.string(),
+                 r.latex.empty() ? "" : ", sms_tables.tex", r.figures.size());
+    return 0;
+  }
+
+ private:
+  CLI::App* cmd_ = nullptr;
+  std::vector<std::string> report_sweeps;
+  std::string report_out;
+};
+
+// `metarl config`: the config schema.
+class ConfigCommand {
+ public:
+  explicit ConfigCommand(CLI::App& app) {
+    cmd_ = app.add_subcommand("config", "Print the config schema: defaults as JSON, or the key table");
+    cmd_->add_flag("--markdown", markdown, "Print the Markdown table of every key (docs/config.md)");
+  }
+  bool chosen() const { return cmd_->parsed(); }
+  int run() const {
+    if (markdown)
+      std::cout << metarl::run_config_schema().markdown();
+    else
+      std::cout << metarl::run_config_schema().defaults().dump(2) << "\n";
+    return 0;
+  }
+
+ private:
+  CLI::App* cmd_ = nullptr;
+  bool markdown = false;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -83,92 +429,15 @@ int main(int argc, char** argv) {
 
   CLI::App app{"metarl: meta-reinforcement learning under partial observability"};
   app.require_subcommand(0, 1);
-
-  auto* train = app.add_subcommand("train", "Train an agent from a JSON config into a run directory");
-  std::string config_path, out_dir;
-  std::vector<std::string> overrides;
-  std::string resume_dir;
-  auto* config_opt = train->add_option("--config", config_path, "JSON config file");
-  auto* resume_opt = train->add_option("--resume", resume_dir,
-                                       "Continue the interrupted run in this directory from its newest checkpoint");
-  config_opt->excludes(resume_opt);
-  auto* out_opt = train->add_option("--out", out_dir, "Run directory (default runs/<task>-<agent>-seed<seed>)");
-  auto* set_opt = train->add_option("--set", overrides, "Override a config key: key.path=value (repeatable)");
-  resume_opt->excludes(out_opt)->excludes(set_opt);
-
-  auto* eval =
-      app.add_subcommand("eval", "Evaluate a run's checkpoint (or the bayes/random agent) against the references");
-  std::string run_dir, checkpoint = "final", eval_task, agent;
-  int64_t episodes = 0;
-  uint64_t eval_seed = 1;
-  bool eval_json = false;
-  eval->add_option("--run", run_dir, "Run directory to evaluate");
-  eval->add_option("--checkpoint", checkpoint, "untrained | final | PATH (default final)");
-  eval->add_option("--task", eval_task, "Task to evaluate on (default: the run's task)");
-  eval->add_option("--episodes", episodes, "Evaluation episodes (default: the run's eval.episodes, 50000)")
-      ->check(kPositiveCount);
-  eval->add_option("--agent", agent, "Evaluate a reference agent instead of a run: bayes | random")
-      ->check(CLI::IsMember({"bayes", "random"}));
-  eval->add_option("--seed", eval_seed, "Seed for a reference agent's evaluation (a run uses its own)");
-  eval->add_flag("--json", eval_json, "Print the result as one JSON object");
-
-  auto* analyse = app.add_subcommand(
-      "analyse", "State machine simulation of a run against the Bayes-optimal agent, and state-space pictures");
-  std::string analyse_run;
-  std::vector<std::string> analyse_checkpoints, analyse_overrides;
-  bool analyse_json = false;
-  analyse->add_option("--run", analyse_run, "Run directory to analyse")->required();
-  analyse->add_option("--checkpoint", analyse_checkpoints,
-                      "untrained | final | PATH (repeatable; default: untrained and final)");
-  analyse->add_option("--set", analyse_overrides, "Override an analysis setting: analysis.key=value (repeatable)");
-  analyse->add_flag("--json", analyse_json, "Print analysis/sms.json instead of the summary");
-
-  auto* bayes = app.add_subcommand("bayes", "Solve a task's Bayes-optimal agent and estimate its returns");
-  std::string bayes_task;
-  int64_t bayes_episodes = 20000;
-  uint64_t bayes_seed = 1;
-  bool bayes_json = false;
-  bayes->add_option("--task", bayes_task, "Task id or task string, e.g. tiger_s08 or tiger(accuracy=0.7)")->required();
-  bayes->add_option("--episodes", bayes_episodes, "Monte Carlo episodes per policy")->check(kPositiveCount);
-  bayes->add_option("--seed", bayes_seed, "Seed of the evaluation stream");
-  bayes->add_flag("--json", bayes_json, "Print the result as one JSON object");
-
-  auto* tasks = app.add_subcommand("tasks", "List the registered task families, parameters and variant ids");
-  bool variants_only = false;
-  tasks->add_flag("--variants", variants_only, "Print only the variant ids, one per line");
-
-  auto* sweep = app.add_subcommand(
-      "sweep", "Run a sweep (a base config and axes, as JSON) on a local pool of workers or as a Slurm job array");
-  std::string sweep_spec, sweep_backend = "local", sweep_out;
-  int sweep_jobs = 1;
-  bool sweep_dry_run = false, sweep_wait = false, sweep_status = false;
-  sweep->add_option("--spec", sweep_spec, "Sweep file (JSON)")->required();
-  sweep->add_option("--backend", sweep_backend, "local | slurm (default local)")
-      ->check(CLI::IsMember({"local", "slurm"}));
-  sweep->add_option("--jobs", sweep_jobs, "Local backend: worker processes (default 1)")->check(kPositiveCount);
-  sweep->add_option("--out", sweep_out, "Sweep directory (default runs/sweeps/<name>)");
-  sweep->add_flag("--dry-run", sweep_dry_run, "Slurm backend: print the batch script, submit nothing");
-  sweep->add_flag("--wait", sweep_wait, "Slurm backend: return when the job array has finished (sbatch --wait)");
-  sweep->add_flag("--status", sweep_status, "Print each run's status and do nothing else");
-
-  auto* sweep_run =
-      app.add_subcommand("sweep-run", "One run of a sweep (what the sweep's workers and array tasks run)");
-  std::string sweep_run_dir;
-  int sweep_run_index = -1;
-  sweep_run->add_option("--sweep", sweep_run_dir, "Sweep directory")->required();
-  sweep_run->add_option("--index", sweep_run_index, "Index of the run in the sweep's sweep.json")->required();
-
-  auto* report = app.add_subcommand(
-      "report", "Aggregate a sweep over seeds: return and SMS tables (Markdown, LaTeX), learning curves (SVG)");
-  std::vector<std::string> report_sweeps;
-  std::string report_out;
-  report->add_option("--sweep", report_sweeps, "Sweep directory (repeatable: several sweeps in one report)")
-      ->required();
-  report->add_option("--out", report_out, "Where the tables and figures go (default SWEEP/report for one sweep)");
-
-  auto* config = app.add_subcommand("config", "Print the config schema: defaults as JSON, or the key table");
-  bool markdown = false;
-  config->add_flag("--markdown", markdown, "Print the Markdown table of every key (docs/config.md)");
+  TrainCommand train(app);         // parsing writes into its members
+  EvalCommand eval(app);           // parsing writes into its members
+  AnalyseCommand analyse(app);     // parsing writes into its members
+  BayesCommand bayes(app);         // parsing writes into its members
+  TasksCommand tasks(app);         // parsing writes into its members
+  SweepCommand sweep(app);         // parsing writes into its members
+  SweepRunCommand sweep_run(app);  // parsing writes into its members
+  ReportCommand report(app);       // parsing writes into its members
+  ConfigCommand config(app);       // parsing writes into its members
 
   try {
     app.parse(argc, argv);
@@ -176,7 +445,6 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }
-
   if (app.get_subcommands().empty()) {
     std::fprintf(stderr,
                  "%s\nerror: a subcommand is required (train, eval, analyse, bayes, sweep, report, tasks, config)\n",
@@ -184,161 +452,15 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    if (*train) {
-      if (config_path.empty() == resume_dir.empty())
-        throw metarl::Error("train: give exactly one of --config FILE or --resume RUN_DIR");
-      metarl::TrainOptions options;
-      fs::path dir;
-      json user;
-      std::string source;
-      if (!resume_dir.empty()) {
-        dir = resume_dir;
-        source = (dir / "config.json").string();
-        if (!fs::exists(source))
-          throw metarl::Error("cannot resume " + dir.string() + ": it holds no run (no config.json)");
-        user = metarl::load_saved_config(source);
-        options.resume = true;
-      } else {
-        source = config_path;
-        user = metarl::load_json_file(config_path);
-        for (const auto& o : overrides) metarl::run_config_schema().apply_override(user, o);
-      }
-      const auto cfg = metarl::RunConfig::from_json(user, source);
-      metarl::configure_threads(cfg.threads);
-      if (dir.empty()) dir = out_dir.empty() ? default_run_dir(cfg) : out_dir;
-      spdlog::info("run directory: {}", dir.string());
-      metarl::install_stop_handlers();
-      options.stop = &metarl::stop_requested();
-      const auto summary = metarl::train(cfg, dir, options);
-      if (summary.interrupted) {
-        std::printf(
-            "interrupted after %lld updates (%lld env steps); checkpoint %s\ncontinue with: metarl train --resume %s\n",
-            static_cast<long long>(summary.updates), static_cast<long long>(summary.env_steps),
-            (dir / "checkpoints" / "resume.pt").string().c_str(), dir.string().c_str());
-        return 128 + metarl::received_stop_signal();
-      }
-      std::printf("trained %lld updates (%lld env steps) in %.1f s; last logged return %.3f\nrun: %s\n",
-                  static_cast<long long>(summary.updates), static_cast<long long>(summary.env_steps),
-                  summary.wall_seconds, summary.final_return, dir.string().c_str());
-    } else if (*eval) {
-      metarl::EvalRequest req;
-      if (run_dir.empty() == agent.empty())
-        throw metarl::Error("eval: give exactly one of --run DIR or --agent bayes|random");
-      req.run_dir = run_dir;
-      req.checkpoint = checkpoint;
-      if (!eval_task.empty()) req.task = eval_task;
-      if (episodes > 0) req.episodes = episodes;
-      req.reference_agent = agent;
-      req.seed = eval_seed;
-      if (!run_dir.empty()) {
-        const fs::path cfg_path = fs::path(run_dir) / "config.json";
-        if (fs::exists(cfg_path))
-          metarl::configure_threads(
-              metarl::RunConfig::from_json(metarl::load_saved_config(cfg_path.string()), cfg_path.string()).threads);
-      }
-      fs::path written;
-      const json r = metarl::run_evaluation(req, &written);
-      if (eval_json)
-        std::cout << r.dump(2) << "\n";
-      else
-        print_eval(r);
-      if (!written.empty()) spdlog::info("wrote {}", written.string());
-    } else if (*analyse) {
-      const fs::path cfg_path = fs::path(analyse_run) / "config.json";
-      if (fs::exists(cfg_path))
-        metarl::configure_threads(
-            metarl::RunConfig::from_json(metarl::load_saved_config(cfg_path.string()), cfg_path.string()).threads);
-      metarl::AnalyseRequest req;
-      req.run_dir = analyse_run;
-      if (!analyse_checkpoints.empty()) req.checkpoints = analyse_checkpoints;
-      req.overrides = analyse_overrides;
-      const json r = metarl::run_analysis(req);
-      if (analyse_json)
-        std::cout << r.dump(2) << "\n";
-      else
-        std::cout << metarl::format_sms_summary(r);
-      spdlog::info("wrote {}", (fs::path(analyse_run) / "analysis" / "sms.json").string());
-    } else if (*bayes) {
-      const auto task = metarl::make_task(bayes_task);
-      const json r = metarl::bayes_report(*task, bayes_episodes, bayes_seed);
-      if (bayes_json)
-        std::cout << r.dump(2) << "\n";
-      else
-        std::cout << metarl::format_bayes_report(r);
-    } else if (*tasks && variants_only) {
-      for (const auto& v : metarl::task_variants()) std::printf("%s\n", v.id.c_str());
-    } else if (*tasks) {
-      for (const auto& f : metarl::task_families()) {
-        std::printf("%s: %s\n", f.name.c_str(), f.help.c_str());
-        for (const auto& p : f.params)
-          std::printf("  %-10s default %-6s %s\n", p.name.c_str(),
-                      p.default_value.is_null() ? "(required)" : p.default_value.dump().c_str(), p.help.c_str());
-      }
-      std::printf("variants:\n");
-      for (const auto& v : metarl::task_variants()) std::printf("  %-12s = %s\n", v.id.c_str(), v.task_string.c_str());
-    } else if (*sweep) {
-      metarl::SweepSpec spec = metarl::load_sweep_spec(sweep_spec);
-      const fs::path dir = sweep_out.empty() ? fs::path("runs") / "sweeps" / spec.name : fs::path(sweep_out);
-      metarl::bind_sweep_dir(spec, dir);
-      const fs::path self = fs::read_symlink("/proc/self/exe");
-      std::vector<int> todo;
-      for (size_t i = 0; i < spec.runs.size(); ++i)
-        if (metarl::run_status(spec, dir, spec.runs[i]) != metarl::RunStatus::Done) todo.push_back(static_cast<int>(i));
-      if (sweep_status) {
-        for (size_t i = 0; i < spec.runs.size(); ++i)
-          std::printf("%3zu  %-8s %s\n", i, metarl::status_name(metarl::run_status(spec, dir, spec.runs[i])),
-                      spec.runs[i].name.c_str());
-        std::printf("%zu runs, %zu done, in %s\n", spec.runs.size(), spec.runs.size() - todo.size(),
-                    dir.string().c_str());
-      } else if (sweep_backend == "slurm" && sweep_dry_run) {
-        std::cout << metarl::slurm_script(spec, dir, self, todo);
-      } else if (sweep_backend == "slurm") {
-        metarl::prepare_sweep_dir(spec, dir);
-        if (todo.empty()) {
-          std::printf("sweep %s: all %zu runs are done\n", spec.name.c_str(), spec.runs.size());
-        } else {
-          fs::create_directories(dir / "slurm");
-          const fs::path script = dir / "slurm" / "sweep.sbatch";
-          metarl::write_file_atomic(script, metarl::slurm_script(spec, dir, self, todo));
-          spdlog::info("submitting {} ({} array tasks)", script.string(), todo.size());
-          const std::string job = metarl::submit_slurm(script, sweep_wait);
-          std::printf("submitted job %s: %zu runs of sweep %s in %s\n", job.c_str(), todo.size(), spec.name.c_str(),
-                      dir.string().c_str());
-          if (sweep_wait) {
-            size_t done = 0;
-            for (const auto& r : spec.runs) done += metarl::run_status(spec, dir, r) == metarl::RunStatus::Done;
-            std::printf("job %s finished: %zu of %zu runs done\n", job.c_str(), done, spec.runs.size());
-            if (done != spec.runs.size()) return 1;
-          }
-        }
-      } else {
-        if (sweep_dry_run || sweep_wait) throw metarl::Error("sweep: --dry-run and --wait are for --backend slurm");
-        // One pool per sweep directory (each worker also locks its run's directory).
-        const metarl::RunLock lock(dir, "sweep --jobs " + std::to_string(sweep_jobs));
-        metarl::prepare_sweep_dir(spec, dir);
-        const metarl::PoolResult r = metarl::run_local(spec, dir, sweep_jobs, self);
-        std::printf("sweep %s: %d finished, %d already done, %d failed, %d stopped; %s\n", spec.name.c_str(),
-                    r.finished, r.skipped, r.failed, r.interrupted, dir.string().c_str());
-        if (r.interrupted > 0) return 128 + metarl::received_stop_signal();
-        if (r.failed > 0) return 1;
-      }
-    } else if (*report) {
-      if (report_out.empty() && report_sweeps.size() > 1)
-        throw metarl::Error("report: give --out DIR for a report over several sweeps");
-      const fs::path out = report_out.empty() ? fs::path(report_sweeps[0]) / "report" : fs::path(report_out);
-      const metarl::SweepReport r =
-          metarl::write_sweep_report(std::vector<fs::path>(report_sweeps.begin(), report_sweeps.end()), out);
-      std::cout << r.markdown;
-      spdlog::info("wrote {} (report.md, report.json{}, {} figures)", out.string(),
-                   r.latex.empty() ? "" : ", sms_tables.tex", r.figures.size());
-    } else if (*sweep_run) {
-      return metarl::sweep_run(sweep_run_dir, sweep_run_index);
-    } else if (*config) {
-      if (markdown)
-        std::cout << metarl::run_config_schema().markdown();
-      else
-        std::cout << metarl::run_config_schema().defaults().dump(2) << "\n";
-    }
+    if (train.chosen()) return train.run();
+    if (eval.chosen()) return eval.run();
+    if (analyse.chosen()) return analyse.run();
+    if (bayes.chosen()) return bayes.run();
+    if (tasks.chosen()) return tasks.run();
+    if (sweep.chosen()) return sweep.run();
+    if (sweep_run.chosen()) return sweep_run.run();
+    if (report.chosen()) return report.run();
+    if (config.chosen()) return config.run();
   } catch (const metarl::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;
