@@ -94,31 +94,14 @@ void check_keys(const json& obj, const std::set<std::string>& known, const std::
 }
 }  // namespace
 
-SweepSpec load_sweep_spec(const fs::path& spec_path) {
-  // load_json_file gives the syntax errors with their line; the ordered parse keeps the
-  // axes in the order written, which fixes run names and order.
-  // It also refuses a repeated key.
-  (void)load_json_file(spec_path.string());
-  const nlohmann::ordered_json j = nlohmann::ordered_json::parse(read_file(spec_path, "sweep spec"));
-  const std::string where = "sweep spec " + spec_path.string();
-  if (!j.is_object()) throw Error(where + ": expected a JSON object");
-  for (auto it = j.begin(); it != j.end(); ++it)
-    if (!std::set<std::string>{"name", "config", "axes", "set", "eval", "analyse", "slurm", "comment"}.count(it.key()))
-      throw Error(where + ": unknown key '" + it.key() +
-                  "' (known: name, config, axes, set, eval, analyse, slurm, comment)");
-  SweepSpec spec;
-  spec.spec_path = spec_path;
-  if (!j.contains("name") || !j["name"].is_string() || j["name"].get<std::string>().empty() ||
-      safe_part(j["name"].get<std::string>()) != j["name"].get<std::string>())
-    throw Error(where + ": name: expected a non-empty string of letters, digits, '.', '-', '_'");
-  spec.name = j["name"].get<std::string>();
-  if (!j.contains("config") || !j["config"].is_string())
-    throw Error(where + ": config: expected a path template such as \"../{variant}/{agent}.json\"");
-  const std::string config_template = j["config"].get<std::string>();
-  if (!j.contains("axes") || !j["axes"].is_object() || j["axes"].empty())
-    throw Error(where + ": axes: expected an object of axis name -> non-empty list of values");
+namespace {
+using ordered_json = nlohmann::ordered_json;
+using Axes = std::vector<std::pair<std::string, std::vector<json>>>;
 
-  std::vector<std::pair<std::string, std::vector<json>>> axes;
+// "axes": each a config key or a {placeholder} of "config", in the order written.
+Axes read_axes(const ordered_json& j, const std::string& config_template, const std::string& where, SweepSpec* out) {
+  SweepSpec& spec = *out;
+  Axes axes;
   for (auto it = j["axes"].begin(); it != j["axes"].end(); ++it) {
     if (!it.value().is_array() || it.value().empty())
       throw Error(where + ": axes." + it.key() + ": expected a non-empty list of values");
@@ -137,6 +120,11 @@ SweepSpec load_sweep_spec(const fs::path& spec_path) {
     if (std::find(spec.axis_names.begin(), spec.axis_names.end(), p) == spec.axis_names.end())
       throw Error(where + ": config: placeholder {" + p + "} is not an axis");
 
+  return axes;
+}
+
+// "set": config key -> value for every run; strings may name axes and {sweeps}.
+json read_set(const ordered_json& j, const SweepSpec& spec, const std::string& where) {
   json set = json::object();
   if (j.contains("set")) {
     if (!j["set"].is_object()) throw Error(where + ": set: expected an object of config key -> value");
@@ -147,6 +135,11 @@ SweepSpec load_sweep_spec(const fs::path& spec_path) {
       check_set_placeholders(set[it.key()], spec.axis_names, where + ": set." + it.key(), true);
     }
   }
+  return set;
+}
+
+void read_eval(const ordered_json& j, const std::string& where, SweepSpec* out) {
+  SweepSpec& spec = *out;
   if (j.contains("eval")) {
     const json e = json::parse(j["eval"].dump());
     check_keys(e, {"episodes", "tasks"}, where + ": eval");
@@ -167,6 +160,10 @@ SweepSpec load_sweep_spec(const fs::path& spec_path) {
     if (!j["analyse"].is_boolean()) throw Error(where + ": analyse: expected true or false");
     spec.analyse = j["analyse"].get<bool>();
   }
+}
+
+void read_slurm(const ordered_json& j, const std::string& where, SweepSpec* out) {
+  SweepSpec& spec = *out;
   if (j.contains("slurm")) {
     const json s = json::parse(j["slurm"].dump());
     const std::string w = where + ": slurm";
@@ -180,7 +177,13 @@ SweepSpec load_sweep_spec(const fs::path& spec_path) {
     if (spec.slurm.cpus_per_task < 1 || spec.slurm.max_parallel < 0)
       throw Error(w + ": cpus_per_task must be >= 1 and max_parallel >= 0");
   }
+}
 
+// The runs: the cartesian product of the axes, each config the base file, then "set", then
+// the run's axis values, validated before any run starts.
+void expand_runs(const fs::path& spec_path, const std::string& where, const std::string& config_template,
+                 const Axes& axes, const json& set, SweepSpec* out) {
+  SweepSpec& spec = *out;
   // The cartesian product, the last axis varying fastest.
   std::vector<size_t> index(axes.size(), 0);
   std::set<std::string> names;
@@ -228,6 +231,38 @@ SweepSpec load_sweep_spec(const fs::path& spec_path) {
       index[a] = 0;
     }
   }
+}
+}  // namespace
+
+SweepSpec load_sweep_spec(const fs::path& spec_path) {
+  // load_json_file gives the syntax errors with their line; the ordered parse keeps the
+  // axes in the order written, which fixes run names and order.
+  // It also refuses a repeated key.
+  (void)load_json_file(spec_path.string());
+  const nlohmann::ordered_json j = nlohmann::ordered_json::parse(read_file(spec_path, "sweep spec"));
+  const std::string where = "sweep spec " + spec_path.string();
+  if (!j.is_object()) throw Error(where + ": expected a JSON object");
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (!std::set<std::string>{"name", "config", "axes", "set", "eval", "analyse", "slurm", "comment"}.count(it.key()))
+      throw Error(where + ": unknown key '" + it.key() +
+                  "' (known: name, config, axes, set, eval, analyse, slurm, comment)");
+  SweepSpec spec;
+  spec.spec_path = spec_path;
+  if (!j.contains("name") || !j["name"].is_string() || j["name"].get<std::string>().empty() ||
+      safe_part(j["name"].get<std::string>()) != j["name"].get<std::string>())
+    throw Error(where + ": name: expected a non-empty string of letters, digits, '.', '-', '_'");
+  spec.name = j["name"].get<std::string>();
+  if (!j.contains("config") || !j["config"].is_string())
+    throw Error(where + ": config: expected a path template such as \"../{variant}/{agent}.json\"");
+  const std::string config_template = j["config"].get<std::string>();
+  if (!j.contains("axes") || !j["axes"].is_object() || j["axes"].empty())
+    throw Error(where + ": axes: expected an object of axis name -> non-empty list of values");
+
+  const Axes axes = read_axes(j, config_template, where, &spec);
+  const json set = read_set(j, spec, where);
+  read_eval(j, where, &spec);
+  read_slurm(j, where, &spec);
+  expand_runs(spec_path, where, config_template, axes, set, &spec);
   return spec;
 }
 
