@@ -127,6 +127,107 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// What every checkpoint's analysis shares: the run, its settings and the Bayes reference.
+struct AnalysisContext {
+  const AnalyseRequest& req;
+  const RunConfig& config;
+  const TaskSpec& spec;
+  const AnalysisSettings& settings;
+  const ReferenceSet &train, &test;
+  const MachineView& bayes;
+  const fs::path& out_dir;
+};
+
+// One checkpoint's four simulations (layer x direction) and its state-space pictures, into
+// sms["checkpoints"][key] and sms["pictures"].
+void analyse_checkpoint(const std::string& which, const AnalysisContext& c, json& sms) {
+  const AnalyseRequest& req = c.req;
+  const RunConfig& config = c.config;
+  const TaskSpec& spec = c.spec;
+  const AnalysisSettings& settings = c.settings;
+  const ReferenceSet &train = c.train, &test = c.test;
+  const MachineView& bayes = c.bayes;
+  const fs::path& out_dir = c.out_dir;
+  const fs::path ckpt = resolve_checkpoint(req.run_dir, which);
+  RecurrentAgent net = make_agent(config, spec);
+  const TrainingState state = load_checkpoint(ckpt, *net, {});
+  require_checkpoint_of(ckpt, state, config.resolved, *net);
+  net->eval();
+  const AgentStates agent_train = teacher_force(*net, train), agent_test = teacher_force(*net, test);
+  const std::string key = file_safe(fs::path(which).stem().string());
+  json& result = sms["checkpoints"][key];
+  result = json::object();
+  sms["checkpoint_info"][key] = {{"path", ckpt.string()}, {"update", state.update}, {"env_steps", state.env_steps}};
+  const MachineActions own_actions = greedy_actions(agent_test.policy, net->continuous());
+  Eigen::MatrixXf probabilities;
+  if (!net->continuous()) {
+    probabilities = agent_test.policy;
+    for (Eigen::Index r = 0; r < probabilities.rows(); ++r) {
+      const Eigen::RowVectorXf e = (probabilities.row(r).array() - probabilities.row(r).maxCoeff()).exp();
+      probabilities.row(r) = e / e.sum();
+    }
+  }
+  std::vector<MachineView> meta;
+  for (AgentLayer layer : {AgentLayer::Bottleneck, AgentLayer::Recurrent})
+    meta.push_back({config.agent_kind + "/" + layer_name(layer), agent_train.layer(layer), agent_test.layer(layer),
+                    [&, layer](const Eigen::MatrixXf& states) {
+                      return greedy_actions(agent_policy_from(*net, layer, states, test.inputs), net->continuous());
+                    }});
+  // The four maps of a checkpoint (layer x direction) are independent: fitted side by side,
+  // each with its own seed, so the numbers do not depend on the number of workers.
+  struct Job {
+    AgentLayer layer;
+    bool to_bayes;
+    uint64_t seed;
+    DirectionResult result;
+  };
+  std::vector<Job> jobs;
+  for (AgentLayer layer : {AgentLayer::Bottleneck, AgentLayer::Recurrent})
+    for (bool to_bayes : {true, false})
+      // Seeded by what it maps, so a checkpoint analysed alone gets the same numbers.
+      jobs.push_back(
+          {layer,
+           to_bayes,
+           stream_seed(settings.seed,
+                       "sms_mapper/" + key + "/" + layer_name(layer) + (to_bayes ? "/to_bayes" : "/from_bayes"), 0),
+           {}});
+  std::atomic<size_t> next{0};
+  std::vector<std::string> failures(jobs.size());
+  auto worker = [&] {
+    for (size_t j = next++; j < jobs.size(); j = next++) {
+      Job& job = jobs[j];
+      try {
+        const auto t0 = std::chrono::steady_clock::now();
+        SimulationSettings sim = settings.simulation;
+        sim.mapper.seed = job.seed;
+        const MachineView& m = meta[job.layer == AgentLayer::Bottleneck ? 0 : 1];
+        job.result = job.to_bayes ? simulate(m, bayes, train, test, sim) : simulate(bayes, m, train, test, sim);
+        const DirectionResult& r = job.result;
+        spdlog::info("  {} {} {}: D_s {:.4f} (raw {:.4g}) D_o {:.4f} disagreement {:.3f} | {} epochs, {:.1f} s", key,
+                     layer_name(job.layer), job.to_bayes ? "meta_to_bayes" : "bayes_to_meta", r.state.normalized,
+                     r.state.mse, r.output.D_o, r.output.disagreement, r.fit.epochs, seconds_since(t0));
+      } catch (const std::exception& e) {
+        failures[j] = e.what();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 0; w < std::min<int>(settings.workers, static_cast<int>(jobs.size())); ++w) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  for (const std::string& f : failures)
+    if (!f.empty()) throw Error("analyse " + req.run_dir.string() + ", checkpoint " + which + ": " + f);
+  for (const Job& job : jobs)
+    result[layer_name(job.layer)][job.to_bayes ? "meta_to_bayes" : "bayes_to_meta"] = to_json(job.result);
+  for (AgentLayer layer : {AgentLayer::Bottleneck, AgentLayer::Recurrent}) {
+    const std::string lname = layer_name(layer);
+    const std::string file = "state_space_" + key + "_" + lname + ".svg";
+    const fs::path pic = write_picture(
+        out_dir, file, config.agent_kind + " " + lname + ", " + key + " (" + spec.id + ")", agent_test.layer(layer),
+        test, net->continuous() ? nullptr : &probabilities, own_actions, settings.picture_points);
+    sms["pictures"][key + "/" + lname] = fs::relative(pic, req.run_dir).string();
+  }
+}
+
 }  // namespace
 
 json run_analysis(const AnalyseRequest& req) {
@@ -192,86 +293,8 @@ json run_analysis(const AnalyseRequest& req) {
                     nullptr, test.bayes_actions, settings.picture_points);
   sms["pictures"]["bayes"] = fs::relative(bayes_picture, req.run_dir).string();
 
-  for (const std::string& which : req.checkpoints) {
-    const fs::path ckpt = resolve_checkpoint(req.run_dir, which);
-    RecurrentAgent net = make_agent(config, spec);
-    const TrainingState state = load_checkpoint(ckpt, *net, {});
-    require_checkpoint_of(ckpt, state, config.resolved, *net);
-    net->eval();
-    const AgentStates agent_train = teacher_force(*net, train), agent_test = teacher_force(*net, test);
-    const std::string key = file_safe(fs::path(which).stem().string());
-    json& result = sms["checkpoints"][key];
-    result = json::object();
-    sms["checkpoint_info"][key] = {{"path", ckpt.string()}, {"update", state.update}, {"env_steps", state.env_steps}};
-    const MachineActions own_actions = greedy_actions(agent_test.policy, net->continuous());
-    Eigen::MatrixXf probabilities;
-    if (!net->continuous()) {
-      probabilities = agent_test.policy;
-      for (Eigen::Index r = 0; r < probabilities.rows(); ++r) {
-        const Eigen::RowVectorXf e = (probabilities.row(r).array() - probabilities.row(r).maxCoeff()).exp();
-        probabilities.row(r) = e / e.sum();
-      }
-    }
-    std::vector<MachineView> meta;
-    for (AgentLayer layer : {AgentLayer::Bottleneck, AgentLayer::Recurrent})
-      meta.push_back({config.agent_kind + "/" + layer_name(layer), agent_train.layer(layer), agent_test.layer(layer),
-                      [&, layer](const Eigen::MatrixXf& states) {
-                        return greedy_actions(agent_policy_from(*net, layer, states, test.inputs), net->continuous());
-                      }});
-    // The four maps of a checkpoint (layer x direction) are independent: fitted side by side,
-    // each with its own seed, so the numbers do not depend on the number of workers.
-    struct Job {
-      AgentLayer layer;
-      bool to_bayes;
-      uint64_t seed;
-      DirectionResult result;
-    };
-    std::vector<Job> jobs;
-    for (AgentLayer layer : {AgentLayer::Bottleneck, AgentLayer::Recurrent})
-      for (bool to_bayes : {true, false})
-        // Seeded by what it maps, so a checkpoint analysed alone gets the same numbers.
-        jobs.push_back(
-            {layer,
-             to_bayes,
-             stream_seed(settings.seed,
-                         "sms_mapper/" + key + "/" + layer_name(layer) + (to_bayes ? "/to_bayes" : "/from_bayes"), 0),
-             {}});
-    std::atomic<size_t> next{0};
-    std::vector<std::string> failures(jobs.size());
-    auto worker = [&] {
-      for (size_t j = next++; j < jobs.size(); j = next++) {
-        Job& job = jobs[j];
-        try {
-          const auto t0 = std::chrono::steady_clock::now();
-          SimulationSettings sim = settings.simulation;
-          sim.mapper.seed = job.seed;
-          const MachineView& m = meta[job.layer == AgentLayer::Bottleneck ? 0 : 1];
-          job.result = job.to_bayes ? simulate(m, bayes, train, test, sim) : simulate(bayes, m, train, test, sim);
-          const DirectionResult& r = job.result;
-          spdlog::info("  {} {} {}: D_s {:.4f} (raw {:.4g}) D_o {:.4f} disagreement {:.3f} | {} epochs, {:.1f} s", key,
-                       layer_name(job.layer), job.to_bayes ? "meta_to_bayes" : "bayes_to_meta", r.state.normalized,
-                       r.state.mse, r.output.D_o, r.output.disagreement, r.fit.epochs, seconds_since(t0));
-        } catch (const std::exception& e) {
-          failures[j] = e.what();
-        }
-      }
-    };
-    std::vector<std::thread> pool;
-    for (int w = 0; w < std::min<int>(settings.workers, static_cast<int>(jobs.size())); ++w) pool.emplace_back(worker);
-    for (auto& t : pool) t.join();
-    for (const std::string& f : failures)
-      if (!f.empty()) throw Error("analyse " + req.run_dir.string() + ", checkpoint " + which + ": " + f);
-    for (const Job& job : jobs)
-      result[layer_name(job.layer)][job.to_bayes ? "meta_to_bayes" : "bayes_to_meta"] = to_json(job.result);
-    for (AgentLayer layer : {AgentLayer::Bottleneck, AgentLayer::Recurrent}) {
-      const std::string lname = layer_name(layer);
-      const std::string file = "state_space_" + key + "_" + lname + ".svg";
-      const fs::path pic = write_picture(
-          out_dir, file, config.agent_kind + " " + lname + ", " + key + " (" + spec.id + ")", agent_test.layer(layer),
-          test, net->continuous() ? nullptr : &probabilities, own_actions, settings.picture_points);
-      sms["pictures"][key + "/" + lname] = fs::relative(pic, req.run_dir).string();
-    }
-  }
+  const AnalysisContext context{req, config, spec, settings, train, test, bayes, out_dir};
+  for (const std::string& which : req.checkpoints) analyse_checkpoint(which, context, sms);
   sms["seconds"] = seconds_since(t_start);
   write_file_atomic(sms_path, sms.dump(2) + "\n");
   return sms;
