@@ -243,14 +243,31 @@ void write_kind_comparison(const std::vector<RunData>& runs, const std::vector<s
 }
 }  // namespace
 
-SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs::path& out_dir) {
-  if (sweep_dirs.empty()) throw Error("report: no sweep directory given");
+// The runs of one report (one or several sweeps) and how they group.
+struct ReportRuns {
   std::vector<RunData> runs;
-  std::vector<std::string> missing, groups;
+  std::vector<std::string> missing, groups, kinds;
   json failed = json::array();  // runs whose last attempt failed: {run, stage, error}
   std::string name;
   size_t total_runs = 0;
   std::vector<std::pair<std::string, std::string>> eval_tasks;  // over all the sweeps
+  std::vector<const RunData*> select(const std::string& group, const std::string& kind) const {
+    std::vector<const RunData*> out;
+    for (const auto& r : runs)
+      if (r.group == group && r.kind == kind) out.push_back(&r);
+    return out;
+  }
+};
+
+ReportRuns load_report_runs(const std::vector<fs::path>& sweep_dirs) {
+  ReportRuns d;
+  auto& runs = d.runs;
+  auto& missing = d.missing;
+  auto& groups = d.groups;
+  auto& failed = d.failed;
+  auto& name = d.name;
+  auto& total_runs = d.total_runs;
+  auto& eval_tasks = d.eval_tasks;
   std::vector<std::string> labels;  // each sweep's label: its name, or its directory if names repeat
   for (const fs::path& sweep_dir : sweep_dirs) {
     const SweepSpec spec = load_sweep_dir(sweep_dir);
@@ -303,27 +320,14 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
     }
   }
   if (runs.empty()) throw Error("report: no run of " + name + " has been evaluated yet");
-  const std::vector<std::string> kinds = kinds_in(runs);
-  auto select = [&](const std::string& group, const std::string& kind) {
-    std::vector<const RunData*> out;
-    for (const auto& r : runs)
-      if (r.group == group && r.kind == kind) out.push_back(&r);
-    return out;
-  };
+  d.kinds = kinds_in(runs);
+  return d;
+}
 
-  SweepReport rep;
-  json& sum = rep.summary;
-  sum["sweep"] = name;
-  sum["runs"] = total_runs;
-  sum["evaluated"] = runs.size();
-  sum["missing"] = missing;
-  sum["failed"] = failed;
-  std::ostringstream md, tex;
-  md << "# Sweep `" << name << "`\n\n" << runs.size() << " of " << total_runs << " runs evaluated";
-  if (!missing.empty()) md << " (not yet: " << missing.size() << ")";
-  if (!failed.empty()) md << " (**failed: " << failed.size() << "**, listed at the end)";
-  md << ". Mean ± std over seeds.\n\n";
-
+void write_returns(const ReportRuns& d, std::ostringstream& md, json& sum) {
+  const auto& groups = d.groups;
+  const auto& kinds = d.kinds;
+  auto select = [&](const std::string& group, const std::string& kind) { return d.select(group, kind); };
   // ---- returns ----
   md << "## Returns (final checkpoint, sampled policy)\n\n"
      << "| variant | agent | seeds | return | gap to Bayes | return (control variate) | Bayes-optimal | random | "
@@ -376,7 +380,13 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
                                 {"budget", budget},
                                 {"train_seconds", stats_json(secs)}});
     }
+}
 
+void write_other_tasks(const ReportRuns& d, std::ostringstream& md, json& sum) {
+  const auto& eval_tasks = d.eval_tasks;
+  const auto& groups = d.groups;
+  const auto& kinds = d.kinds;
+  auto select = [&](const std::string& group, const std::string& kind) { return d.select(group, kind); };
   // ---- further evaluations (e.g. zero-shot generalization) ----
   if (!eval_tasks.empty()) {
     md << "\n## Evaluations on other tasks\n\n| variant | agent | evaluated on | seeds | return | Bayes-optimal | "
@@ -406,160 +416,166 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
                                         {"normalized_score", stats_json(norm)}});
         }
   }
+}
 
-  write_kind_comparison(runs, groups, kinds, eval_tasks, md, sum);
-
-  // ---- SMS tables, the paper's layout ----
-  const bool any_sms = std::any_of(runs.begin(), runs.end(), [](const RunData& r) { return !r.sms.is_null(); });
-  if (any_sms) {
-    md << "\n## State machine simulation (units of 1e-2)\n\n"
-       << "Final checkpoints. **Bold**: the trained model's dissimilarity is lower than its untrained model's "
-          "(Welch's t-test, p < 0.05) and not significantly higher than the best trained kind's in that row "
-          "(p ≥ 0.05 against it, or it is the best).\n";
-    tex << "% metarl report: SMS tables of sweep " << name << " (units of 1e-2; bold as in report.md)\n";
-    sum["sms"] = json::array();
-    for (const auto& g : groups) {
-      std::vector<std::string> ks;
-      for (const auto& k : kinds)
-        for (const RunData* r : select(g, k))
-          if (!r->sms.is_null() && std::find(ks.begin(), ks.end(), k) == ks.end()) ks.push_back(k);
-      if (ks.empty()) continue;
-      md << "\n### " << g << "\n\n| |";
-      for (const auto& layer : kLayers)
-        for (const auto& k : ks) md << " " << k << " " << layer << " |";
-      md << "\n|---|";
-      for (size_t i = 0; i < ks.size() * kLayers.size(); ++i) md << "---|";
-      md << "\n";
-      tex << "\\begin{tabular}{l" << std::string(ks.size() * 2, 'c') << "}\n\\toprule\n\\multicolumn{"
-          << ks.size() * 2 + 1 << "}{c}{\\textbf{" << g << "} (unit: 1e-2)} \\\\\n";
-      for (const auto& layer : kLayers) {
-        (void)layer;
-        for (const auto& k : ks)
-          tex << " & "
-              << (k == "rl2"          ? "RL\\textsuperscript{2}"
-                  : k == "predictive" ? "ours"
-                  : k == "no_kl"      ? "no KL"
-                  : k == "joint_rl"   ? "joint RL"
-                                      : k);
-      }
-      tex << " \\\\\n & \\multicolumn{" << ks.size() << "}{c}{Bottleneck} & \\multicolumn{" << ks.size()
-          << "}{c}{Recurrent} \\\\\n";
-      for (const auto& d : kDissimilarities) {
-        md << "| " << label_of(d, false) << " |";
-        tex << label_of(d, true);
-        for (const auto& layer : kLayers) {
-          std::vector<Summary> trained(ks.size()), untrained(ks.size());
-          for (size_t i = 0; i < ks.size(); ++i)
-            for (const RunData* r : select(g, ks[i])) {
-              trained[i].add(sms_value(r->sms, "final", layer, d));
-              untrained[i].add(sms_value(r->sms, "untrained", layer, d));
-            }
-          size_t best = 0;
-          for (size_t i = 1; i < ks.size(); ++i)
-            if (trained[i].s.count() && (!trained[best].s.count() || trained[i].s.mean() < trained[best].s.mean()))
-              best = i;
-          for (size_t i = 0; i < ks.size(); ++i) {
-            const WelchResult vs_untrained = welch_t_test(trained[i].values, untrained[i].values);
-            const WelchResult vs_best = welch_t_test(trained[i].values, trained[best].values);
-            const bool better_than_untrained = trained[i].s.count() && untrained[i].s.count() &&
-                                               trained[i].s.mean() < untrained[i].s.mean() && vs_untrained.p < 0.05;
-            const bool near_best = i == best || !(vs_best.p < 0.05);
-            const bool bold = better_than_untrained && near_best;
-            const std::string cell = pm(trained[i], 2, 100.0);
-            md << " " << (bold ? "**" + cell + "**" : cell) << " |";
-            std::string tcell = cell;
-            const auto at = tcell.find(" ± ");
-            if (at != std::string::npos) tcell.replace(at, 4, "±");
-            tex << " & " << (bold ? "\\textbf{" + tcell + "}" : tcell);
-            sum["sms"].push_back({{"variant", g},
-                                  {"agent", ks[i]},
-                                  {"layer", layer},
-                                  {"measure", d.first},
-                                  {"direction", d.second},
-                                  {"trained", stats_json(trained[i])},
-                                  {"untrained", stats_json(untrained[i])},
-                                  {"p_vs_untrained", vs_untrained.p},
-                                  {"p_vs_best", i == best ? json() : json(vs_best.p)},
-                                  {"bold", bold}});
-          }
+// One variant's SMS table (Markdown and LaTeX), bold as the report's legend says.
+void write_sms_table(const ReportRuns& d, const std::string& g, std::ostringstream& md, std::ostringstream& tex,
+                     json& sum) {
+  const auto& kinds = d.kinds;
+  auto select = [&](const std::string& group, const std::string& kind) { return d.select(group, kind); };
+  std::vector<std::string> ks;
+  for (const auto& k : kinds)
+    for (const RunData* r : select(g, k))
+      if (!r->sms.is_null() && std::find(ks.begin(), ks.end(), k) == ks.end()) ks.push_back(k);
+  if (ks.empty()) return;
+  md << "\n### " << g << "\n\n| |";
+  for (const auto& layer : kLayers)
+    for (const auto& k : ks) md << " " << k << " " << layer << " |";
+  md << "\n|---|";
+  for (size_t i = 0; i < ks.size() * kLayers.size(); ++i) md << "---|";
+  md << "\n";
+  tex << "\\begin{tabular}{l" << std::string(ks.size() * 2, 'c') << "}\n\\toprule\n\\multicolumn{" << ks.size() * 2 + 1
+      << "}{c}{\\textbf{" << g << "} (unit: 1e-2)} \\\\\n";
+  for (const auto& layer : kLayers) {
+    (void)layer;
+    for (const auto& k : ks)
+      tex << " & "
+          << (k == "rl2"          ? "RL\\textsuperscript{2}"
+              : k == "predictive" ? "ours"
+              : k == "no_kl"      ? "no KL"
+              : k == "joint_rl"   ? "joint RL"
+                                  : k);
+  }
+  tex << " \\\\\n & \\multicolumn{" << ks.size() << "}{c}{Bottleneck} & \\multicolumn{" << ks.size()
+      << "}{c}{Recurrent} \\\\\n";
+  for (const auto& d : kDissimilarities) {
+    md << "| " << label_of(d, false) << " |";
+    tex << label_of(d, true);
+    for (const auto& layer : kLayers) {
+      std::vector<Summary> trained(ks.size()), untrained(ks.size());
+      for (size_t i = 0; i < ks.size(); ++i)
+        for (const RunData* r : select(g, ks[i])) {
+          trained[i].add(sms_value(r->sms, "final", layer, d));
+          untrained[i].add(sms_value(r->sms, "untrained", layer, d));
         }
-        md << "\n";
-        tex << " \\\\\n";
+      size_t best = 0;
+      for (size_t i = 1; i < ks.size(); ++i)
+        if (trained[i].s.count() && (!trained[best].s.count() || trained[i].s.mean() < trained[best].s.mean()))
+          best = i;
+      for (size_t i = 0; i < ks.size(); ++i) {
+        const WelchResult vs_untrained = welch_t_test(trained[i].values, untrained[i].values);
+        const WelchResult vs_best = welch_t_test(trained[i].values, trained[best].values);
+        const bool better_than_untrained = trained[i].s.count() && untrained[i].s.count() &&
+                                           trained[i].s.mean() < untrained[i].s.mean() && vs_untrained.p < 0.05;
+        const bool near_best = i == best || !(vs_best.p < 0.05);
+        const bool bold = better_than_untrained && near_best;
+        const std::string cell = pm(trained[i], 2, 100.0);
+        md << " " << (bold ? "**" + cell + "**" : cell) << " |";
+        std::string tcell = cell;
+        const auto at = tcell.find(" ± ");
+        if (at != std::string::npos) tcell.replace(at, 4, "±");
+        tex << " & " << (bold ? "\\textbf{" + tcell + "}" : tcell);
+        sum["sms"].push_back({{"variant", g},
+                              {"agent", ks[i]},
+                              {"layer", layer},
+                              {"measure", d.first},
+                              {"direction", d.second},
+                              {"trained", stats_json(trained[i])},
+                              {"untrained", stats_json(untrained[i])},
+                              {"p_vs_untrained", vs_untrained.p},
+                              {"p_vs_best", i == best ? json() : json(vs_best.p)},
+                              {"bold", bold}});
       }
-      // The untrained models, for reference.
-      md << "| *untrained models* |" << [&] {
-        std::string cells;
-        for (size_t i = 0; i < ks.size() * kLayers.size(); ++i) cells += " |";
-        return cells;
-      }() << "\n";
-      for (const auto& d : kDissimilarities) {
-        md << "| " << label_of(d, false) << " |";
-        for (const auto& layer : kLayers)
-          for (const auto& k : ks) {
-            Summary u;
-            for (const RunData* r : select(g, k)) u.add(sms_value(r->sms, "untrained", layer, d));
-            md << " " << pm(u, 2, 100.0) << " |";
-          }
-        md << "\n";
-      }
-      tex << "\\bottomrule\n\\end{tabular}\n\n";
     }
+    md << "\n";
+    tex << " \\\\\n";
+  }
+  // The untrained models, for reference.
+  md << "| *untrained models* |" << [&] {
+    std::string cells;
+    for (size_t i = 0; i < ks.size() * kLayers.size(); ++i) cells += " |";
+    return cells;
+  }() << "\n";
+  for (const auto& d : kDissimilarities) {
+    md << "| " << label_of(d, false) << " |";
+    for (const auto& layer : kLayers)
+      for (const auto& k : ks) {
+        Summary u;
+        for (const RunData* r : select(g, k)) u.add(sms_value(r->sms, "untrained", layer, d));
+        md << " " << pm(u, 2, 100.0) << " |";
+      }
+    md << "\n";
+  }
+  tex << "\\bottomrule\n\\end{tabular}\n\n";
+}
 
-    // ---- pooled view: each kind's dissimilarity over the predictive model's mean bottleneck one ----
-    if (std::find(kinds.begin(), kinds.end(), "predictive") != kinds.end()) {
-      md << "\n## Pooled SMS view (SPEC §4.6)\n\nEach final-checkpoint dissimilarity divided by the predictive "
-            "model's mean bottleneck dissimilarity of the same measure and variant, pooled over variants and "
-            "seeds.\n\n| kind |";
-      std::vector<std::string> bars;
+// Each kind's dissimilarity over the predictive model's mean bottleneck one, pooled.
+void write_pooled_sms(const ReportRuns& d, const fs::path& out_dir, SweepReport& rep, std::ostringstream& md,
+                      json& sum) {
+  const auto& name = d.name;
+  const auto& groups = d.groups;
+  const auto& kinds = d.kinds;
+  auto select = [&](const std::string& group, const std::string& kind) { return d.select(group, kind); };
+  // ---- pooled view: each kind's dissimilarity over the predictive model's mean bottleneck one ----
+  if (std::find(kinds.begin(), kinds.end(), "predictive") != kinds.end()) {
+    md << "\n## Pooled SMS view (SPEC §4.6)\n\nEach final-checkpoint dissimilarity divided by the predictive "
+          "model's mean bottleneck dissimilarity of the same measure and variant, pooled over variants and "
+          "seeds.\n\n| kind |";
+    std::vector<std::string> bars;
+    for (const auto& layer : kLayers)
+      for (const auto& d : kDissimilarities) {
+        md << " " << label_of(d, false) << " " << layer << " |";
+        bars.push_back(label_of(d, false) + "\n" + layer);
+      }
+    md << "\n|---|" << [&] {
+      std::string s;
+      for (size_t i = 0; i < bars.size(); ++i) s += "---|";
+      return s;
+    }() << "\n";
+    BarChart chart;
+    chart.title = "SMS dissimilarities relative to the predictive bottleneck (" + name + ")";
+    chart.y_label = "dissimilarity / predictive bottleneck mean";
+    chart.groups = bars;
+    sum["pooled"] = json::array();
+    for (const auto& k : kinds) {
+      std::vector<double> values, errors;
+      md << "| " << k << " |";
       for (const auto& layer : kLayers)
         for (const auto& d : kDissimilarities) {
-          md << " " << label_of(d, false) << " " << layer << " |";
-          bars.push_back(label_of(d, false) + "\n" + layer);
-        }
-      md << "\n|---|" << [&] {
-        std::string s;
-        for (size_t i = 0; i < bars.size(); ++i) s += "---|";
-        return s;
-      }() << "\n";
-      BarChart chart;
-      chart.title = "SMS dissimilarities relative to the predictive bottleneck (" + name + ")";
-      chart.y_label = "dissimilarity / predictive bottleneck mean";
-      chart.groups = bars;
-      sum["pooled"] = json::array();
-      for (const auto& k : kinds) {
-        std::vector<double> values, errors;
-        md << "| " << k << " |";
-        for (const auto& layer : kLayers)
-          for (const auto& d : kDissimilarities) {
-            Summary pooled;
-            for (const auto& g : groups) {
-              Summary ref;
-              for (const RunData* r : select(g, "predictive")) ref.add(sms_value(r->sms, "final", "bottleneck", d));
-              if (!ref.s.count() || !(ref.s.mean() > 0)) continue;
-              for (const RunData* r : select(g, k)) pooled.add(sms_value(r->sms, "final", layer, d) / ref.s.mean());
-            }
-            values.push_back(pooled.s.count() ? pooled.s.mean() : kNaN);
-            errors.push_back(pooled.s.count() ? pooled.s.stddev() : kNaN);
-            md << " " << pm(pooled, 2) << " |";
-            sum["pooled"].push_back({{"agent", k},
-                                     {"layer", layer},
-                                     {"measure", d.first},
-                                     {"direction", d.second},
-                                     {"relative", stats_json(pooled)}});
+          Summary pooled;
+          for (const auto& g : groups) {
+            Summary ref;
+            for (const RunData* r : select(g, "predictive")) ref.add(sms_value(r->sms, "final", "bottleneck", d));
+            if (!ref.s.count() || !(ref.s.mean() > 0)) continue;
+            for (const RunData* r : select(g, k)) pooled.add(sms_value(r->sms, "final", layer, d) / ref.s.mean());
           }
-        md << "\n";
-        chart.series.push_back(k);
-        chart.value.push_back(values);
-        chart.error.push_back(errors);
-      }
-      fs::create_directories(out_dir);
-      const fs::path f = out_dir / "sms_pooled.svg";
-      write_file_atomic(f, render_svg(chart));
-      rep.figures.push_back(f);
-      md << "\n![pooled SMS view](sms_pooled.svg)\n";
+          values.push_back(pooled.s.count() ? pooled.s.mean() : kNaN);
+          errors.push_back(pooled.s.count() ? pooled.s.stddev() : kNaN);
+          md << " " << pm(pooled, 2) << " |";
+          sum["pooled"].push_back({{"agent", k},
+                                   {"layer", layer},
+                                   {"measure", d.first},
+                                   {"direction", d.second},
+                                   {"relative", stats_json(pooled)}});
+        }
+      md << "\n";
+      chart.series.push_back(k);
+      chart.value.push_back(values);
+      chart.error.push_back(errors);
     }
+    fs::create_directories(out_dir);
+    const fs::path f = out_dir / "sms_pooled.svg";
+    write_file_atomic(f, render_svg(chart));
+    rep.figures.push_back(f);
+    md << "\n![pooled SMS view](sms_pooled.svg)\n";
   }
+}
 
+void write_curves(const ReportRuns& d, const fs::path& out_dir, SweepReport& rep, std::ostringstream& md) {
+  const auto& name = d.name;
+  const auto& groups = d.groups;
+  const auto& kinds = d.kinds;
+  auto select = [&](const std::string& group, const std::string& kind) { return d.select(group, kind); };
   // ---- learning curves ----
   md << "\n## Learning curves\n\nTraining return (sampled policy, mean of each logging interval) against env steps, "
         "mean ± std over seeds; dashed: the Bayes-optimal and random returns of the final evaluations.\n\n";
@@ -597,6 +613,42 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
     rep.figures.push_back(f);
     md << "![" << g << "](" << f.filename().string() << ")\n";
   }
+}
+
+SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs::path& out_dir) {
+  if (sweep_dirs.empty()) throw Error("report: no sweep directory given");
+  const ReportRuns d = load_report_runs(sweep_dirs);
+  const auto& runs = d.runs;
+  const auto& missing = d.missing;
+  const auto& failed = d.failed;
+  const auto& name = d.name;
+  SweepReport rep;
+  json& sum = rep.summary;
+  sum["sweep"] = name;
+  sum["runs"] = d.total_runs;
+  sum["evaluated"] = runs.size();
+  sum["missing"] = missing;
+  sum["failed"] = failed;
+  std::ostringstream md, tex;
+  md << "# Sweep `" << name << "`\n\n" << runs.size() << " of " << d.total_runs << " runs evaluated";
+  if (!missing.empty()) md << " (not yet: " << missing.size() << ")";
+  if (!failed.empty()) md << " (**failed: " << failed.size() << "**, listed at the end)";
+  md << ". Mean ± std over seeds.\n\n";
+  write_returns(d, md, sum);
+  write_other_tasks(d, md, sum);
+  write_kind_comparison(runs, d.groups, d.kinds, d.eval_tasks, md, sum);
+  const bool any_sms = std::any_of(runs.begin(), runs.end(), [](const RunData& r) { return !r.sms.is_null(); });
+  if (any_sms) {
+    md << "\n## State machine simulation (units of 1e-2)\n\n"
+       << "Final checkpoints. **Bold**: the trained model's dissimilarity is lower than its untrained model's "
+          "(Welch's t-test, p < 0.05) and not significantly higher than the best trained kind's in that row "
+          "(p ≥ 0.05 against it, or it is the best).\n";
+    tex << "% metarl report: SMS tables of sweep " << name << " (units of 1e-2; bold as in report.md)\n";
+    sum["sms"] = json::array();
+    for (const auto& g : d.groups) write_sms_table(d, g, md, tex, sum);
+    write_pooled_sms(d, out_dir, rep, md, sum);
+  }
+  write_curves(d, out_dir, rep, md);
   if (!missing.empty()) {
     md << "\nNot evaluated yet:";
     for (const auto& m : missing) md << " `" << m << "`";
