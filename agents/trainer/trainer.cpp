@@ -27,6 +27,7 @@
 #include "trainer/checkpoint.h"
 #include "trainer/flat_parameters.h"
 #include "trainer/metrics.h"
+#include "trainer/rollout.h"
 
 namespace metarl {
 namespace fs = std::filesystem;
@@ -237,7 +238,6 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
 
   const int N = config.num_envs;
   const int T = spec.horizon;
-  const int D = spec.input_dim();
   VecEnv vec(*task, N, config.seed, "train");
   AgentPolicy policy(net, config.agent_kind, config.seed, "train_actions");
 
@@ -395,19 +395,12 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
   MetricsWriter metrics = options.resume ? MetricsWriter::resume(run_dir / "metrics.csv", columns, state.update)
                                          : MetricsWriter(run_dir / "metrics.csv", columns);
 
-  // Rollout storage, time-major. One more input row than steps: x_T for the bootstrap.
-  torch::Tensor inputs = torch::zeros({T + 1, N, D});
-  const bool continuous = !spec.action.discrete;
-  const int A = spec.action.dim();
-  torch::Tensor actions = continuous ? torch::zeros({T, N, A}) : torch::zeros({T, N}, torch::kInt64);
-  torch::Tensor rewards = torch::zeros({T, N});
-  // The recurrent states the acting step computed, [T, N, H] (rows past an episode's end unused).
-  const int64_t H = config.hidden_size;
-  torch::Tensor states = torch::zeros({T, N, H});
+  Rollout rollout(vec, config.hidden_size);
+  const torch::Tensor &inputs = rollout.inputs, &actions = rollout.actions, &states = rollout.states;
+  const std::vector<int>& lengths = rollout.lengths;
+  const std::vector<uint8_t>& truncated = rollout.truncated;
+  const bool continuous = rollout.continuous;
   torch::Tensor returns = torch::zeros({T, N});
-  ActionBatch step_actions = vec.make_actions();
-  std::vector<int> lengths(N, 0);
-  std::vector<uint8_t> truncated(N, 0), was_active(N, 0);
   const double gamma = spec.discount;
 
   const double policy_clip = config.max_grad_norm > 0 ? config.max_grad_norm : std::numeric_limits<double>::infinity();
@@ -416,42 +409,10 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
   start = std::chrono::steady_clock::now();
   for (int64_t update = state.update + 1; update <= config.updates; ++update) {
     // ---- rollout: one episode per env, no autograd ----
-    vec.reset_all();
-    policy.begin(vec);
-    rewards.zero_();
-    actions.zero_();
-    int t = 0;
-    float* in_ptr = inputs.data_ptr<float>();
-    int64_t* act_ptr = continuous ? nullptr : actions.data_ptr<int64_t>();
-    float* box_ptr = continuous ? actions.data_ptr<float>() : nullptr;
-    float* rew_ptr = rewards.data_ptr<float>();
-    float* states_ptr = states.data_ptr<float>();
-    while (vec.num_active() > 0) {
-      std::memcpy(in_ptr + static_cast<size_t>(t) * N * D, vec.inputs(), sizeof(float) * N * D);
-      policy.act(vec, false, step_actions);
-      std::memcpy(states_ptr + static_cast<size_t>(t) * N * H, policy.states().data(), sizeof(float) * N * H);
-      std::memcpy(was_active.data(), vec.active(), N);
-      vec.step(step_actions);
-      for (int i = 0; i < N; ++i) {
-        if (!was_active[i]) continue;
-        const size_t k = static_cast<size_t>(t) * N + i;
-        if (continuous)
-          std::memcpy(box_ptr + k * A, step_actions.row(i, A), sizeof(float) * A);
-        else
-          act_ptr[k] = step_actions.index[i];
-        rew_ptr[k] = static_cast<float>(vec.rewards()[i] * config.reward_scale);
-      }
-      ++t;
-    }
-    std::memcpy(in_ptr + static_cast<size_t>(t) * N * D, vec.inputs(), sizeof(float) * N * D);
-    for (int i = 0; i < N; ++i) {
-      lengths[i] = vec.episode_length(i);
-      truncated[i] = vec.truncated()[i];
-      state.env_steps += lengths[i];
-      ep_return.add(vec.episode_return(i));
-      ep_discounted.add(vec.discounted_return(i));
-      ep_length.add(lengths[i]);
-    }
+    state.env_steps +=
+        collect_rollout(vec, policy, config.reward_scale, rollout, {&ep_return, &ep_discounted, &ep_length});
+    const int t = rollout.steps;
+    float* rew_ptr = rollout.rewards.data_ptr<float>();
 
     // ---- update: the live steps, packed, from the states the acting step computed ----
     const torch::Tensor episode_inputs = inputs.narrow(0, 0, t + 1);

@@ -1,0 +1,43 @@
+#pragma once
+// Rollout collection: one episode in every env of a VecEnv, played by the acting step with no
+// autograd, stored time-major with the recurrent states the acting step computed (the
+// update's backward starts from them instead of replaying the forward).
+#include <torch/torch.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "metarl/core/stats.h"
+#include "metarl/env.h"
+#include "metarl/vec_env.h"
+#include "policy/agent_policy.h"
+
+namespace metarl {
+
+struct Rollout {
+  Rollout(const VecEnv& vec, int hidden_size);
+  torch::Tensor inputs;   // [T + 1, N, D]: x_0 .. x_T, one more row than steps (x_T for a bootstrap)
+  torch::Tensor actions;  // [T, N] int64, or [T, N, A] floats for box actions
+  torch::Tensor rewards;  // [T, N], times the reward scale
+  torch::Tensor states;   // [T, N, H] (rows past an episode's end unused)
+  std::vector<int> lengths;
+  std::vector<uint8_t> truncated;
+  int steps = 0;  // the longest episode's length: rows 0 .. steps - 1 hold data
+  bool continuous = false;
+  ActionBatch step_actions;
+  std::vector<uint8_t> was_active;
+};
+
+// The episodes' returns, discounted returns and lengths, as the metrics average them.
+struct EpisodeStats {
+  RunningStats* episode_return;
+  RunningStats* discounted_return;
+  RunningStats* episode_length;
+};
+
+// Plays one episode per env into `out` (rewards times `reward_scale`); adds each episode to
+// `stats` and returns the env steps taken.
+int64_t collect_rollout(VecEnv& vec, AgentPolicy& policy, double reward_scale, Rollout& out,
+                        const EpisodeStats& stats);
+
+}  // namespace metarl
