@@ -10,8 +10,10 @@
 #include "metarl/core/error.h"
 #include "metarl/registry.h"
 #include "sms/agent_states.h"
+#include "sms/analyse.h"
 #include "sms/mapper.h"
 #include "sms/simulation.h"
+#include "trainer/checkpoint.h"
 #include "trainer/run_config.h"
 #include "trainer/trainer.h"
 
@@ -314,5 +316,36 @@ TEST(Mapper, NonFiniteStatesAreAnErrorNotACrash) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("inputs are not all finite"), std::string::npos) << e.what();
   }
+}
+}  // namespace metarl
+
+namespace metarl {
+// A diverged run's checkpoint (NaN weights) used to reach the mapper and crash `analyse`
+// (and a sweep's analysis stage with it); now the analysis refuses it, naming the parameter.
+TEST(Analyse, ADivergedCheckpointIsRefusedBeforeTheSimulation) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("metarl_test_" + std::to_string(::getpid()) + "_nan_analyse");
+  std::filesystem::remove_all(dir);
+  const RunConfig cfg = RunConfig::from_json(
+      json::parse(R"({"task": "tiger_s08", "agent": {"hidden_size": 8}, "train": {"updates": 2, "num_envs": 2}})"),
+      "test");
+  train(cfg, dir);
+  RecurrentAgent net = make_agent(cfg, make_task(cfg.task)->spec());
+  const TrainingState st = load_checkpoint(dir / "checkpoints" / "final.pt", *net, {});
+  {
+    torch::NoGradGuard no_grad;
+    net->parameters()[0].view(-1)[0] = std::numeric_limits<float>::quiet_NaN();
+  }
+  save_checkpoint(dir / "checkpoints" / "final.pt", *net, {}, st);
+  AnalyseRequest req;
+  req.run_dir = dir;
+  req.checkpoints = {"final"};
+  try {
+    run_analysis(req);
+    ADD_FAILURE() << "a NaN model was analysed";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("is not finite (the run diverged)"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
 }
 }  // namespace metarl
