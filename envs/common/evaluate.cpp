@@ -111,14 +111,13 @@ void FixedActionPolicy::act(const VecEnv& vec, bool /*greedy*/, ActionBatch& act
     if (vec.active()[i]) actions.index[i] = action_;
 }
 
-std::unique_ptr<BatchPolicy> make_baseline_policy(const Task& task, std::shared_ptr<const BayesSolver> solved) {
-  const auto& names = task.spec().action_names;
-  if (!task.spec().action.discrete) return nullptr;  // no simple baseline for continuous control
-  if (task.spec().name == "tiger") {
-    const auto it = std::find(names.begin(), names.end(), "listen");
-    return std::make_unique<FixedActionPolicy>(static_cast<int>(it - names.begin()), "always_listen");
-  }
+std::unique_ptr<BatchPolicy> Task::make_baseline_policy(std::shared_ptr<const BayesSolver> solved) const {
+  if (!spec().action.discrete) return nullptr;  // no simple baseline for continuous control
   return std::make_unique<GreedyPosteriorPolicy>(std::move(solved));
+}
+
+std::unique_ptr<BatchPolicy> make_baseline_policy(const Task& task, std::shared_ptr<const BayesSolver> solved) {
+  return task.make_baseline_policy(std::move(solved));
 }
 
 }  // namespace metarl

@@ -2,6 +2,7 @@
 
 #include <sstream>
 
+#include "metarl/evaluate.h"
 #include "metarl/registry.h"
 
 namespace metarl {
@@ -28,6 +29,10 @@ nlohmann::json TigerTask::to_json() const {
           {"accuracy", params_.accuracy},
           {"horizon", params_.horizon},
           {"stay_prob", params_.stay_prob}};
+}
+
+std::unique_ptr<BatchPolicy> TigerTask::make_baseline_policy(std::shared_ptr<const BayesSolver> /*solved*/) const {
+  return std::make_unique<FixedActionPolicy>(TigerParams::kListen, "always_listen");
 }
 
 std::unique_ptr<Env> TigerTask::make_env() const { return std::make_unique<TigerEnv>(spec_, params_); }

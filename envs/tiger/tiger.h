@@ -26,6 +26,8 @@ class TigerTask final : public Task {
   std::unique_ptr<Env> make_env() const override;
   std::vector<std::unique_ptr<BayesSolver>> make_solvers() const override;
   nlohmann::json to_json() const override;
+  // Always listen (SPEC §1.8): the baseline a Tiger table shows.
+  std::unique_ptr<BatchPolicy> make_baseline_policy(std::shared_ptr<const BayesSolver> solved) const override;
   const TigerParams& params() const { return params_; }
 
  private:

@@ -91,6 +91,7 @@ class Env {
 };
 
 class BayesSolver;
+class BatchPolicy;
 
 class Task {
  public:
@@ -101,6 +102,11 @@ class Task {
   virtual std::vector<std::unique_ptr<BayesSolver>> make_solvers() const = 0;
   // The task's parameters as JSON ({"name": ..., "param": value, ...}).
   virtual nlohmann::json to_json() const = 0;
+  // The simple baseline SPEC §1.8 puts in tables, given the task's solved reference solver
+  // (for its belief filter): by default the greedy posterior-mean policy for discrete
+  // actions and none (nullptr) for box actions; a task with a better-known baseline (Tiger:
+  // always listen) overrides it. Defined in envs/common/evaluate.cpp.
+  virtual std::unique_ptr<BatchPolicy> make_baseline_policy(std::shared_ptr<const BayesSolver> solved) const;
 };
 
 }  // namespace metarl
