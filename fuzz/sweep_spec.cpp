@@ -15,7 +15,8 @@ std::filesystem::path spec_dir() {
     std::filesystem::create_directories(root / "experiments");
     std::filesystem::create_directories(root / "tiger_s08");
     std::ofstream(root / "tiger_s08" / "rl2.json") << R"({"task": "tiger_s08", "train": {"updates": 10}})";
-    std::ofstream(root / "tiger_s08" / "predictive.json") << R"({"task": "tiger_s08", "agent": {"kind": "predictive"}})";
+    std::ofstream(root / "tiger_s08" / "predictive.json")
+        << R"({"task": "tiger_s08", "agent": {"kind": "predictive"}})";
     return root / "experiments";
   }();
   return dir;

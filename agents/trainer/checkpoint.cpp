@@ -100,8 +100,8 @@ TrainingState load_checkpoint(const std::filesystem::path& path, torch::nn::Modu
     archive.read("format_version", version);
     const int64_t v = version.item<int64_t>();
     if (v != 1 && v != kFormatVersion)
-      throw Error("checkpoint " + path.string() + ": format version " + std::to_string(v) + ", this metarl reads 1 to " +
-                  std::to_string(kFormatVersion));
+      throw Error("checkpoint " + path.string() + ": format version " + std::to_string(v) +
+                  ", this metarl reads 1 to " + std::to_string(kFormatVersion));
     if (c10::IValue config; archive.try_read("run_config", config) && config.isString())
       state.run_config = config.toStringRef();
     torch::serialize::InputArchive model_archive;
@@ -175,8 +175,8 @@ TrainingState load_checkpoint(const std::filesystem::path& path, torch::nn::Modu
       state.buffer = b;
     }
   } catch (const c10::Error& e) {
-    throw Error("checkpoint " + path.string() + ": cannot load (corrupt, or written for another model): " +
-                first_line(e));
+    throw Error("checkpoint " + path.string() +
+                ": cannot load (corrupt, or written for another model): " + first_line(e));
   }
   return state;
 }

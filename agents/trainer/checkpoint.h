@@ -6,9 +6,8 @@
 // architecture).
 #include <torch/torch.h>
 
-#include <nlohmann/json.hpp>
-
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <vector>
 

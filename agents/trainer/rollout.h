@@ -37,7 +37,6 @@ struct EpisodeStats {
 
 // Plays one episode per env into `out` (rewards times `reward_scale`); adds each episode to
 // `stats` and returns the env steps taken.
-int64_t collect_rollout(VecEnv& vec, AgentPolicy& policy, double reward_scale, Rollout& out,
-                        const EpisodeStats& stats);
+int64_t collect_rollout(VecEnv& vec, AgentPolicy& policy, double reward_scale, Rollout& out, const EpisodeStats& stats);
 
 }  // namespace metarl

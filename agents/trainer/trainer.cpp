@@ -7,8 +7,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cinttypes>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 
@@ -125,7 +125,8 @@ void require_finite(double value, const char* what, int64_t update, const std::s
   if (std::isfinite(value)) return;
   throw Error("training diverged at update " + std::to_string(update) + ": " + what + " is " +
               (std::isnan(value) ? "NaN" : "infinite") + "; stopped before the step, so the last checkpoint, " +
-              last_checkpoint + ", holds finite weights (lower train.lr or a2c.reward_scale, or set a2c.max_grad_norm > 0)");
+              last_checkpoint +
+              ", holds finite weights (lower train.lr or a2c.reward_scale, or set a2c.max_grad_norm > 0)");
 }
 
 ResourceEstimate training_memory(const RunConfig& c, const TaskSpec& spec) {
@@ -187,8 +188,9 @@ TrainSummary train(const RunConfig& config, const fs::path& run_dir, const Train
   // Before anything is written: a run refused for its size leaves its directory empty.
   const auto task = make_task(config.task);
   const TaskSpec& spec = task->spec();
-  check_resources(training_memory(config, spec), "training " + spec.id + " (train.num_envs, agent.hidden_size, "
-                                                                      "vae.buffer_episodes)");
+  check_resources(training_memory(config, spec), "training " + spec.id +
+                                                     " (train.num_envs, agent.hidden_size, "
+                                                     "vae.buffer_episodes)");
   std::vector<fs::path> candidates;
   std::vector<std::string> skipped;  // unreadable checkpoints passed over, for the log
   if (options.resume) {

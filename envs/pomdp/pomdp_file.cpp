@@ -1,11 +1,11 @@
 #include "pomdp/pomdp_file.h"
 
 #include <cmath>
-#include <filesystem>
-#include <unordered_set>
 #include <cstdlib>
+#include <filesystem>
 #include <functional>
 #include <map>
+#include <unordered_set>
 
 #include "metarl/core/error.h"
 #include "metarl/core/files.h"
@@ -79,8 +79,8 @@ std::vector<Token> tokenize(const std::string& text, const std::string& name) {
       flush();
     } else {
       if (cur.size() >= kPomdpMaxTokenChars)
-        throw Error(name + ":" + std::to_string(line) + ": a token longer than " +
-                    std::to_string(kPomdpMaxTokenChars) + " characters (not a .POMDP file?)");
+        throw Error(name + ":" + std::to_string(line) + ": a token longer than " + std::to_string(kPomdpMaxTokenChars) +
+                    " characters (not a .POMDP file?)");
       cur += c;
     }
   }
@@ -462,7 +462,8 @@ PomdpModel load_pomdp_file(const std::string& path) {
   // Checked before reading: /dev/zero or a FIFO would be read forever, a huge file whole.
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status)) throw Error("POMDP file " + path + ": cannot open (missing or unreadable)");
+  if (ec || !std::filesystem::exists(status))
+    throw Error("POMDP file " + path + ": cannot open (missing or unreadable)");
   if (!std::filesystem::is_regular_file(status))
     throw Error("POMDP file " + path + ": not a regular file (a device, FIFO or directory cannot be a model)");
   const auto size = std::filesystem::file_size(path, ec);

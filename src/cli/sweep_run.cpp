@@ -93,7 +93,8 @@ int sweep_run(const fs::path& sweep_dir, int index) {
     return run_stages(spec, sweep_dir, index, dir, &stage);
   } catch (const std::exception& e) {
     // Recorded in the run's directory, so `sweep --status` and `report` show the run as failed.
-    const json failed = {{"stage", stage}, {"error", e.what()}, {"exit_status", dynamic_cast<const Error*>(&e) ? 2 : 1}};
+    const json failed = {
+        {"stage", stage}, {"error", e.what()}, {"exit_status", dynamic_cast<const Error*>(&e) ? 2 : 1}};
     try {
       write_file_atomic(dir / kFailedFile, failed.dump(2) + "\n");
     } catch (const Error& write_error) {

@@ -40,8 +40,8 @@ void write_and_sync(const fs::path& tmp, std::string_view contents, const fs::pa
     throw Error("failed writing " + target.string() + ": " + (synced ? errno_text() : sync_error));
   struct stat st {};
   if (::stat(tmp.c_str(), &st) != 0 || static_cast<size_t>(st.st_size) != contents.size())
-    throw Error("failed writing " + target.string() + ": the file holds " + std::to_string(st.st_size) +
-                " bytes, " + std::to_string(contents.size()) + " were written");
+    throw Error("failed writing " + target.string() + ": the file holds " + std::to_string(st.st_size) + " bytes, " +
+                std::to_string(contents.size()) + " were written");
 }
 
 }  // namespace

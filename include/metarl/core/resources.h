@@ -13,9 +13,9 @@
 namespace metarl {
 
 struct ResourceEstimate {
-  double bytes = 0;      // peak memory of the work, beyond what the process already holds
-  double seconds = 0;    // 0: not estimated (short by construction)
-  std::string detail;    // what the estimate counts, e.g. "(T+1)^4 = 4.4e8 count states x 16 bytes"
+  double bytes = 0;    // peak memory of the work, beyond what the process already holds
+  double seconds = 0;  // 0: not estimated (short by construction)
+  std::string detail;  // what the estimate counts, e.g. "(T+1)^4 = 4.4e8 count states x 16 bytes"
 };
 
 double memory_limit_bytes();
