@@ -9,6 +9,59 @@
 
 namespace metarl {
 
+void IntervalMetrics::declare(const std::string& name, bool is_mean) {
+  for (const Column& c : columns_)
+    if (c.name == name) throw std::logic_error("IntervalMetrics: column " + name + " declared twice");
+  columns_.push_back({name, is_mean, {}, 0});
+}
+
+IntervalMetrics::Column& IntervalMetrics::column(const std::string& name, bool is_mean) {
+  for (Column& c : columns_)
+    if (c.name == name) {
+      if (c.is_mean != is_mean) throw std::logic_error("IntervalMetrics: column " + name + " used as the other kind");
+      return c;
+    }
+  throw std::logic_error("IntervalMetrics: column " + name + " was never declared");
+}
+
+std::vector<std::string> IntervalMetrics::names() const {
+  std::vector<std::string> out;
+  for (const Column& c : columns_) out.push_back(c.name);
+  return out;
+}
+
+std::vector<double> IntervalMetrics::row() const {
+  std::vector<double> out;
+  for (const Column& c : columns_) out.push_back(c.is_mean ? c.stats.mean() : c.value);
+  return out;
+}
+
+void IntervalMetrics::reset_means() {
+  for (Column& c : columns_) c.stats = RunningStats();
+}
+
+std::vector<RunningStats> IntervalMetrics::saved_means() const {
+  std::vector<RunningStats> out;
+  for (const Column& c : columns_)
+    if (c.is_mean) out.push_back(c.stats);
+  return out;
+}
+
+bool IntervalMetrics::restore_means(const std::vector<RunningStats>& saved) {
+  constexpr size_t kBeforeNames = 13;  // ep_return ... l_grad, then the VAE's five, for every kind
+  size_t means = 0;
+  for (const Column& c : columns_) means += c.is_mean ? 1 : 0;
+  if (saved.size() != means) {
+    if (saved.size() != kBeforeNames || means > kBeforeNames) return false;
+    for (size_t i = means; i < saved.size(); ++i)
+      if (saved[i].count() != 0) return false;
+  }
+  size_t i = 0;
+  for (Column& c : columns_)
+    if (c.is_mean) c.stats = saved[i++];
+  return true;
+}
+
 MetricsWriter::MetricsWriter(std::filesystem::path path, std::vector<std::string> columns)
     : path_(std::move(path)), columns_(std::move(columns)) {
   for (size_t i = 0; i < columns_.size(); ++i) text_ += (i ? "," : "") + columns_[i];

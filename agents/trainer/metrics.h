@@ -6,7 +6,42 @@
 #include <string>
 #include <vector>
 
+#include "metarl/core/stats.h"
+
 namespace metarl {
+
+// The metrics of one logging interval, by name: each column is declared once, by the part that
+// computes it (trainer, algorithm, agent kind), in the order it appears in metrics.csv.
+// A mean column averages what was added since the last row; a value column shows the last
+// value set. The means are what a checkpoint saves, in declaration order.
+class IntervalMetrics {
+ public:
+  void declare_mean(const std::string& name) { declare(name, true); }
+  void declare_value(const std::string& name) { declare(name, false); }
+  void add(const std::string& name, double x) { stats(name).add(x); }
+  void set(const std::string& name, double x) { column(name, false).value = x; }
+  RunningStats& stats(const std::string& name) { return column(name, true).stats; }
+  double mean(const std::string& name) { return stats(name).mean(); }
+  std::vector<std::string> names() const;
+  std::vector<double> row() const;  // one value per column: the means, and the values set
+  void reset_means();
+  std::vector<RunningStats> saved_means() const;
+  // Restores saved_means(). Also accepts a checkpoint written before the metrics had names,
+  // which saved all 13 accumulators of both kinds: the ones this run does not declare must
+  // then be empty. Returns false when `saved` fits neither.
+  bool restore_means(const std::vector<RunningStats>& saved);
+
+ private:
+  struct Column {
+    std::string name;
+    bool is_mean = true;
+    RunningStats stats;
+    double value = 0;
+  };
+  void declare(const std::string& name, bool is_mean);
+  Column& column(const std::string& name, bool is_mean);
+  std::vector<Column> columns_;
+};
 
 class MetricsWriter {
  public:

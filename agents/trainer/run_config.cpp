@@ -1,5 +1,6 @@
 #include "trainer/run_config.h"
 
+#include "kinds/kind_registry.h"
 #include "metarl/core/error.h"
 #include "metarl/registry.h"
 
@@ -39,7 +40,7 @@ const ConfigSchema& run_config_schema() {
       ConfigField{"task", FieldType::Task, "tiger_s08",
                   "Task to train on: a variant id (`tiger_s08`), a task string (`tiger(accuracy=0.7,horizon=30)`) or "
                   "an object (`{\"name\": \"tiger\", \"accuracy\": 0.7}`)."},
-      choice("agent.kind", "rl2", {"rl2", "predictive", "no_kl", "joint_rl"},
+      choice("agent.kind", "rl2", agent_kind_names(),
              "Agent kind (SPEC §3): RL², meta-RL with predictive modules, and its ablations `no_kl` "
              "(beta_KL = 0) and `joint_rl` (the policy gradient also trains the encoder)."),
       choice("agent.rnn", "rnn", {"rnn", "gru"}, "Recurrent cell: tanh RNN (paper) or GRU."),
@@ -60,7 +61,11 @@ const ConfigSchema& run_config_schema() {
                   "Predictive kinds: the policy MLP reads the current observation o_t beside b_t (the authors' "
                   "`policy_mlp_use_observations`). Off in the paper's model, whose claim that b_t suffices depends "
                   "on it; with it on, SMS's readout of a bottleneck state also gets that step's o_t."},
-      integer("train.updates", 3000, 1, 1.0e12, "A2C updates; each is one full episode in every env."),
+      integer("train.updates", 3000, 1, 1.0e12, "Updates; each is one full episode in every env."),
+      choice("train.algorithm", "a2c", {"a2c", "ppo"},
+             "`a2c` (the paper's, SPEC §3.4: one gradient step per rollout on n-step returns) or `ppo` (clipped "
+             "surrogate, GAE(lambda), several epochs over minibatches of whole episodes: the ppo.* keys). Both use "
+             "the a2c.* coefficients (entropy, value, clipping, reward scale)."),
       integer("train.num_envs", 16, 1, 1000000, "Parallel environments per update (paper: 16)."),
       num("train.lr", 7e-4, 0, 1, "Adam learning rate (paper: 5e-5).", true),
       num("train.lr_final", -1, -1, 1,
@@ -86,6 +91,17 @@ const ConfigSchema& run_config_schema() {
                   "Bootstrap the return with V(x_T) when the env reports a truncation: an episode cut by a time "
                   "limit that is not part of the task. Every task's horizon ends its episode (SPEC §3.4: "
                   "`terminated`, no bootstrap), so this changes nothing on the built-in tasks."},
+      integer("ppo.epochs", 4, 1, 1000, "PPO: passes over each rollout."),
+      integer("ppo.minibatches", 4, 1, 1000000,
+              "PPO: minibatches per epoch, each a random subset of whole episodes (envs), replayed from their start; "
+              "at most train.num_envs."),
+      num("ppo.clip", 0.2, 0, kInf, "PPO: the surrogate's ratio is clipped to [1 - clip, 1 + clip]; 0 disables it."),
+      num("ppo.value_clip", 0, 0, kInf,
+          "PPO: the value is kept within this of the rollout's value (the larger of the two squared errors, as "
+          "PPO2); 0 disables it."),
+      num("ppo.gae_lambda", 0.95, 0, 1, "PPO: lambda of the advantages GAE(lambda); 1 gives R_t - V(x_t)."),
+      ConfigField{"ppo.normalize_advantages", FieldType::Bool, true,
+                  "PPO: advantages normalized to mean 0 and standard deviation 1 within each minibatch."},
       num("vae.lr", 1e-3, 0, 1, "Predictive kinds: Adam learning rate of the VAE (encoder and decoders; paper: 7e-5).",
           true),
       num("vae.lr_final", -1, -1, 1,
@@ -138,6 +154,13 @@ json load_saved_config(const std::string& path) {
       {"agent.embed_dim", 0},
       {"agent.policy_obs", false},
       {"a2c.bootstrap_truncation", true},
+      {"train.algorithm", "a2c"},
+      {"ppo.epochs", 4},
+      {"ppo.minibatches", 4},
+      {"ppo.clip", 0.2},
+      {"ppo.value_clip", 0.0},
+      {"ppo.gae_lambda", 0.95},
+      {"ppo.normalize_advantages", true},
   };
   for (const auto& [key, before] : added) {
     const size_t dot = key.find('.');
@@ -179,6 +202,7 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   c.task = r.at("task");
   const json& a = r.at("agent");
   c.agent_kind = a.at("kind").get<std::string>();
+  c.kind = find_agent_kind(c.agent_kind).traits;
   c.gru = a.at("rnn").get<std::string>() == "gru";
   c.hidden_size = a.at("hidden_size").get<int>();
   c.bottleneck = a.at("bottleneck").get<int>();
@@ -201,6 +225,7 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   c.adam_eps = t.at("adam_eps").get<double>();
   c.lr_final = t.at("lr_final").get<double>();
   if (c.lr_final < 0) c.lr_final = c.lr;
+  c.algorithm = t.at("algorithm").get<std::string>();
   c.log_interval = t.at("log_interval").get<int64_t>();
   c.checkpoint_interval = t.at("checkpoint_interval").get<int64_t>();
   c.init_checkpoint = t.at("init_checkpoint").get<std::string>();
@@ -212,17 +237,28 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   c.max_grad_norm = g.at("max_grad_norm").get<double>();
   c.reward_scale = g.at("reward_scale").get<double>();
   c.bootstrap_truncation = g.at("bootstrap_truncation").get<bool>();
+  const json& p = r.at("ppo");
+  c.ppo_epochs = p.at("epochs").get<int>();
+  c.ppo_minibatches = p.at("minibatches").get<int>();
+  c.ppo_clip = p.at("clip").get<double>();
+  c.ppo_value_clip = p.at("value_clip").get<double>();
+  c.gae_lambda = p.at("gae_lambda").get<double>();
+  c.normalize_advantages = p.at("normalize_advantages").get<bool>();
+  if (c.algorithm == "ppo" && c.ppo_minibatches > c.num_envs)
+    throw Error(source + ": key 'ppo.minibatches': " + std::to_string(c.ppo_minibatches) +
+                " minibatches of whole episodes need at least as many envs (train.num_envs is " +
+                std::to_string(c.num_envs) + ")");
   const json& v = r.at("vae");
   c.vae_lr = v.at("lr").get<double>();
   c.vae_lr_final = v.at("lr_final").get<double>();
   if (c.vae_lr_final < 0) c.vae_lr_final = c.vae_lr;
   c.vae_adam_eps = v.at("adam_eps").get<double>();
   c.kl_coef = v.at("kl_coef").get<double>();
-  if (c.agent_kind == "no_kl") {
+  if (!c.kind.kl) {
     const bool explicit_kl = user.contains("vae") && user["vae"].is_object() && user["vae"].contains("kl_coef");
     if (explicit_kl && c.kl_coef != 0)
-      throw Error(source + ": key 'vae.kl_coef': " + v.at("kl_coef").dump() +
-                  " conflicts with agent kind 'no_kl', which is beta_KL = 0");
+      throw Error(source + ": key 'vae.kl_coef': " + v.at("kl_coef").dump() + " conflicts with agent kind '" +
+                  c.agent_kind + "', which is beta_KL = 0");
     c.kl_coef = 0;
     c.resolved["vae"]["kl_coef"] = 0.0;
   }

@@ -3,6 +3,7 @@
 // schema printed) and the typed view the trainer reads.
 #include <string>
 
+#include "kinds/kind_registry.h"
 #include "metarl/core/config.h"
 
 namespace metarl {
@@ -23,15 +24,16 @@ struct RunConfig {
   json task;
   // agent
   std::string agent_kind;
+  KindTraits kind;  // agent_kind's, from the registry
   bool gru = false;
   int hidden_size = 0, bottleneck = 0, mlp_hidden = 0, decoder_hidden = 0;
   std::string init;   // "torch" | "orthogonal" | "authors"
   int embed_dim = 0;  // 0: no input embeddings
   bool policy_obs = false;
-  bool predictive() const { return agent_kind != "rl2"; }
-  bool policy_gradient_to_encoder() const { return agent_kind == "joint_rl"; }
+  bool predictive() const { return kind.predictive; }
   // train
   int64_t updates = 0;
+  std::string algorithm;  // "a2c" | "ppo"
   int num_envs = 0;
   double lr = 0, lr_final = 0, adam_eps = 0;  // lr_final: resolved (= lr when not annealed)
   int64_t log_interval = 0, checkpoint_interval = 0;
@@ -39,6 +41,10 @@ struct RunConfig {
   // a2c
   double entropy_coef = 0, entropy_coef_final = 0, value_coef = 0, max_grad_norm = 0, reward_scale = 1;
   bool bootstrap_truncation = false;
+  // ppo
+  int ppo_epochs = 1, ppo_minibatches = 1;
+  double ppo_clip = 0, ppo_value_clip = 0, gae_lambda = 1;
+  bool normalize_advantages = false;
   // vae (predictive kinds)
   double vae_lr = 0, vae_lr_final = 0, vae_adam_eps = 0, kl_coef = 0, gaussian_std = 1,
          vae_max_grad_norm = 0;  // kl_coef: 0 for no_kl

@@ -12,66 +12,20 @@
 #include <cstdio>
 #include <cstring>
 
-#include "a2c/a2c.h"
+#include "algorithms/algorithm.h"
+#include "kinds/agent_kind.h"
 #include "metarl/core/error.h"
 #include "metarl/core/files.h"
 #include "metarl/core/resources.h"
 #include "metarl/core/run_lock.h"
-#include "metarl/core/stats.h"
 #include "metarl/registry.h"
 #include "policy/agent_policy.h"
-#include "predictive/episode_buffer.h"
-#include "predictive/vae_loss.h"
-#include "recurrence/packed_steps.h"
-#include "rl2/rl2.h"
 #include "trainer/checkpoint.h"
-#include "trainer/flat_parameters.h"
 #include "trainer/metrics.h"
 #include "trainer/rollout.h"
 
 namespace metarl {
 namespace fs = std::filesystem;
-
-RecurrentAgent make_agent(const RunConfig& config, const TaskSpec& spec) {
-  // Initial weights come from the run seed's "init" stream, nothing else.
-  torch::manual_seed(stream_seed(config.seed, "init", 0));
-  const bool continuous = !spec.action.discrete;
-  const int num_actions = spec.action.discrete ? spec.action.n : spec.action.dim();
-  if (!config.predictive()) {
-    RL2Options o;
-    o.input_dim = spec.input_dim();
-    o.obs_dim = spec.obs_dim;
-    o.action_width = spec.action.input_width();
-    o.continuous = continuous;
-    o.num_actions = num_actions;
-    o.hidden_size = config.hidden_size;
-    o.bottleneck = config.bottleneck;
-    o.mlp_hidden = config.mlp_hidden;
-    o.gru = config.gru;
-    o.embed_dim = config.embed_dim;
-    o.init = init_scheme_from_name(config.init);
-    return RL2Net(o).ptr();
-  }
-  PredictiveOptions o;
-  o.input_dim = spec.input_dim();
-  o.continuous = continuous;
-  o.num_actions = num_actions;
-  o.action_width = spec.action.input_width();
-  o.hidden_size = config.hidden_size;
-  o.latent = config.bottleneck / 2;
-  o.mlp_hidden = config.mlp_hidden;
-  o.decoder_hidden = config.decoder_hidden;
-  o.gru = config.gru;
-  o.policy_gradient_to_encoder = config.policy_gradient_to_encoder();
-  o.reward_likelihood = spec.reward_likelihood;
-  o.reward_classes = static_cast<int>(spec.reward_values.size());
-  o.obs_likelihood = spec.obs_likelihood;
-  o.obs_dim = spec.obs_dim;
-  o.embed_dim = config.embed_dim;
-  o.init = init_scheme_from_name(config.init);
-  o.policy_obs = config.policy_obs;
-  return PredictiveNet(o).ptr();
-}
 
 namespace {
 
@@ -98,26 +52,6 @@ std::shared_ptr<spdlog::logger> make_train_logger(const fs::path& log_path, bool
 }
 
 }  // namespace
-
-// Rare (no built-in task truncates), so these few episodes are simply replayed through the
-// network's forward.
-torch::Tensor truncation_values(RecurrentAgentImpl& net, const torch::Tensor& inputs, const std::vector<int>& lengths,
-                                const std::vector<uint8_t>& truncated) {
-  std::vector<int64_t> envs;
-  for (size_t i = 0; i < truncated.size(); ++i)
-    if (truncated[i]) envs.push_back(static_cast<int64_t>(i));
-  if (envs.empty()) return {};
-  torch::NoGradGuard no_grad;
-  const auto m = static_cast<int64_t>(envs.size());
-  const torch::Tensor values =
-      net.forward(inputs.index_select(1, torch::tensor(envs)), net.initial_state(m)).values.contiguous();
-  torch::Tensor out = torch::zeros({inputs.size(0), static_cast<int64_t>(lengths.size())});
-  for (int64_t j = 0; j < m; ++j) {
-    const int len = lengths[envs[j]];
-    out[len][envs[j]] = values[len][j];
-  }
-  return out;
-}
 
 // Divergence stops the run before the bad step reaches the weights, so every checkpoint
 // already written stays a finite model.
@@ -183,394 +117,303 @@ std::vector<fs::path> resume_candidates(const fs::path& run_dir, std::vector<std
   return out;
 }
 
-TrainSummary train(const RunConfig& config, const fs::path& run_dir, const TrainOptions& options) {
-  const RunLock lock(run_dir, options.resume ? "train --resume" : "train");
-  // Before anything is written: a run refused for its size leaves its directory empty.
-  const auto task = make_task(config.task);
-  const TaskSpec& spec = task->spec();
-  check_resources(training_memory(config, spec), "training " + spec.id +
-                                                     " (train.num_envs, agent.hidden_size, "
-                                                     "vae.buffer_episodes)");
-  std::vector<fs::path> candidates;
-  std::vector<std::string> skipped;  // unreadable checkpoints passed over, for the log
+namespace {
+
+// Checks the directory and the config before anything is written; a fresh run gets its
+// config.json. Returns the checkpoints a resumed run may continue from.
+std::vector<fs::path> prepare_run_dir(const RunConfig& config, const fs::path& run_dir, const TrainOptions& options,
+                                      std::vector<std::string>* skipped) {
   if (options.resume) {
     const fs::path config_path = run_dir / "config.json";
     if (!fs::exists(config_path))
       throw Error("cannot resume " + run_dir.string() + ": it holds no run (no config.json)");
     if (load_saved_config(config_path.string()) != config.resolved)
       throw Error("cannot resume " + run_dir.string() + ": its config.json differs from the config given");
-    candidates = resume_candidates(run_dir, &skipped);
-  } else {
-    if (fs::exists(run_dir / "config.json"))
-      throw Error("run directory " + run_dir.string() +
-                  " already holds a run (config.json exists); choose another --out, or --resume it");
-    require_empty_dir(run_dir, "run directory");
-    fs::create_directories(run_dir / "checkpoints");
-    write_file_atomic(run_dir / "config.json", config.resolved.dump(2) + "\n");
+    return resume_candidates(run_dir, skipped);
+  }
+  if (fs::exists(run_dir / "config.json"))
+    throw Error("run directory " + run_dir.string() +
+                " already holds a run (config.json exists); choose another --out, or --resume it");
+  require_empty_dir(run_dir, "run directory");
+  fs::create_directories(run_dir / "checkpoints");
+  write_file_atomic(run_dir / "config.json", config.resolved.dump(2) + "\n");
+  return {};
+}
+
+// One training run: the rollout loop over the agent kind and the algorithm, its metrics,
+// checkpoints and resume.
+class Trainer {
+ public:
+  Trainer(const RunConfig& config, const fs::path& run_dir, const TrainOptions& options, const Task& task)
+      : config_(config),
+        run_dir_(run_dir),
+        options_(options),
+        spec_(task.spec()),
+        terminal_(::isatty(STDERR_FILENO) == 1),
+        log_(make_train_logger(run_dir / "train.log", terminal_)),
+        kind_(make_agent_kind(config, spec_)),
+        algorithm_(make_algorithm(config, spec_)),
+        vec_(task, config.num_envs, config.seed, "train"),
+        policy_(kind_->net(), config.agent_kind, config.seed, "train_actions"),
+        rollout_(vec_, config.hidden_size) {
+    // Columns in metrics.csv order; the means are also what checkpoints save, in this order.
+    for (const char* c : {"update", "env_steps", "wall_s"}) metrics_.declare_value(c);
+    for (const char* c : {"charts/episode_return", "charts/discounted_return", "charts/episode_length"})
+      metrics_.declare_mean(c);
+    metrics_.declare_value("charts/sps");
+    algorithm_->declare_metrics(metrics_);
+    metrics_.declare_value("charts/learning_rate");  // set by the agent kind's schedule
+    kind_->declare_metrics(metrics_);
   }
 
-  const bool terminal = ::isatty(STDERR_FILENO) == 1;
-  auto log = make_train_logger(run_dir / "train.log", terminal);
-  if (const int stale = remove_stale_temporaries(run_dir))
-    log->info("removed {} temporary file(s) a killed writer left in {}", stale, run_dir.string());
+  TrainSummary run(const std::vector<fs::path>& candidates, std::vector<std::string> skipped);
 
-  RecurrentAgent net = make_agent(config, spec);
-  // The parameter groups are fixed for the run: build them once, not every update.
-  // Packed into one buffer each: the optimizer step and clipping are then a few ops in all.
-  FlatParameters policy_flat(net->policy_parameters());
-  const std::vector<torch::Tensor> policy_params = policy_flat.as_list();
-  torch::optim::Adam optimizer(policy_params, torch::optim::AdamOptions(config.lr).eps(config.adam_eps));
-  // Predictive kinds: the VAE (encoder and decoders) has its own optimizer, noise and buffer.
-  auto* vae = dynamic_cast<PredictiveNetImpl*>(net.get());
-  std::unique_ptr<torch::optim::Adam> vae_optimizer;
-  std::unique_ptr<EpisodeBuffer> buffer;
-  Rng vae_rng(config.seed, "vae", 0);
-  VAESettings vae_settings;
-  std::vector<torch::Tensor> vae_params;
-  std::unique_ptr<FlatParameters> vae_flat;
-  if (vae) {
-    vae_flat = std::make_unique<FlatParameters>(vae->vae_parameters());
-    vae_params = vae_flat->as_list();
-    vae_optimizer = std::make_unique<torch::optim::Adam>(
-        vae_params, torch::optim::AdamOptions(config.vae_lr).eps(config.vae_adam_eps));
-    vae_settings = make_vae_settings(spec, config.kl_coef, config.gaussian_std);
-    if (config.buffer_episodes > 0)
-      buffer = std::make_unique<EpisodeBuffer>(config.buffer_episodes, spec.horizon, spec.input_dim());
+ private:
+  void log_setup();
+  void resume(const std::vector<fs::path>& candidates, std::vector<std::string> skipped);
+  void restore(const fs::path& from);
+  void load_initial_weights();
+  void checkpoint(const std::string& name);
+  void write_row(int64_t update);
+  bool stop_requested(int64_t update);  // writes resume.pt and fills the summary when it stops
+  void finish();
+  double wall_now() const {
+    return wall_before_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   }
 
-  const int N = config.num_envs;
-  const int T = spec.horizon;
-  VecEnv vec(*task, N, config.seed, "train");
-  AgentPolicy policy(net, config.agent_kind, config.seed, "train_actions");
-
-  log->info(
-      "task {} | agent {} | hidden {} ({}) bottleneck {} | init {} | input embeddings {} | {} envs x {} "
-      "updates | seed {}",
-      spec.id, config.agent_kind, config.hidden_size, config.gru ? "gru" : "rnn", config.bottleneck, config.init,
-      config.embed_dim > 0 ? std::to_string(config.embed_dim) : std::string("none"), N, config.updates, config.seed);
-  // What the coefficients are in raw-reward units (config.json keeps what was configured).
-  const json effective = effective_coefficients(config);
-  write_file_atomic(run_dir / "effective_coefficients.json", effective.dump(2) + "\n");
-  log->info(
-      "effective A2C coefficients on raw rewards (reward_scale {}): entropy {} -> {}, value {}, max_grad_norm "
-      "{} (effective_coefficients.json)",
-      config.reward_scale, effective["entropy_coef"]["effective"].get<double>(),
-      effective["entropy_coef_final"]["effective"].get<double>(), effective["value_coef"]["effective"].get<double>(),
-      effective["max_grad_norm"]["effective"].get<double>());
-  if (vae)
-    log->info(
-        "vae: latent {} | reward {} | observation {} | beta_KL {} | lr {} | {} | {} step(s) per update | policy "
-        "reads {}",
-        config.bottleneck / 2, likelihood_name(spec.reward_likelihood), likelihood_name(spec.obs_likelihood),
-        config.kl_coef, config.vae_lr,
-        buffer ? fmt::format("replay {} episodes, batches of {}", config.buffer_episodes, config.batch_episodes)
-               : std::string("fresh rollout"),
-        config.vae_steps_per_update, config.policy_obs ? "b_t and o_t" : "b_t");
-
-  RunningStats ep_return, ep_discounted, ep_length, l_policy, l_value, l_entropy, l_total, l_grad;
-  RunningStats l_elbo, l_reward_nll, l_obs_nll, l_kl, l_vae_grad;
-  // The open logging interval, as checkpoints save and restore it.
-  const std::vector<RunningStats*> interval = {&ep_return, &ep_discounted, &ep_length, &l_policy, &l_value,
-                                               &l_entropy, &l_total,       &l_grad,    &l_elbo,   &l_reward_nll,
-                                               &l_obs_nll, &l_kl,          &l_vae_grad};
-  TrainSummary summary;
-  TrainingState state;
+  const RunConfig& config_;
+  const fs::path run_dir_;
+  const TrainOptions& options_;
+  const TaskSpec& spec_;
+  const bool terminal_;
+  std::shared_ptr<spdlog::logger> log_;
+  std::unique_ptr<AgentKind> kind_;
+  std::unique_ptr<Algorithm> algorithm_;
+  VecEnv vec_;
+  AgentPolicy policy_;
+  Rollout rollout_;
+  IntervalMetrics metrics_;
+  std::unique_ptr<MetricsWriter> writer_;
+  TrainingState state_;
+  TrainSummary summary_;
   // Wall time of the run so far, across resumes (the timing columns are the only ones a
   // resume changes).
-  double wall_before = 0, last_row_wall = 0;
-  int64_t last_row_steps = 0;
-  auto start = std::chrono::steady_clock::now();
-  auto wall_now = [&] {
-    return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  };
+  double wall_before_ = 0, last_row_wall_ = 0;
+  int64_t last_row_steps_ = 0;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  std::string last_checkpoint_ = "(none)";
+};
 
-  const std::string config_text = config.resolved.dump();
-  std::string last_checkpoint = "(none)";
-  auto checkpoint = [&](const std::string& name) {
-    // A step can overflow the weights with a finite loss; the next loss would be NaN, but the
-    // checkpoint written in between must not hold them.
-    const bool finite = torch::isfinite(policy_flat.tensor()).all().item<bool>() &&
-                        (!vae_flat || torch::isfinite(vae_flat->tensor()).all().item<bool>());
-    if (!finite)
-      throw Error("training diverged by update " + std::to_string(state.update) + ": the weights are not finite, so " +
-                  name + " was not written; the last checkpoint, " + last_checkpoint + ", holds finite weights");
-    state.env_rngs = vec.rng_states();
-    state.policy_rng = policy.rng().state();
-    state.vae_rng = vae_rng.state();
-    state.interval_stats.clear();
-    for (const RunningStats* r : interval) state.interval_stats.push_back(*r);
-    state.wall_seconds = wall_now();
-    state.last_row_wall_seconds = last_row_wall;
-    state.last_row_env_steps = last_row_steps;
-    state.last_logged_return = summary.final_return;
-    // Only a resume point needs the replay buffer; the other checkpoints are models to evaluate.
-    state.buffer.reset();
-    if (buffer && name == "resume.pt") state.buffer = buffer->state();
-    state.run_config = config_text;
-    save_checkpoint(run_dir / "checkpoints" / name, *net, {&optimizer, vae_optimizer.get()}, state);
-    last_checkpoint = (run_dir / "checkpoints" / name).string();
-  };
-  // Loads one resume point into the model, optimizers and streams; throws if it cannot be
-  // continued from bit for bit.
-  auto restore = [&](const fs::path& from) {
-    state = load_checkpoint(from, *net, {&optimizer, vae_optimizer.get()});
-    // Loading replaced the parameters' storage: make them views of the flat buffers again.
-    policy_flat.repack();
-    if (vae_flat) vae_flat->repack();
-    if (static_cast<int>(state.env_rngs.size()) != N)
-      throw Error("checkpoint " + from.string() + ": holds " + std::to_string(state.env_rngs.size()) +
-                  " env streams, the run has " + std::to_string(N));
-    vec.set_rng_states(state.env_rngs);
-    policy.rng().set_state(state.policy_rng);
-    vae_rng.set_state(state.vae_rng);
-    if (state.interval_stats.size() == interval.size()) {
-      for (size_t i = 0; i < interval.size(); ++i) *interval[i] = state.interval_stats[i];
-    } else if (!state.interval_stats.empty() || (state.update % config.log_interval != 0)) {
-      throw Error("checkpoint " + from.string() +
-                  ": holds no logging-interval state (written by an older metarl?); cannot resume mid-interval");
+void Trainer::log_setup() {
+  log_->info(
+      "task {} | agent {} | hidden {} ({}) bottleneck {} | init {} | input embeddings {} | {} envs x {} "
+      "updates | seed {}",
+      spec_.id, config_.agent_kind, config_.hidden_size, config_.gru ? "gru" : "rnn", config_.bottleneck, config_.init,
+      config_.embed_dim > 0 ? std::to_string(config_.embed_dim) : std::string("none"), config_.num_envs,
+      config_.updates, config_.seed);
+  // What the coefficients are in raw-reward units (config.json keeps what was configured).
+  const json effective = effective_coefficients(config_);
+  write_file_atomic(run_dir_ / "effective_coefficients.json", effective.dump(2) + "\n");
+  log_->info(
+      "effective A2C coefficients on raw rewards (reward_scale {}): entropy {} -> {}, value {}, max_grad_norm "
+      "{} (effective_coefficients.json)",
+      config_.reward_scale, effective["entropy_coef"]["effective"].get<double>(),
+      effective["entropy_coef_final"]["effective"].get<double>(), effective["value_coef"]["effective"].get<double>(),
+      effective["max_grad_norm"]["effective"].get<double>());
+  if (config_.algorithm != "a2c") log_->info(algorithm_->describe());
+  if (const std::string line = kind_->describe(); !line.empty()) log_->info(line);
+}
+
+void Trainer::checkpoint(const std::string& name) {
+  // A step can overflow the weights with a finite loss; the next loss would be NaN, but the
+  // checkpoint written in between must not hold them.
+  if (!kind_->weights_finite())
+    throw Error("training diverged by update " + std::to_string(state_.update) + ": the weights are not finite, so " +
+                name + " was not written; the last checkpoint, " + last_checkpoint_ + ", holds finite weights");
+  state_.env_rngs = vec_.rng_states();
+  state_.policy_rng = policy_.rng().state();
+  state_.interval_stats = metrics_.saved_means();
+  state_.wall_seconds = wall_now();
+  state_.last_row_wall_seconds = last_row_wall_;
+  state_.last_row_env_steps = last_row_steps_;
+  state_.last_logged_return = summary_.final_return;
+  // Only a resume point needs the replay buffer; the other checkpoints are models to evaluate.
+  state_.buffer.reset();
+  kind_->save_state(state_, name == "resume.pt");
+  state_.run_config = config_.resolved.dump();
+  save_checkpoint(run_dir_ / "checkpoints" / name, *kind_->net(), kind_->optimizers(), state_);
+  last_checkpoint_ = (run_dir_ / "checkpoints" / name).string();
+}
+
+// Loads one resume point into the model, optimizers and streams; throws if it cannot be
+// continued from bit for bit.
+void Trainer::restore(const fs::path& from) {
+  state_ = load_checkpoint(from, *kind_->net(), kind_->optimizers());
+  // Loading replaced the parameters' storage: make them views of the flat buffers again.
+  kind_->weights_loaded();
+  if (static_cast<int>(state_.env_rngs.size()) != config_.num_envs)
+    throw Error("checkpoint " + from.string() + ": holds " + std::to_string(state_.env_rngs.size()) +
+                " env streams, the run has " + std::to_string(config_.num_envs));
+  vec_.set_rng_states(state_.env_rngs);
+  policy_.rng().set_state(state_.policy_rng);
+  if (!metrics_.restore_means(state_.interval_stats) &&
+      (!state_.interval_stats.empty() || state_.update % config_.log_interval != 0))
+    throw Error("checkpoint " + from.string() +
+                ": holds no logging-interval state (written by an older metarl?); cannot resume mid-interval");
+  kind_->restore_state(state_, from.string(), true);
+}
+
+void Trainer::resume(const std::vector<fs::path>& candidates, std::vector<std::string> skipped) {
+  fs::path resumed_from;
+  for (const fs::path& candidate : candidates) {
+    try {
+      restore(candidate);
+      resumed_from = candidate;
+      break;
+    } catch (const Error& e) {
+      skipped.push_back(e.what());
     }
-    if (buffer && state.buffer)
-      buffer->restore(*state.buffer);
-    else if (buffer && state.update > 0)
-      throw Error("checkpoint " + from.string() +
-                  ": holds no replay buffer, which only checkpoints/resume.pt keeps; a replay run cannot resume "
-                  "bit for bit without it");
-  };
-  if (options.resume) {
-    fs::path resumed_from;
-    for (const fs::path& candidate : candidates) {
-      try {
-        restore(candidate);
-        resumed_from = candidate;
-        break;
-      } catch (const Error& e) {
-        skipped.push_back(e.what());
-      }
-    }
-    for (const std::string& why : skipped) log->warn("skipped a checkpoint: {}", why);
-    if (resumed_from.empty())
-      throw Error("cannot resume " + run_dir.string() + ": no checkpoint can be continued from (" +
-                  std::to_string(skipped.size()) + " tried; the newest: " + skipped.front() + ")");
-    wall_before = state.wall_seconds;
-    last_row_wall = state.last_row_wall_seconds;
-    last_row_steps = state.last_row_env_steps;
-    summary.final_return = state.last_logged_return;
-    summary.resumed_from = state.update;
-    last_checkpoint = resumed_from.string();
-    log->info("resumed from {} at update {} ({} env steps)", resumed_from.string(), state.update, state.env_steps);
+  }
+  for (const std::string& why : skipped) log_->warn("skipped a checkpoint: {}", why);
+  if (resumed_from.empty())
+    throw Error("cannot resume " + run_dir_.string() + ": no checkpoint can be continued from (" +
+                std::to_string(skipped.size()) + " tried; the newest: " + skipped.front() + ")");
+  wall_before_ = state_.wall_seconds;
+  last_row_wall_ = state_.last_row_wall_seconds;
+  last_row_steps_ = state_.last_row_env_steps;
+  summary_.final_return = state_.last_logged_return;
+  summary_.resumed_from = state_.update;
+  last_checkpoint_ = resumed_from.string();
+  log_->info("resumed from {} at update {} ({} env steps)", resumed_from.string(), state_.update, state_.env_steps);
+}
+
+// Transfer: the weights of another run; the optimizers, counters and streams start afresh.
+void Trainer::load_initial_weights() {
+  const fs::path from = config_.init_checkpoint;
+  if (!fs::exists(from))
+    throw Error(config_.source + ": key 'train.init_checkpoint': " + from.string() + " does not exist");
+  const TrainingState other = load_checkpoint(from, *kind_->net(), {});
+  kind_->weights_loaded();
+  log_->info("initial weights from {} (update {} of its run)", from.string(), other.update);
+  // Transfer loads another task's weights by design; the log says which task they learned.
+  const json written = json::parse(other.run_config.empty() ? "{}" : other.run_config, nullptr, false);
+  if (written.is_object() && written.contains("task") && written["task"] != config_.resolved.value("task", json()))
+    log_->info("the initial weights were trained on task {}; this run trains on {}", written["task"].dump(),
+               config_.resolved.value("task", json()).dump());
+}
+
+void Trainer::write_row(int64_t update) {
+  const double wall = wall_now();
+  const double seconds = wall - last_row_wall_;
+  metrics_.set("update", static_cast<double>(update));
+  metrics_.set("env_steps", static_cast<double>(state_.env_steps));
+  metrics_.set("wall_s", wall);
+  const double sps = seconds > 0 ? static_cast<double>(state_.env_steps - last_row_steps_) / seconds : 0.0;
+  metrics_.set("charts/sps", sps);
+  writer_->add_row(metrics_.row());
+  const double ret = metrics_.mean("charts/episode_return");
+  const double eta = wall / static_cast<double>(update) * static_cast<double>(config_.updates - update);
+  const std::string line =
+      fmt::format("update {}/{} | env steps {} | SPS {:.0f} | return {:.2f} | entropy {:.3f} | ETA {}", update,
+                  config_.updates, state_.env_steps, sps, ret, metrics_.mean("losses/entropy"), format_duration(eta));
+  log_->info(line);
+  if (terminal_) std::fprintf(stderr, "\r\033[K%s", line.c_str());
+  summary_.final_return = ret;
+  last_row_wall_ = wall;
+  last_row_steps_ = state_.env_steps;
+  metrics_.reset_means();
+}
+
+bool Trainer::stop_requested(int64_t update) {
+  const bool stop = (options_.stop != nullptr && options_.stop->load()) ||
+                    (options_.stop_after_update > 0 && update == options_.stop_after_update);
+  if (!stop || update == config_.updates) return false;
+  checkpoint("resume.pt");
+  if (terminal_) std::fprintf(stderr, "\n");
+  log_->info("interrupted after update {} ({} env steps); checkpoint {}; continue with: metarl train --resume {}",
+             update, state_.env_steps, (run_dir_ / "checkpoints" / "resume.pt").string(), run_dir_.string());
+  summary_.interrupted = true;
+  summary_.env_steps = state_.env_steps;
+  summary_.wall_seconds = wall_now();
+  return true;
+}
+
+TrainSummary Trainer::run(const std::vector<fs::path>& candidates, std::vector<std::string> skipped) {
+  if (const int stale = remove_stale_temporaries(run_dir_))
+    log_->info("removed {} temporary file(s) a killed writer left in {}", stale, run_dir_.string());
+  log_setup();
+  if (options_.resume) {
+    resume(candidates, std::move(skipped));
   } else {
-    if (!config.init_checkpoint.empty()) {
-      // Transfer: the weights of another run; the optimizers, counters and streams start afresh.
-      const fs::path from = config.init_checkpoint;
-      if (!fs::exists(from))
-        throw Error(config.source + ": key 'train.init_checkpoint': " + from.string() + " does not exist");
-      const TrainingState other = load_checkpoint(from, *net, {});
-      policy_flat.repack();
-      if (vae_flat) vae_flat->repack();
-      log->info("initial weights from {} (update {} of its run)", from.string(), other.update);
-      // Transfer loads another task's weights by design; the log says which task they learned.
-      const json written = json::parse(other.run_config.empty() ? "{}" : other.run_config, nullptr, false);
-      if (written.is_object() && written.contains("task") && written["task"] != config.resolved.value("task", json()))
-        log->info("the initial weights were trained on task {}; this run trains on {}", written["task"].dump(),
-                  config.resolved.value("task", json()).dump());
-    }
+    if (!config_.init_checkpoint.empty()) load_initial_weights();
     checkpoint("untrained.pt");
   }
-
-  std::vector<std::string> columns = {"update",
-                                      "env_steps",
-                                      "wall_s",
-                                      "charts/episode_return",
-                                      "charts/discounted_return",
-                                      "charts/episode_length",
-                                      "charts/sps",
-                                      "losses/policy",
-                                      "losses/value",
-                                      "losses/entropy",
-                                      "losses/total",
-                                      "losses/grad_norm",
-                                      "charts/learning_rate"};
-  if (vae)
-    for (const char* c : {"losses/elbo", "losses/reward_nll", "losses/obs_nll", "losses/kl", "losses/vae_grad_norm",
-                          "charts/vae_learning_rate"})
-      columns.emplace_back(c);
-  MetricsWriter metrics = options.resume ? MetricsWriter::resume(run_dir / "metrics.csv", columns, state.update)
-                                         : MetricsWriter(run_dir / "metrics.csv", columns);
-
-  Rollout rollout(vec, config.hidden_size);
-  const torch::Tensor &inputs = rollout.inputs, &actions = rollout.actions, &states = rollout.states;
-  const std::vector<int>& lengths = rollout.lengths;
-  const std::vector<uint8_t>& truncated = rollout.truncated;
-  const bool continuous = rollout.continuous;
-  torch::Tensor returns = torch::zeros({T, N});
-  const double gamma = spec.discount;
-
-  const double policy_clip = config.max_grad_norm > 0 ? config.max_grad_norm : std::numeric_limits<double>::infinity();
-  const double vae_clip =
-      config.vae_max_grad_norm > 0 ? config.vae_max_grad_norm : std::numeric_limits<double>::infinity();
-  start = std::chrono::steady_clock::now();
-  for (int64_t update = state.update + 1; update <= config.updates; ++update) {
-    // ---- rollout: one episode per env, no autograd ----
-    state.env_steps +=
-        collect_rollout(vec, policy, config.reward_scale, rollout, {&ep_return, &ep_discounted, &ep_length});
-    const int t = rollout.steps;
-    float* rew_ptr = rollout.rewards.data_ptr<float>();
-
-    // ---- update: the live steps, packed, from the states the acting step computed ----
-    const torch::Tensor episode_inputs = inputs.narrow(0, 0, t + 1);
-    const PackedSteps packed = pack_episodes(lengths);
-    const torch::Tensor packed_inputs = packed.gather(episode_inputs);
-    // With a replay buffer the VAE trains on replayed episodes, so the rollout's pass needs no
-    // gradient into the predictive agent's encoder (joint_rl's policy gradient aside).
-    AgentOutput out = net->forward_packed(packed_inputs, packed, packed.gather(states), !buffer);
-    const torch::Tensor bootstrap =
-        config.bootstrap_truncation ? truncation_values(*net, episode_inputs, lengths, truncated) : torch::Tensor();
-    episode_returns(rew_ptr, bootstrap.defined() ? bootstrap.data_ptr<float>() : nullptr, lengths.data(),
-                    truncated.data(), t, N, gamma, bootstrap.defined(), returns.data_ptr<float>());
+  writer_ = std::make_unique<MetricsWriter>(
+      options_.resume ? MetricsWriter::resume(run_dir_ / "metrics.csv", metrics_.names(), state_.update)
+                      : MetricsWriter(run_dir_ / "metrics.csv", metrics_.names()));
+  const EpisodeStats episode_stats = {&metrics_.stats("charts/episode_return"),
+                                      &metrics_.stats("charts/discounted_return"),
+                                      &metrics_.stats("charts/episode_length")};
+  start_ = std::chrono::steady_clock::now();
+  for (int64_t update = state_.update + 1; update <= config_.updates; ++update) {
+    state_.env_steps += collect_rollout(vec_, policy_, config_.reward_scale, rollout_, episode_stats);
+    UpdateContext ctx;
+    ctx.update = update;
     // Linear schedules from the first to the last update.
-    const double progress = config.updates > 1 ? static_cast<double>(update - 1) / (config.updates - 1) : 1.0;
-    const double lr = config.lr + progress * (config.lr_final - config.lr);
-    const double vae_lr = config.vae_lr + progress * (config.vae_lr_final - config.vae_lr);
-    const double entropy_coef = config.entropy_coef + progress * (config.entropy_coef_final - config.entropy_coef);
-    for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-    if (vae_optimizer)
-      for (auto& group : vae_optimizer->param_groups())
-        static_cast<torch::optim::AdamOptions&>(group.options()).lr(vae_lr);
-    // The loss's gradient w.r.t. the outputs is written out (a2c_gradients); autograd takes it
-    // from there through the network.
-    // Packed rows as a [K, 1] batch: every row is a live step.
-    const int64_t K = packed.rows();
-    const A2CGradients loss =
-        a2c_gradients(out.logits.view({K, 1, -1}), out.values.view({K, 1}), packed.gather(actions).unsqueeze(1),
-                      packed.gather(returns).unsqueeze(1), torch::ones({K, 1}), K, config.value_coef, entropy_coef,
-                      continuous ? net->log_std() : torch::Tensor());
-    require_finite(loss.total, "the A2C loss", update, last_checkpoint);
-    std::vector<torch::Tensor> roots = {out.logits, out.values},
-                               root_grads = {loss.logits.view_as(out.logits), loss.values.view_as(out.values)};
-    if (continuous) roots.push_back(net->log_std()), root_grads.push_back(loss.log_std);
-    optimizer.zero_grad();
-    if (vae) {
-      if (buffer) buffer->add(episode_inputs, lengths);
-      // The VAE's first step shares the backward pass with A2C; its gradients reach only the
-      // encoder and decoders (and the encoder also gets the policy gradient under joint_rl).
-      for (int step = 0; step < config.vae_steps_per_update; ++step) {
-        VAELoss vl;
-        const int L = config.bottleneck / 2;
-        if (buffer) {
-          const EpisodeBatch batch = buffer->sample(config.batch_episodes, vae_rng);
-          const int64_t steps = batch.mask.size(0);
-          const PackedSteps bp = pack_episodes(batch.mask);
-          const torch::Tensor b = vae->encode_packed(bp.gather(batch.inputs), bp);
-          // Drawn padded, as many as before the packing: the stream stays the same.
-          const torch::Tensor eps = bp.gather(standard_normal(vae_rng, {steps, batch.mask.size(1), L}));
-          vl = vae_loss(*vae, b, bp.gather(batch.inputs, 1), bp, eps, vae_settings);
-        } else {
-          const torch::Tensor b = step == 0 ? out.bottleneck : vae->encode_packed(packed_inputs, packed);
-          const torch::Tensor eps = packed.gather(standard_normal(vae_rng, {t, N, L}));
-          vl = vae_loss(*vae, b, packed.gather(episode_inputs, 1), packed, eps, vae_settings);
-        }
-        vae_optimizer->zero_grad();
-        const double elbo = vl.total.item<double>();
-        require_finite(elbo, "the VAE loss", update, last_checkpoint);
-        if (step == 0) {
-          roots.push_back(vl.total), root_grads.push_back(torch::ones_like(vl.total));
-          torch::autograd::backward(roots, root_grads);
-          const double norm = torch::nn::utils::clip_grad_norm_(policy_params, policy_clip);
-          require_finite(norm, "the policy gradient's norm", update, last_checkpoint);
-          l_grad.add(norm);
-          optimizer.step();
-        } else {
-          vl.total.backward();
-        }
-        const double vae_norm = torch::nn::utils::clip_grad_norm_(vae_params, vae_clip);
-        require_finite(vae_norm, "the VAE gradient's norm", update, last_checkpoint);
-        l_vae_grad.add(vae_norm);
-        vae_optimizer->step();
-        l_elbo.add(elbo);
-        l_reward_nll.add(vl.reward_nll.item<double>());
-        l_obs_nll.add(vl.obs_nll.item<double>());
-        l_kl.add(vl.kl.item<double>());
-      }
-    } else {
-      torch::autograd::backward(roots, root_grads);
-      const double norm = torch::nn::utils::clip_grad_norm_(policy_params, policy_clip);
-      require_finite(norm, "the policy gradient's norm", update, last_checkpoint);
-      l_grad.add(norm);
-      optimizer.step();
-    }
-    state.update = update;
-
-    l_policy.add(loss.policy);
-    l_value.add(loss.value);
-    l_entropy.add(loss.entropy);
-    l_total.add(loss.total);
-
-    if (update % config.log_interval == 0 || update == config.updates) {
-      const double wall = wall_now();
-      const double seconds = wall - last_row_wall;
-      const double sps = seconds > 0 ? static_cast<double>(state.env_steps - last_row_steps) / seconds : 0.0;
-      std::vector<double> row = {static_cast<double>(update),
-                                 static_cast<double>(state.env_steps),
-                                 wall,
-                                 ep_return.mean(),
-                                 ep_discounted.mean(),
-                                 ep_length.mean(),
-                                 sps,
-                                 l_policy.mean(),
-                                 l_value.mean(),
-                                 l_entropy.mean(),
-                                 l_total.mean(),
-                                 l_grad.mean(),
-                                 lr};
-      if (vae)
-        for (double v : {l_elbo.mean(), l_reward_nll.mean(), l_obs_nll.mean(), l_kl.mean(), l_vae_grad.mean(), vae_lr})
-          row.push_back(v);
-      metrics.add_row(row);
-      const double eta = wall / static_cast<double>(update) * static_cast<double>(config.updates - update);
-      const std::string line =
-          fmt::format("update {}/{} | env steps {} | SPS {:.0f} | return {:.2f} | entropy {:.3f} | ETA {}", update,
-                      config.updates, state.env_steps, sps, ep_return.mean(), l_entropy.mean(), format_duration(eta));
-      log->info(line);
-      if (terminal) std::fprintf(stderr, "\r\033[K%s", line.c_str());
-      summary.final_return = ep_return.mean();
-      last_row_wall = wall;
-      last_row_steps = state.env_steps;
-      for (RunningStats* r : interval) *r = RunningStats();
-    }
-    if (config.checkpoint_interval > 0 && update % config.checkpoint_interval == 0 && update != config.updates) {
+    ctx.progress = config_.updates > 1 ? static_cast<double>(update - 1) / (config_.updates - 1) : 1.0;
+    ctx.check = [this, update](double value, const char* what) {
+      require_finite(value, what, update, last_checkpoint_);
+    };
+    kind_->set_progress(ctx.progress, metrics_);
+    algorithm_->update(rollout_, *kind_, ctx, metrics_);
+    state_.update = update;
+    if (update % config_.log_interval == 0 || update == config_.updates) write_row(update);
+    if (config_.checkpoint_interval > 0 && update % config_.checkpoint_interval == 0 && update != config_.updates) {
       checkpoint("update_" + std::to_string(update) + ".pt");
-      if (buffer) checkpoint("resume.pt");  // where a killed replay run resumes from
+      if (config_.buffer_episodes > 0 && config_.predictive()) checkpoint("resume.pt");  // a killed replay run's
     }
-    if (options.kill_after_update > 0 && update == options.kill_after_update) {
-      spdlog::drop("train");
-      summary.interrupted = true;
-      summary.updates = state.update;
-      return summary;
+    if (options_.kill_after_update > 0 && update == options_.kill_after_update) {
+      summary_.interrupted = true;
+      summary_.updates = state_.update;
+      return summary_;
     }
-    const bool stop = (options.stop != nullptr && options.stop->load()) ||
-                      (options.stop_after_update > 0 && update == options.stop_after_update);
-    if (stop && update != config.updates) {
-      checkpoint("resume.pt");
-      if (terminal) std::fprintf(stderr, "\n");
-      log->info("interrupted after update {} ({} env steps); checkpoint {}; continue with: metarl train --resume {}",
-                update, state.env_steps, (run_dir / "checkpoints" / "resume.pt").string(), run_dir.string());
-      spdlog::drop("train");
-      summary.interrupted = true;
-      summary.updates = state.update;
-      summary.env_steps = state.env_steps;
-      summary.wall_seconds = wall_now();
-      return summary;
+    if (stop_requested(update)) {
+      summary_.updates = state_.update;
+      return summary_;
     }
   }
-  if (terminal) std::fprintf(stderr, "\n");
+  finish();
+  return summary_;
+}
+
+void Trainer::finish() {
+  if (terminal_) std::fprintf(stderr, "\n");
   checkpoint("final.pt");
   // A resume point older than the final checkpoint would only mislead.
-  fs::remove(run_dir / "checkpoints" / "resume.pt");
-  summary.updates = state.update;
-  summary.env_steps = state.env_steps;
-  summary.wall_seconds = wall_now();
-  log->info("done: {} updates, {} env steps in {:.1f} s; final checkpoint {}", summary.updates, summary.env_steps,
-            summary.wall_seconds, (run_dir / "checkpoints" / "final.pt").string());
+  fs::remove(run_dir_ / "checkpoints" / "resume.pt");
+  summary_.updates = state_.update;
+  summary_.env_steps = state_.env_steps;
+  summary_.wall_seconds = wall_now();
+  log_->info("done: {} updates, {} env steps in {:.1f} s; final checkpoint {}", summary_.updates, summary_.env_steps,
+             summary_.wall_seconds, (run_dir_ / "checkpoints" / "final.pt").string());
+}
+
+}  // namespace
+
+TrainSummary train(const RunConfig& config, const fs::path& run_dir, const TrainOptions& options) {
+  const RunLock lock(run_dir, options.resume ? "train --resume" : "train");
+  // Before anything is written: a run refused for its size leaves its directory empty.
+  const auto task = make_task(config.task);
+  check_resources(training_memory(config, task->spec()), "training " + task->spec().id +
+                                                             " (train.num_envs, agent.hidden_size, "
+                                                             "vae.buffer_episodes)");
+  std::vector<std::string> skipped;  // unreadable checkpoints passed over, for the log
+  const std::vector<fs::path> candidates = prepare_run_dir(config, run_dir, options, &skipped);
+  TrainSummary summary;
+  {
+    Trainer trainer(config, run_dir, options, *task);
+    summary = trainer.run(candidates, std::move(skipped));
+  }
   spdlog::drop("train");
   return summary;
 }

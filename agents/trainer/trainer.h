@@ -1,29 +1,22 @@
 #pragma once
-// The A2C training loop for every agent kind: roll out one full episode in every env
-// without autograd, keeping the acting step's recurrent states, then update from them over
-// the packed live steps (packed_recurrence's own backward through time); predictive agents
-// also take a VAE step on the fresh episodes or on a replay batch.
+// The training loop for every agent kind and algorithm: roll out one full episode in every
+// env without autograd, keeping the acting step's recurrent states (trainer/rollout.h), then
+// hand the rollout to the algorithm (algorithms/algorithm.h: A2C, PPO), which computes the
+// loss's gradient and has the agent kind (kinds/agent_kind.h) take the optimizer steps and
+// its own training (the predictive VAE). Metrics are named where they are computed.
 #include <atomic>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "algorithms/bootstrap.h"
+#include "kinds/kind_registry.h"
 #include "metarl/core/resources.h"
 #include "metarl/env.h"
 #include "policy/recurrent_agent.h"
 #include "trainer/run_config.h"
 
 namespace metarl {
-
-// The network of config.agent_kind for this task, its initial weights drawn from the run
-// seed's "init" stream.
-RecurrentAgent make_agent(const RunConfig& config, const TaskSpec& spec);
-
-// The bootstrap of A2C's returns (SPEC §3.4): V(x_len) of each episode cut by a time limit
-// (truncated[i]), at row len of a [T + 1, N] tensor and zero elsewhere, from the rollout's
-// inputs [T + 1, N, D]; undefined when no episode was cut.
-torch::Tensor truncation_values(RecurrentAgentImpl& net, const torch::Tensor& inputs, const std::vector<int>& lengths,
-                                const std::vector<uint8_t>& truncated);
 
 struct TrainSummary {
   int64_t updates = 0, env_steps = 0;

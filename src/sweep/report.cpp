@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "kinds/kind_registry.h"
 #include "metarl/core/error.h"
 #include "metarl/core/files.h"
 #include "metarl/core/stats.h"
@@ -20,7 +21,13 @@ namespace fs = std::filesystem;
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-const std::vector<std::string> kKindOrder = {"rl2", "predictive", "no_kl", "joint_rl"};
+const std::vector<std::string> kKindOrder = agent_kind_names();
+// A kind's column head in LaTeX tables (a run of a kind no longer registered: its name).
+std::string kind_label(const std::string& kind) {
+  for (const AgentKindEntry& k : agent_kinds())
+    if (k.name == kind) return k.label;
+  return kind;
+}
 const std::vector<std::string> kLayers = {"bottleneck", "recurrent"};
 // The paper's row order: D_o and D_s of M -> B, then of B -> M.
 const std::vector<std::pair<std::string, std::string>> kDissimilarities = {
@@ -438,13 +445,7 @@ void write_sms_table(const ReportRuns& d, const std::string& g, std::ostringstre
       << "}{c}{\\textbf{" << g << "} (unit: 1e-2)} \\\\\n";
   for (const auto& layer : kLayers) {
     (void)layer;
-    for (const auto& k : ks)
-      tex << " & "
-          << (k == "rl2"          ? "RL\\textsuperscript{2}"
-              : k == "predictive" ? "ours"
-              : k == "no_kl"      ? "no KL"
-              : k == "joint_rl"   ? "joint RL"
-                                  : k);
+    for (const auto& k : ks) tex << " & " << kind_label(k);
   }
   tex << " \\\\\n & \\multicolumn{" << ks.size() << "}{c}{Bottleneck} & \\multicolumn{" << ks.size()
       << "}{c}{Recurrent} \\\\\n";

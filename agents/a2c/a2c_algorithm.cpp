@@ -1,0 +1,65 @@
+// A2C as a training algorithm (train.algorithm "a2c", SPEC §3.4): one gradient step per
+// rollout on whole-episode returns, the loss's gradient written out by a2c_gradients.
+#include "a2c/a2c.h"
+#include "algorithms/algorithm.h"
+#include "algorithms/bootstrap.h"
+
+namespace metarl {
+namespace {
+
+class A2C : public Algorithm {
+ public:
+  A2C(const RunConfig& config, const TaskSpec& spec)
+      : config_(config), gamma_(spec.discount), returns_(torch::zeros({spec.horizon, config.num_envs})) {}
+
+  void declare_metrics(IntervalMetrics& m) const override {
+    for (const char* c : {"losses/policy", "losses/value", "losses/entropy", "losses/total", "losses/grad_norm"})
+      m.declare_mean(c);
+  }
+  std::string describe() const override { return "a2c: one gradient step per rollout"; }
+
+  void update(const Rollout& rollout, AgentKind& kind, const UpdateContext& ctx, IntervalMetrics& m) override {
+    RecurrentAgentImpl& net = *kind.net();
+    const PackedRollout pr(rollout);
+    const PackedSteps& packed = pr.packed;
+    // The live steps, packed, from the states the acting step computed.
+    AgentOutput out = net.forward_packed(pr.batch.packed_inputs, packed, packed.gather(rollout.states),
+                                         kind.policy_pass_needs_encoder_graph());
+    const torch::Tensor bootstrap = config_.bootstrap_truncation ? truncation_values(net, pr.batch.episode_inputs,
+                                                                                     rollout.lengths, rollout.truncated)
+                                                                 : torch::Tensor();
+    episode_returns(rollout.rewards.data_ptr<float>(), bootstrap.defined() ? bootstrap.data_ptr<float>() : nullptr,
+                    rollout.lengths.data(), rollout.truncated.data(), rollout.steps, pr.batch.num_envs, gamma_,
+                    bootstrap.defined(), returns_.data_ptr<float>());
+    // Packed rows as a [K, 1] batch: every row is a live step.
+    const int64_t K = packed.rows();
+    const torch::Tensor log_std = rollout.continuous ? net.log_std() : torch::Tensor();
+    const A2CGradients loss =
+        a2c_gradients(out.logits.view({K, 1, -1}), out.values.view({K, 1}), packed.gather(rollout.actions).unsqueeze(1),
+                      packed.gather(returns_).unsqueeze(1), torch::ones({K, 1}), K, config_.value_coef,
+                      entropy_coef_at(config_, ctx.progress), log_std);
+    ctx.check(loss.total, "the A2C loss");
+    GradientRoots roots;
+    roots.add(out.logits, loss.logits.view_as(out.logits));
+    roots.add(out.values, loss.values.view_as(out.values));
+    if (rollout.continuous) roots.add(log_std, loss.log_std);
+    m.add("losses/grad_norm", kind.step(std::move(roots), &pr.batch, &out, m, ctx.check));
+    m.add("losses/policy", loss.policy);
+    m.add("losses/value", loss.value);
+    m.add("losses/entropy", loss.entropy);
+    m.add("losses/total", loss.total);
+  }
+
+ private:
+  const RunConfig config_;
+  const double gamma_;
+  torch::Tensor returns_;  // [T, N], refilled every update
+};
+
+}  // namespace
+
+std::unique_ptr<Algorithm> make_a2c(const RunConfig& config, const TaskSpec& spec) {
+  return std::make_unique<A2C>(config, spec);
+}
+
+}  // namespace metarl

@@ -1,0 +1,40 @@
+#include "kinds/agent_kind.h"
+
+#include <limits>
+
+namespace metarl {
+
+double clip_threshold(double max_grad_norm) {
+  return max_grad_norm > 0 ? max_grad_norm : std::numeric_limits<double>::infinity();
+}
+
+AgentKind::AgentKind(const RunConfig& config, RecurrentAgent net)
+    : config_(config),
+      net_(std::move(net)),
+      policy_flat_(net_->policy_parameters()),
+      policy_params_(policy_flat_.as_list()),
+      optimizer_(policy_params_, torch::optim::AdamOptions(config.lr).eps(config.adam_eps)) {}
+
+void AgentKind::set_progress(double progress, IntervalMetrics& metrics) {
+  const double lr = config_.lr + progress * (config_.lr_final - config_.lr);
+  for (auto& group : optimizer_.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+  metrics.set("charts/learning_rate", lr);
+}
+
+bool AgentKind::weights_finite() const { return torch::isfinite(policy_flat_.tensor()).all().item<bool>(); }
+
+double AgentKind::step_policy(const FiniteCheck& check) {
+  const double norm = torch::nn::utils::clip_grad_norm_(policy_params_, clip_threshold(config_.max_grad_norm));
+  check(norm, "the policy gradient's norm");
+  optimizer_.step();
+  return norm;
+}
+
+double AgentKind::step(GradientRoots roots, const UpdateBatch* /*batch*/, const AgentOutput* /*whole*/,
+                       IntervalMetrics& /*metrics*/, const FiniteCheck& check) {
+  optimizer_.zero_grad();
+  torch::autograd::backward(roots.outputs, roots.grads);
+  return step_policy(check);
+}
+
+}  // namespace metarl

@@ -1,0 +1,49 @@
+#include "kinds/kind_registry.h"
+
+#include <torch/torch.h>
+
+#include "kinds/agent_kind.h"
+#include "metarl/core/error.h"
+#include "metarl/core/rng.h"
+#include "trainer/run_config.h"
+
+namespace metarl {
+
+#define METARL_AGENT_KIND(f) AgentKindEntry f();
+#include "kinds/kind_list.h"
+#undef METARL_AGENT_KIND
+
+const std::vector<AgentKindEntry>& agent_kinds() {
+  static const std::vector<AgentKindEntry> kinds = {
+#define METARL_AGENT_KIND(f) f(),
+#include "kinds/kind_list.h"
+#undef METARL_AGENT_KIND
+  };
+  return kinds;
+}
+
+std::vector<std::string> agent_kind_names() {
+  std::vector<std::string> names;
+  for (const AgentKindEntry& k : agent_kinds()) names.push_back(k.name);
+  return names;
+}
+
+const AgentKindEntry& find_agent_kind(const std::string& name) {
+  for (const AgentKindEntry& k : agent_kinds())
+    if (k.name == name) return k;
+  std::string known;
+  for (const std::string& n : agent_kind_names()) known += (known.empty() ? "" : ", ") + n;
+  throw Error("unknown agent kind '" + name + "' (known: " + known + ")");
+}
+
+RecurrentAgent make_agent(const RunConfig& config, const TaskSpec& spec) {
+  // Initial weights come from the run seed's "init" stream, nothing else.
+  torch::manual_seed(stream_seed(config.seed, "init", 0));
+  return find_agent_kind(config.agent_kind).make_net(config, spec);
+}
+
+std::unique_ptr<AgentKind> make_agent_kind(const RunConfig& config, const TaskSpec& spec) {
+  return find_agent_kind(config.agent_kind).make_kind(config, spec);
+}
+
+}  // namespace metarl

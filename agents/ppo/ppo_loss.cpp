@@ -1,0 +1,182 @@
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include "ppo/ppo.h"
+
+namespace metarl {
+namespace {
+
+const double kHalfLog2Pi = 0.5 * std::log(2.0 * M_PI);
+
+// log p_j of a row of logits into log_p; returns the entropy (the arithmetic of a2c_gradients).
+double log_softmax_row(const float* z, int64_t A, std::vector<double>& log_p) {
+  double top = z[0];
+  for (int64_t j = 1; j < A; ++j) top = std::max(top, static_cast<double>(z[j]));
+  double sum = 0;
+  for (int64_t j = 0; j < A; ++j) sum += std::exp(z[j] - top);
+  const double log_sum = top + std::log(sum);
+  double h = 0;
+  for (int64_t j = 0; j < A; ++j) {
+    log_p[j] = z[j] - log_sum;
+    h -= std::exp(log_p[j]) * log_p[j];
+  }
+  return h;
+}
+
+double gaussian_log_prob(const float* a, const float* mu, const float* log_s, const std::vector<double>& inv_s,
+                         int64_t A) {
+  double log_pi = 0;
+  for (int64_t d = 0; d < A; ++d) {
+    const double z = (static_cast<double>(a[d]) - mu[d]) * inv_s[d];
+    log_pi += -0.5 * z * z - log_s[d] - kHalfLog2Pi;
+  }
+  return log_pi;
+}
+
+std::vector<double> inverse_std(const float* log_s, int64_t A) {
+  std::vector<double> inv_s(A);
+  for (int64_t d = 0; d < A; ++d) inv_s[d] = std::exp(-static_cast<double>(log_s[d]));
+  return inv_s;
+}
+
+// The value term of one row: adds its loss to `value` and returns the error whose gradient
+// it takes (d/dV = -error, before the weights; 0 where the clipped error is constant).
+double value_term(double v, double ret, double old_v, double clip, double w, double& value) {
+  const double d = ret - v;
+  if (clip > 0) {
+    const double vc = old_v + std::clamp(v - old_v, -clip, clip), dc = ret - vc;
+    if (dc * dc > d * d) {
+      value += w * 0.5 * dc * dc;
+      return std::abs(v - old_v) < clip ? dc : 0.0;
+    }
+  }
+  value += w * 0.5 * d * d;
+  return d;
+}
+
+}  // namespace
+
+torch::Tensor action_log_probs(const torch::Tensor& logits, const torch::Tensor& actions,
+                               const torch::Tensor& log_std) {
+  const torch::Tensor lg = logits.detach().contiguous(), act = actions.contiguous();
+  const int64_t K = lg.size(0), A = lg.size(1);
+  torch::Tensor out = torch::empty({K}, torch::kDouble);
+  double* o = out.data_ptr<double>();
+  const float* z = lg.data_ptr<float>();
+  if (log_std.defined()) {
+    const torch::Tensor ls = log_std.detach().contiguous();
+    const std::vector<double> inv_s = inverse_std(ls.data_ptr<float>(), A);
+    for (int64_t k = 0; k < K; ++k)
+      o[k] = gaussian_log_prob(act.data_ptr<float>() + k * A, z + k * A, ls.data_ptr<float>(), inv_s, A);
+  } else {
+    std::vector<double> log_p(A);
+    for (int64_t k = 0; k < K; ++k) {
+      log_softmax_row(z + k * A, A, log_p);
+      o[k] = log_p[act.data_ptr<int64_t>()[k]];
+    }
+  }
+  return out;
+}
+
+PPOGradients ppo_gradients(const torch::Tensor& logits, const torch::Tensor& values, const torch::Tensor& actions,
+                           const torch::Tensor& old_log_probs, const torch::Tensor& advantages,
+                           const torch::Tensor& returns, const torch::Tensor& old_values, const PPOSettings& s,
+                           const torch::Tensor& log_std) {
+  if (!logits.is_contiguous() || !values.is_contiguous() || logits.scalar_type() != torch::kFloat ||
+      old_log_probs.scalar_type() != torch::kDouble || advantages.scalar_type() != torch::kDouble)
+    throw std::invalid_argument("ppo_gradients: contiguous float outputs and double log-probs/advantages expected");
+  const int64_t K = logits.size(0), A = logits.size(1);
+  const torch::Tensor act = actions.contiguous(), old_lp = old_log_probs.contiguous(), adv_t = advantages.contiguous();
+  const torch::Tensor ret_t = returns.contiguous(), old_v_t = old_values.contiguous();
+  const float *lg = logits.data_ptr<float>(), *v = values.data_ptr<float>(), *ret = ret_t.data_ptr<float>();
+  const float* old_v = old_v_t.data_ptr<float>();
+  const double *old = old_lp.data_ptr<double>(), *adv = adv_t.data_ptr<double>();
+  PPOGradients g;
+  g.logits = torch::zeros_like(logits);
+  g.values = torch::zeros_like(values);
+  float *gl = g.logits.data_ptr<float>(), *gv = g.values.data_ptr<float>();
+  const double w = 1.0 / static_cast<double>(std::max<int64_t>(K, 1));
+  const bool gaussian = log_std.defined();
+  torch::Tensor ls;
+  std::vector<double> inv_s, d_log_s(A, 0.0), log_p(A);
+  double step_entropy = 0;
+  if (gaussian) {
+    ls = log_std.detach().contiguous();
+    inv_s = inverse_std(ls.data_ptr<float>(), A);
+    for (int64_t d = 0; d < A; ++d) step_entropy += 0.5 + kHalfLog2Pi + ls.data_ptr<float>()[d];
+  }
+  double policy = 0, value = 0, entropy = 0, kl = 0, clipped_rows = 0;
+  for (int64_t k = 0; k < K; ++k) {
+    double h = step_entropy, lp = 0;
+    if (gaussian) {
+      lp = gaussian_log_prob(act.data_ptr<float>() + k * A, lg + k * A, ls.data_ptr<float>(), inv_s, A);
+    } else {
+      h = log_softmax_row(lg + k * A, A, log_p);
+      lp = log_p[act.data_ptr<int64_t>()[k]];
+    }
+    const double log_r = lp - old[k], r = std::exp(log_r), a = adv[k];
+    const bool outside = s.clip > 0 && (r > 1 + s.clip || r < 1 - s.clip);
+    // The clipped term is the minimum (and constant in the weights) where the ratio has moved
+    // past the clip in the advantage's direction.
+    const bool clipped = s.clip > 0 && ((a > 0 && r > 1 + s.clip) || (a < 0 && r < 1 - s.clip));
+    const double surrogate = clipped ? std::clamp(r, 1 - s.clip, 1 + s.clip) * a : r * a;
+    const double coef = clipped ? 0.0 : r;  // d surrogate / d log pi(a), over A
+    policy -= w * surrogate;
+    entropy += w * h;
+    kl += w * ((r - 1) - log_r);
+    clipped_rows += outside ? w : 0.0;
+    if (gaussian) {
+      for (int64_t d = 0; d < A; ++d) {
+        const double z = (static_cast<double>(act.data_ptr<float>()[k * A + d]) - lg[k * A + d]) * inv_s[d];
+        gl[k * A + d] = static_cast<float>(-w * a * coef * z * inv_s[d]);
+        d_log_s[d] += -w * a * coef * (z * z - 1.0);
+      }
+    } else {
+      const int64_t taken = act.data_ptr<int64_t>()[k];
+      for (int64_t j = 0; j < A; ++j) {
+        const double p = std::exp(log_p[j]);
+        gl[k * A + j] =
+            static_cast<float>(w * a * coef * (p - (j == taken ? 1.0 : 0.0)) + s.entropy_coef * w * p * (log_p[j] + h));
+      }
+    }
+    gv[k] = static_cast<float>(-s.value_coef * w * value_term(v[k], ret[k], old_v[k], s.value_clip, w, value));
+  }
+  if (gaussian) {
+    double mass = 0;  // d entropy / d log sigma_d: the weights' sum, added as a2c_gradients does
+    for (int64_t k = 0; k < K; ++k) mass += w;
+    g.log_std = torch::empty_like(ls);
+    for (int64_t d = 0; d < A; ++d)
+      g.log_std.data_ptr<float>()[d] = static_cast<float>(d_log_s[d] - s.entropy_coef * mass);
+  }
+  g.policy = policy;
+  g.value = value;
+  g.entropy = entropy;
+  g.approx_kl = kl;
+  g.clip_fraction = clipped_rows;
+  g.total = policy + s.value_coef * value - s.entropy_coef * entropy;
+  return g;
+}
+
+void lambda_returns(const float* rewards, const float* values, const int* lengths, const uint8_t* truncated, int T,
+                    int N, double gamma, double lambda, bool bootstrap_truncation, float* returns) {
+  for (int i = 0; i < N; ++i) {
+    const int len = lengths[i];
+    const double end =
+        (bootstrap_truncation && truncated[i] && len <= T) ? values[static_cast<size_t>(len) * N + i] : 0.0;
+    double G = end;
+    for (int t = T - 1; t >= 0; --t) {
+      const size_t k = static_cast<size_t>(t) * N + i;
+      if (t >= len) {
+        returns[k] = 0.0F;
+        continue;
+      }
+      const double next_v = t + 1 < len ? static_cast<double>(values[k + N]) : end;
+      G = rewards[k] + gamma * ((1 - lambda) * next_v + lambda * G);
+      returns[k] = static_cast<float>(G);
+    }
+  }
+}
+
+}  // namespace metarl
