@@ -173,6 +173,20 @@ TEST(Training, ResumedPredictiveRunWithReplayBufferEqualsUninterrupted) {
   expect_resumed_run_equals_uninterrupted(RunConfig::from_json(user, "test"), 12, false);
 }
 
+// PPO draws each update's minibatches from a stream of that update alone, so a resumed PPO
+// run needs nothing more than A2C's; the predictive kind replays from the acting states.
+TEST(Training, ResumedPPORunEqualsUninterruptedBitForBit) {
+  json user = json::parse(R"({"task": "tiger_s08", "agent": {"hidden_size": 16},
+                              "train": {"algorithm": "ppo", "updates": 30, "num_envs": 8, "log_interval": 7,
+                                        "checkpoint_interval": 10},
+                              "ppo": {"epochs": 3, "minibatches": 4, "value_clip": 0.2},
+                              "eval": {"episodes": 100, "num_envs": 50}})");
+  expect_resumed_run_equals_uninterrupted(RunConfig::from_json(user, "test"), 13, false);
+  user["agent"]["kind"] = "predictive";
+  user["vae"] = {{"buffer_episodes", 30}, {"batch_episodes", 6}};
+  expect_resumed_run_equals_uninterrupted(RunConfig::from_json(user, "test"), 17, true);
+}
+
 namespace {
 RunConfig small_replay_config() {
   json user = json::parse(R"({"task": "bandit", "agent": {"kind": "predictive", "hidden_size": 16},
