@@ -35,7 +35,7 @@ nlohmann::json bayes_report(const Task& task, int64_t episodes, uint64_t seed) {
     out["solvers"].push_back(s);
     if (!reference) reference = solver;
   }
-  if (const auto baseline = make_baseline_policy(task, reference)) {
+  if (const auto baseline = task.make_baseline_policy()) {
     const EvalStats b = evaluate(*baseline, task, episodes, 1000, seed, "eval", true);
     out["baseline"] = {{"name", baseline->name()},
                        {"mc_discounted_mean", b.discounted_return.mean()},

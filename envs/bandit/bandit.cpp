@@ -61,4 +61,6 @@ void register_bandit_tasks() {
   register_task_variant({"bandit", "bandit(horizon=40)", 25.3});
 }
 
+std::unique_ptr<BeliefFilter> BanditTask::make_filter() const { return std::make_unique<BanditFilter>(); }
+
 }  // namespace metarl

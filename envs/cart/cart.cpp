@@ -218,4 +218,6 @@ void register_cart_tasks() {
   register_task_variant({"cart", "latent_goal_cart()", -4.6});
 }
 
+std::unique_ptr<BeliefFilter> CartTask::make_filter() const { return std::make_unique<CartFilter>(params_); }
+
 }  // namespace metarl

@@ -59,7 +59,7 @@ void RandomPolicy::act(const VecEnv& vec, bool /*greedy*/, ActionBatch& actions)
 }
 
 void BeliefTracker::begin(const VecEnv& vec) {
-  while (static_cast<int>(filters_.size()) < vec.size()) filters_.push_back(solver_->make_filter());
+  while (static_cast<int>(filters_.size()) < vec.size()) filters_.push_back(make_filter_());
   for (int i = 0; i < vec.size(); ++i) {
     filters_[i]->reset();
     filters_[i]->observe_initial(vec.inputs() + static_cast<size_t>(i) * vec.input_dim());
@@ -111,13 +111,9 @@ void FixedActionPolicy::act(const VecEnv& vec, bool /*greedy*/, ActionBatch& act
     if (vec.active()[i]) actions.index[i] = action_;
 }
 
-std::unique_ptr<BatchPolicy> Task::make_baseline_policy(std::shared_ptr<const BayesSolver> solved) const {
+std::unique_ptr<BatchPolicy> Task::make_baseline_policy() const {
   if (!spec().action.discrete) return nullptr;  // no simple baseline for continuous control
-  return std::make_unique<GreedyPosteriorPolicy>(std::move(solved));
-}
-
-std::unique_ptr<BatchPolicy> make_baseline_policy(const Task& task, std::shared_ptr<const BayesSolver> solved) {
-  return task.make_baseline_policy(std::move(solved));
+  return std::make_unique<GreedyPosteriorPolicy>(*this);
 }
 
 }  // namespace metarl

@@ -218,4 +218,6 @@ void register_dynbandit_tasks() {
   register_task_variant({"dynbandit_asym_transition", "dynamic_bandit(stay2=0.5)", 176.8});
 }
 
+std::unique_ptr<BeliefFilter> DynBanditTask::make_filter() const { return std::make_unique<DynBanditFilter>(params_); }
+
 }  // namespace metarl

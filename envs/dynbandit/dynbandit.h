@@ -23,6 +23,7 @@ class DynBanditTask final : public Task {
   const TaskSpec& spec() const override { return spec_; }
   std::unique_ptr<Env> make_env() const override;
   std::vector<std::unique_ptr<BayesSolver>> make_solvers() const override;
+  std::unique_ptr<BeliefFilter> make_filter() const override;
   nlohmann::json to_json() const override;
 
  private:

@@ -159,4 +159,6 @@ void register_oracle_tasks() {
   register_task_variant({"oracle", "oracle_bandit()", 24.5});
 }
 
+std::unique_ptr<BeliefFilter> OracleTask::make_filter() const { return std::make_unique<OracleFilter>(params_); }
+
 }  // namespace metarl

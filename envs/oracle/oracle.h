@@ -26,6 +26,7 @@ class OracleTask final : public Task {
   const TaskSpec& spec() const override { return spec_; }
   std::unique_ptr<Env> make_env() const override;
   std::vector<std::unique_ptr<BayesSolver>> make_solvers() const override;
+  std::unique_ptr<BeliefFilter> make_filter() const override;
   nlohmann::json to_json() const override;
 
  private:

@@ -189,4 +189,6 @@ void register_pomdp_tasks() {
   register_task_family(family);
 }
 
+std::unique_ptr<BeliefFilter> PomdpTask::make_filter() const { return std::make_unique<PomdpFilter>(spec_, signals_); }
+
 }  // namespace metarl

@@ -31,7 +31,7 @@ nlohmann::json TigerTask::to_json() const {
           {"stay_prob", params_.stay_prob}};
 }
 
-std::unique_ptr<BatchPolicy> TigerTask::make_baseline_policy(std::shared_ptr<const BayesSolver> /*solved*/) const {
+std::unique_ptr<BatchPolicy> TigerTask::make_baseline_policy() const {
   return std::make_unique<FixedActionPolicy>(TigerParams::kListen, "always_listen");
 }
 
@@ -103,5 +103,7 @@ void register_tiger_tasks() {
   register_task_variant({"tiger_d08", "tiger(accuracy=0.8,horizon=30,stay_prob=0.9)", -11.5});
   register_task_variant({"tiger_d07", "tiger(accuracy=0.7,horizon=40,stay_prob=0.9)", -21.5});
 }
+
+std::unique_ptr<BeliefFilter> TigerTask::make_filter() const { return std::make_unique<TigerFilter>(params_); }
 
 }  // namespace metarl

@@ -27,7 +27,8 @@ class TigerTask final : public Task {
   std::vector<std::unique_ptr<BayesSolver>> make_solvers() const override;
   nlohmann::json to_json() const override;
   // Always listen (SPEC §1.8): the baseline a Tiger table shows.
-  std::unique_ptr<BatchPolicy> make_baseline_policy(std::shared_ptr<const BayesSolver> solved) const override;
+  std::unique_ptr<BatchPolicy> make_baseline_policy() const override;
+  std::unique_ptr<BeliefFilter> make_filter() const override;
   const TigerParams& params() const { return params_; }
 
  private:

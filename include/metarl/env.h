@@ -92,6 +92,7 @@ class Env {
 
 class BayesSolver;
 class BatchPolicy;
+class BeliefFilter;
 
 class Task {
  public:
@@ -102,11 +103,14 @@ class Task {
   virtual std::vector<std::unique_ptr<BayesSolver>> make_solvers() const = 0;
   // The task's parameters as JSON ({"name": ..., "param": value, ...}).
   virtual nlohmann::json to_json() const = 0;
-  // The simple baseline SPEC §1.8 puts in tables, given the task's solved reference solver
-  // (for its belief filter): by default the greedy posterior-mean policy for discrete
-  // actions and none (nullptr) for box actions; a task with a better-known baseline (Tiger:
-  // always listen) overrides it. Defined in envs/common/evaluate.cpp.
-  virtual std::unique_ptr<BatchPolicy> make_baseline_policy(std::shared_ptr<const BayesSolver> solved) const;
+  // The exact Bayes filter of the task's hidden state given what the agent sees (SPEC §2),
+  // fresh; the solvers plan on the same belief.
+  virtual std::unique_ptr<BeliefFilter> make_filter() const = 0;
+  // The simple baseline SPEC §1.8 puts in tables: by default the greedy posterior-mean policy
+  // (on make_filter()'s belief) for discrete actions and none (nullptr) for box actions; a
+  // task with a better-known baseline (Tiger: always listen) overrides it. The policy may
+  // refer to the task, which must outlive it. Defined in envs/common/evaluate.cpp.
+  virtual std::unique_ptr<BatchPolicy> make_baseline_policy() const;
 };
 
 }  // namespace metarl

@@ -2,6 +2,7 @@
 // Monte Carlo evaluation of any BatchPolicy, and the two reference policies every result is
 // compared with: the Bayes-optimal agent (a solved BayesSolver behind the BatchPolicy
 // interface) and the uniform random policy.
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -40,7 +41,9 @@ class RandomPolicy final : public BatchPolicy {
 // (which hold the last action, observation and reward): what every belief-driven policy needs.
 class BeliefTracker {
  public:
-  explicit BeliefTracker(std::shared_ptr<const BayesSolver> solver) : solver_(std::move(solver)) {}
+  // Filters made by `make_filter` (a task's, or the one a solver plans on).
+  using FilterFactory = std::function<std::unique_ptr<BeliefFilter>()>;
+  explicit BeliefTracker(FilterFactory make_filter) : make_filter_(std::move(make_filter)) {}
   // After vec.reset_all(): fresh filters that have seen o_0.
   void begin(const VecEnv& vec);
   // Folds env i's last transition into its filter (from t = 1 on) and returns the filter.
@@ -50,7 +53,7 @@ class BeliefTracker {
   const BeliefFilter& filter(int i) const { return *filters_[i]; }
 
  private:
-  std::shared_ptr<const BayesSolver> solver_;
+  FilterFactory make_filter_;
   std::vector<std::unique_ptr<BeliefFilter>> filters_;
   std::vector<int> last_actions_;
 };
@@ -59,8 +62,8 @@ class BeliefTracker {
 // immediate reward under the exact belief, no look-ahead.
 class GreedyPosteriorPolicy final : public BatchPolicy {
  public:
-  // Only the solver's belief filter is used.
-  explicit GreedyPosteriorPolicy(std::shared_ptr<const BayesSolver> solver) : beliefs_(std::move(solver)) {}
+  // On the task's belief filter; `task` must outlive the policy.
+  explicit GreedyPosteriorPolicy(const Task& task) : beliefs_([&task] { return task.make_filter(); }) {}
   std::string name() const override { return "greedy_posterior_mean"; }
   void begin(const VecEnv& vec) override { beliefs_.begin(vec); }
   void act(const VecEnv& vec, bool greedy, ActionBatch& actions) override;
@@ -82,14 +85,11 @@ class FixedActionPolicy final : public BatchPolicy {
   std::string name_;
 };
 
-// The simple baseline SPEC §1.8 puts in tables: always-listen for Tiger, the greedy
-// posterior-mean policy for other discrete tasks; none (nullptr) for box actions.
-std::unique_ptr<BatchPolicy> make_baseline_policy(const Task& task, std::shared_ptr<const BayesSolver> solved);
-
 class BayesPolicy final : public BatchPolicy {
  public:
   // `solver` must already be solved.
-  explicit BayesPolicy(std::shared_ptr<const BayesSolver> solver) : solver_(solver), beliefs_(solver) {}
+  explicit BayesPolicy(std::shared_ptr<const BayesSolver> solver)
+      : solver_(solver), beliefs_([solver] { return solver->make_filter(); }) {}
   std::string name() const override { return "bayes:" + solver_->name(); }
   void begin(const VecEnv& vec) override { beliefs_.begin(vec); }
   void act(const VecEnv& vec, bool greedy, ActionBatch& actions) override;

@@ -76,7 +76,7 @@ TEST(Compare, PoliciesOnTheSameBanditStreamShareTheirLuck) {
   std::shared_ptr<BayesSolver> dp = std::move(solvers.front());
   dp->solve();
   BayesPolicy bayes(dp);
-  GreedyPosteriorPolicy greedy(dp);
+  GreedyPosteriorPolicy greedy(*task);
   const EvalStats b = evaluate(bayes, *task, 20000, 500, 11, "eval", true);
   const EvalStats g = evaluate(greedy, *task, 20000, 500, 11, "eval", true);
   const Gap paired = gap_to(b, g);

@@ -257,6 +257,37 @@ TEST_P(Conformance, BeliefLayoutCoversTheBeliefAndValidBeliefsAreFixedPoints) {
   }
 }
 
+// The task's own filter (what baselines and the analysis read) is every solver's: the same
+// belief at every step of random episodes.
+TEST_P(Conformance, TheTasksFilterIsTheOneItsSolversPlanOn) {
+  const auto task = make_task(GetParam());
+  const TaskSpec& spec = task->spec();
+  const auto solvers = task->make_solvers();
+  auto env = task->make_env();
+  Rng rng(8, "conformance", 0), act_rng(8, "conformance_actions", 0);
+  RandomAction random;
+  std::vector<float> obs(std::max(spec.obs_dim, 1));
+  for (const auto& solver : solvers) {
+    SCOPED_TRACE(solver->name());
+    auto ours = task->make_filter(), theirs = solver->make_filter();
+    for (int episode = 0; episode < 3; ++episode) {
+      env->reset(rng, obs.data());
+      for (auto* f : {ours.get(), theirs.get()}) {
+        f->reset();
+        f->observe_initial(obs.data());
+      }
+      for (int t = 0; t < spec.horizon; ++t) {
+        ASSERT_EQ(ours->belief(), theirs->belief()) << "t " << t;
+        const Action a = random.draw(spec.action, act_rng);
+        const StepResult r = env->step(a, rng, obs.data());
+        ours->update(a, obs.data(), r.reward);
+        theirs->update(a, obs.data(), r.reward);
+        if (r.terminated || r.truncated) break;
+      }
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(AllTasks, Conformance, ::testing::ValuesIn(all_tasks()), [](const auto& info) {
   std::string n = info.param;
   // A task read from a file is named by the file, not its whole path.
