@@ -50,4 +50,9 @@ class RL2NetImpl : public RecurrentAgentImpl {
 };
 TORCH_MODULE(RL2Net);
 
+struct RunConfig;
+struct TaskSpec;
+// The RL² network of a run config for a task (the "rl2" kind's; rl2_kind.cpp).
+RecurrentAgent make_rl2_net(const RunConfig& config, const TaskSpec& spec);
+
 }  // namespace metarl

@@ -9,7 +9,6 @@
 #include "rl2/rl2.h"
 
 namespace metarl {
-namespace {
 
 RecurrentAgent make_rl2_net(const RunConfig& config, const TaskSpec& spec) {
   RL2Options o;
@@ -26,6 +25,8 @@ RecurrentAgent make_rl2_net(const RunConfig& config, const TaskSpec& spec) {
   o.init = init_scheme_from_name(config.init);
   return RL2Net(o).ptr();
 }
+
+namespace {
 
 std::unique_ptr<AgentKind> make_rl2_kind(const RunConfig& config, const TaskSpec& spec) {
   return std::make_unique<AgentKind>(config, make_agent(config, spec));

@@ -309,6 +309,10 @@ ReportRuns load_report_runs(const std::vector<fs::path>& sweep_dirs) {
       }
       const json config = load_json_file((dir / "config.json").string());
       r.kind = config.at("agent").at("kind").get<std::string>();
+      // A kind trained by another algorithm than the paper's A2C is its own row.
+      const std::string algorithm =
+          config.contains("train") ? config["train"].value("algorithm", std::string("a2c")) : std::string("a2c");
+      if (algorithm != "a2c") r.kind += " (" + algorithm + ")";
       if (sweep_dirs.size() > 1) r.kind += " [" + label + "]";
       r.seed = config.at("seed").get<uint64_t>();
       r.budget = {{"updates", config.contains("train") ? config["train"].value("updates", json()) : json()},

@@ -181,8 +181,8 @@ TEST(PPO, OneEpochOneMinibatchLambdaOneNoClipIsTheA2CUpdate) {
     user["train"] = {{"updates", 12}, {"num_envs", 6}, {"log_interval", 4}, {"checkpoint_interval", 0}};
     const RunConfig a2c = RunConfig::from_json(user, "test");
     user["train"]["algorithm"] = "ppo";
-    user["ppo"] = {{"epochs", 1}, {"minibatches", 1}, {"gae_lambda", 1.0}, {"clip", 0.0}, {"value_clip", 0.0},
-                   {"normalize_advantages", false}};
+    user["ppo"] = {{"epochs", 1}, {"minibatches", 1},  {"gae_lambda", 1.0},
+                   {"clip", 0.0}, {"value_clip", 0.0}, {"normalize_advantages", false}};
     const RunConfig ppo = RunConfig::from_json(user, "test");
     const fs::path da = fresh_dir("a2c"), dp = fresh_dir("ppo");
     train(a2c, da);

@@ -215,7 +215,7 @@ TEST(Training, OnlyTheResumePointHoldsTheReplayBuffer) {
   const TrainingState resume_point = load_checkpoint(run / "checkpoints" / "resume.pt", *net, {});
   ASSERT_TRUE(resume_point.buffer.has_value());
   EXPECT_EQ(resume_point.update, 20);
-  EXPECT_EQ(resume_point.buffer->size, 50);                              // 20 updates x 4 envs, capped at the capacity
+  EXPECT_EQ(resume_point.buffer->size, 50);  // 20 updates x 4 envs, capped at the capacity
   std::vector<std::string> skipped;
   EXPECT_EQ(resume_candidates(run, &skipped).front(), run / "checkpoints" / "resume.pt");  // the tie with update_20.pt
   // Without it the periodic checkpoints cannot be continued from bit for bit: each is skipped,
@@ -556,6 +556,23 @@ TEST(Configs, EveryShippedConfigResolvesAndNamesItsKind) {
     }
   }
   EXPECT_EQ(checked, static_cast<int>(task_variants().size()) * 8);
+}
+
+// Each variant's PPO configs train the same kind for the same env steps as its A2C config.
+TEST(Configs, EachVariantHasPPOConfigsAtTheA2CConfigsEnvSteps) {
+  const fs::path root = fs::path(METARL_SOURCE_DIR) / "configs";
+  for (const auto& v : task_variants()) {
+    for (const std::string kind : {"rl2", "predictive"}) {
+      const fs::path a2c_path = root / v.id / (kind + ".json"), ppo_path = root / v.id / (kind + "_ppo.json");
+      ASSERT_TRUE(fs::exists(ppo_path)) << ppo_path;
+      const RunConfig a2c = RunConfig::from_json(load_json_file(a2c_path.string()), a2c_path.string());
+      const RunConfig ppo = RunConfig::from_json(load_json_file(ppo_path.string()), ppo_path.string());
+      EXPECT_EQ(ppo.algorithm, "ppo") << ppo_path;
+      EXPECT_EQ(ppo.agent_kind, kind) << ppo_path;
+      EXPECT_EQ(ppo.updates * ppo.num_envs, a2c.updates * a2c.num_envs) << ppo_path;
+      EXPECT_EQ(ppo.task, a2c.task) << ppo_path;
+    }
+  }
 }
 
 // ---- Runs written by the code before the packed update (tests/data/before_packed) ----
