@@ -66,6 +66,13 @@ target_link_libraries(metarl_sweep PUBLIC metarl_agents)
 file(GLOB METARL_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(metarl ${METARL_CLI_SOURCES})
 target_link_libraries(metarl PRIVATE metarl_sms metarl_sweep CLI11::CLI11)
+# `metarl --version`: the project version and the commit it was configured from.
+execute_process(COMMAND git -C ${CMAKE_CURRENT_SOURCE_DIR} rev-parse --short HEAD OUTPUT_VARIABLE METARL_GIT_COMMIT
+                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT METARL_GIT_COMMIT)
+  set(METARL_GIT_COMMIT "unknown")
+endif()
+target_compile_definitions(metarl PRIVATE METARL_VERSION="${PROJECT_VERSION}" METARL_GIT_COMMIT="${METARL_GIT_COMMIT}")
 target_precompile_headers(metarl REUSE_FROM metarl_agents)
 
 if(METARL_BUILD_TESTS)

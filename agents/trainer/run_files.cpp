@@ -1,15 +1,36 @@
 // The names of files in a run directory (declared in trainer/evaluation.h). Kept apart from
 // the evaluation itself so code without LibTorch (the sweeps, the fuzz targets) links them.
+#include <algorithm>
 #include <cctype>
+#include <vector>
 
+#include "metarl/core/error.h"
 #include "trainer/evaluation.h"
 
 namespace metarl {
 namespace fs = std::filesystem;
 
+namespace {
+// update_<N>: a periodic checkpoint, by the update it was written at.
+bool is_update_name(const std::string& s) {
+  return s.size() > 7 && s.rfind("update_", 0) == 0 &&
+         std::all_of(s.begin() + 7, s.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
+}
+}  // namespace
+
 fs::path resolve_checkpoint(const fs::path& run_dir, const std::string& which) {
-  if (which == "untrained" || which == "final") return run_dir / "checkpoints" / (which + ".pt");
-  return which;
+  if (which != "untrained" && which != "final" && !is_update_name(which)) return which;
+  const fs::path path = run_dir / "checkpoints" / (which + ".pt");
+  if (fs::exists(path)) return path;
+  std::vector<std::string> names;
+  if (fs::is_directory(run_dir / "checkpoints"))
+    for (const auto& entry : fs::directory_iterator(run_dir / "checkpoints"))
+      if (entry.path().extension() == ".pt") names.push_back(entry.path().stem().string());
+  std::sort(names.begin(), names.end());
+  std::string have;
+  for (const std::string& n : names) have += (have.empty() ? "" : ", ") + n;
+  throw Error("run " + run_dir.string() + " has no checkpoint '" + which + "' (" +
+              (have.empty() ? std::string("it has none") : "it has: " + have) + ")");
 }
 
 std::string file_safe(const std::string& s) {

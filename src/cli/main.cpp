@@ -142,7 +142,7 @@ class EvalCommand {
   explicit EvalCommand(CLI::App& app) {
     cmd_ = app.add_subcommand("eval", "Evaluate a run's checkpoint (or the bayes/random agent) against the references");
     cmd_->add_option("--run", run_dir, "Run directory to evaluate");
-    cmd_->add_option("--checkpoint", checkpoint, "untrained | final | PATH (default final)");
+    cmd_->add_option("--checkpoint", checkpoint, "untrained | final | update_N | PATH (default final)");
     cmd_->add_option("--task", eval_task, "Task to evaluate on (default: the run's task)");
     cmd_->add_option("--episodes", episodes, "Evaluation episodes (default: the run's eval.episodes, 50000)")
         ->check(kPositiveCount);
@@ -194,7 +194,7 @@ class AnalyseCommand {
         "analyse", "State machine simulation of a run against the Bayes-optimal agent, and state-space pictures");
     cmd_->add_option("--run", analyse_run, "Run directory to analyse")->required();
     cmd_->add_option("--checkpoint", analyse_checkpoints,
-                     "untrained | final | PATH (repeatable; default: untrained and final)");
+                     "untrained | final | update_N | PATH (repeatable; default: untrained and final)");
     cmd_->add_option("--set", analyse_overrides, "Override an analysis setting: analysis.key=value (repeatable)");
     cmd_->add_flag("--json", analyse_json, "Print analysis/sms.json instead of the summary");
   }
@@ -428,6 +428,7 @@ int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S] %v");
 
   CLI::App app{"metarl: meta-reinforcement learning under partial observability"};
+  app.set_version_flag("--version", std::string("metarl ") + METARL_VERSION + " (commit " + METARL_GIT_COMMIT + ")");
   app.require_subcommand(0, 1);
   TrainCommand train(app);         // parsing writes into its members
   EvalCommand eval(app);           // parsing writes into its members

@@ -409,6 +409,24 @@ TEST(Training, InitCheckpointStartsFromAnotherRunsWeights) {
   fs::remove_all(fresh_dir("init_missing"));
 }
 
+TEST(Training, ACheckpointIsNamedByItsUpdate) {
+  const RunConfig cfg = small_config(3);  // 60 updates, a checkpoint every 30
+  const fs::path dir = fresh_dir("named_checkpoints");
+  train(cfg, dir);
+  EXPECT_EQ(resolve_checkpoint(dir, "update_30"), dir / "checkpoints" / "update_30.pt");
+  EXPECT_EQ(resolve_checkpoint(dir, "final"), dir / "checkpoints" / "final.pt");
+  EXPECT_EQ(resolve_checkpoint(dir, "some/file.pt"), fs::path("some/file.pt"));  // a path, as given
+  try {
+    resolve_checkpoint(dir, "update_31");
+    ADD_FAILURE() << "update_31 does not exist";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("has no checkpoint 'update_31' (it has: final, untrained, update_30)"),
+              std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Training, EvalOfFinalCheckpointIsReproducibleAndComplete) {
   const fs::path a = fresh_dir("eval");
   train(small_config(2), a);
