@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates the Bayes-optimal table of docs/results.md: for every variant, each solver's
 # discounted value, Monte Carlo discounted and episode return ± sem, grid/settings and
-# solve time, beside the random policy and the simple baseline (SPEC §1.8).
+# solve time, beside the random policy and the simple baseline (method §1.8).
 # Usage: scripts/bayes_table.sh [EPISODES]   (default 50,000; 10,000 for T > 100)
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The table of scripts/fidelity_ablation.sh: per variant, agent kind and step, the seed mean
-+- sem of the runs' expected returns (SPEC §1.8: the control variate where eval knew the exact
++- sem of the runs' expected returns (method §1.8: the control variate where eval knew the exact
 Bayes return, else the sampled mean), the paired gap to the Bayes-optimal agent, the final
 training entropy and how many runs are solved on their own evaluation stream.
 With --runs CSV it also writes one row per run (the numbers behind each cell).
@@ -64,7 +64,7 @@ def main(out, runs_csv=None):
         ent, _ = mean_sem([r["entropy"] for r in runs])
         wall, _ = mean_sem([r["wall"] for r in runs])
         solved = sum(r["solved"] for r in runs)
-        # SPEC §1.8 decides for a kind on >= 5 seeds; with fewer it is the same test, not a verdict.
+        # method §1.8 decides for a kind on >= 5 seeds; with fewer it is the same test, not a verdict.
         verdict = ("yes" if ret >= runs[0]["threshold"] else "no") + ("" if len(runs) >= 5 else "*")
         print(f"| {variant} | {kind} | {step} | {','.join(str(r['seed']) for r in sorted(runs, key=lambda r: r['seed']))} "
               f"| {pm(ret, ret_sem)} | {pm(gap, gap_sem)} | {ent:.3f} | {solved}/{len(runs)} "

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Time to solve (SPEC §1.8) from training runs: for each run directory, the first logging
+# Time to solve (method §1.8) from training runs: for each run directory, the first logging
 # row at which the mean training return (sampled policy, like the threshold) over the last
 # WINDOW rows (default 5) reaches the variant's solved threshold; its update, env steps and
 # wall time; the first intermediate checkpoint whose evaluation (eval_update_<N>.json, the
-# run's eval.episodes of the sampled policy, as SPEC §1.8 asks) is solved; and the run's final
+# run's eval.episodes of the sampled policy, as method §1.8 asks) is solved; and the run's final
 # evaluation (eval.json). One Markdown row per run. With --eval-checkpoints, checkpoints
 # without an evaluation are evaluated first (`metarl eval --checkpoint`; $METARL or
 # build/metarl; their logs go to RUN/eval_checkpoints.log); without it, only existing

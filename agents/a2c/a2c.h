@@ -1,5 +1,5 @@
 #pragma once
-// A2C (SPEC §3.4): whole-episode n-step returns and the loss
+// A2C (method §3.4): whole-episode n-step returns and the loss
 //   -log pi(a_t) delta_t + 1/2 beta_V delta_t^2 - beta_e H(pi),  delta_t = R_t - V_t,
 // each term averaged over the valid (unmasked) steps, delta constant in the policy term.
 #include <torch/torch.h>
@@ -10,7 +10,7 @@ namespace metarl {
 
 // rewards: [T, N] (row-major, time first), already scaled; values: [T + 1, N], detached;
 // lengths[i]: steps in env i's episode; truncated[i]: it was cut by a time limit that is not
-// part of the task (a horizon that is part of it reports `terminated`, SPEC §3.4).
+// part of the task (a horizon that is part of it reports `terminated`, method §3.4).
 // R_t = r_t + gamma R_{t+1}, with R_len = V_len if (bootstrap && truncated) else 0.
 // Writes returns [T, N]; entries at t >= lengths[i] are 0.
 void episode_returns(const float* rewards, const float* values, const int* lengths, const uint8_t* truncated, int T,

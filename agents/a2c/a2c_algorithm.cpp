@@ -1,4 +1,4 @@
-// A2C as a training algorithm (train.algorithm "a2c", SPEC §3.4): one gradient step per
+// A2C as a training algorithm (train.algorithm "a2c", method §3.4): one gradient step per
 // rollout on whole-episode returns, the loss's gradient written out by a2c_gradients.
 #include "a2c/a2c.h"
 #include "algorithms/algorithm.h"

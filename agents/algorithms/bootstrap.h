@@ -1,5 +1,5 @@
 #pragma once
-// The bootstrap of the returns (SPEC §3.4) for an episode cut by a time limit that is not
+// The bootstrap of the returns (method §3.4) for an episode cut by a time limit that is not
 // part of its task; no built-in task truncates.
 #include <torch/torch.h>
 

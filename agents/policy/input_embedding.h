@@ -1,5 +1,5 @@
 #pragma once
-// Per-stream input embeddings (SPEC §3.1, the authors' code): the network input
+// Per-stream input embeddings (method §3.1, the authors' code): the network input
 // x_t = (o_t, a_{t-1}, r_{t-1}) is split into its streams and each passes through its own
 // Linear + ReLU layer before the RNN; the embeddings are concatenated. Raw concatenation
 // makes a small reward difference (the oracle's 0.1·k) a small input difference; an

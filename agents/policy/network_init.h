@@ -1,5 +1,5 @@
 #pragma once
-// Initial weights (SPEC §3.1). LibTorch's defaults draw every weight from U(±1/sqrt(fan_in));
+// Initial weights (method §3.1). LibTorch's defaults draw every weight from U(±1/sqrt(fan_in));
 // the authors initialize the recurrent layer's weights orthogonally with zero biases and
 // their encoder and policy Linear layers "normc" (each output row a Gaussian vector scaled
 // to norm `gain`, gain 5/3 for tanh) with zero biases. Embeddings and decoders keep the

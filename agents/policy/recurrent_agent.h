@@ -40,7 +40,7 @@ class RecurrentAgentImpl : public torch::nn::Module {
   virtual std::vector<torch::Tensor> policy_parameters() = 0;
   // What the policy outputs (logits, or Gaussian means) from a given state of one of the
   // layers the analysis reads, [..., B] or [..., H]: the agent's readout of a state mapped
-  // onto that layer (SPEC §4.5). `inputs` [..., D] are the steps' network inputs x_t; only a
+  // onto that layer (method §4.5). `inputs` [..., D] are the steps' network inputs x_t; only a
   // policy that reads o_t beside its state (predictive with agent.policy_obs) uses them.
   virtual torch::Tensor policy_from_bottleneck(const torch::Tensor& bottleneck, const torch::Tensor& inputs) = 0;
   virtual torch::Tensor policy_from_recurrent(const torch::Tensor& recurrent, const torch::Tensor& inputs) = 0;

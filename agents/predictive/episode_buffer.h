@@ -1,5 +1,5 @@
 #pragma once
-// A ring buffer of recent whole episodes for the VAE (SPEC §3.3): the network inputs
+// A ring buffer of recent whole episodes for the VAE (method §3.3): the network inputs
 // x_0..x_len of each episode (they hold every action, reward and observation), padded to
 // the horizon, and the episode lengths.
 #include <torch/torch.h>

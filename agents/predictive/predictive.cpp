@@ -102,7 +102,7 @@ void PredictiveNetImpl::heads(AgentOutput& out, const torch::Tensor& inputs) {
 }
 
 void PredictiveNetImpl::policy_heads(AgentOutput& out, const torch::Tensor& inputs) {
-  // The stop-gradient of SPEC §3.3: the encoder learns only from the ELBO.
+  // The stop-gradient of method §3.3: the encoder learns only from the ELBO.
   const torch::Tensor belief = options_.policy_gradient_to_encoder ? out.bottleneck : out.bottleneck.detach();
   const torch::Tensor z = torch::tanh(hidden_->forward(policy_input(belief, inputs)));
   out.logits = actor_->forward(z);

@@ -1,5 +1,5 @@
 #pragma once
-// Meta-RL with predictive modules (SPEC §3.3, the paper's model): a VAE whose RNN encoder
+// Meta-RL with predictive modules (method §3.3, the paper's model): a VAE whose RNN encoder
 // gives a diagonal Gaussian posterior q_t = N(mu_t, exp(logvar_t)) over a latent m_t; the
 // belief b_t = (mu_t, logvar_t) is the bottleneck, the policy MLP sees only b_t, and the
 // decoders predict from (m_t, a_t) the reward r_t and the observation o_{t+1} that a_t

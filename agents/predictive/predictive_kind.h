@@ -1,5 +1,5 @@
 #pragma once
-// The predictive agent kinds (SPEC §3.2): the policy trained by the RL algorithm on the
+// The predictive agent kinds (method §3.2): the policy trained by the RL algorithm on the
 // bottleneck, and the encoder with its decoders trained as a VAE by their own optimizer,
 // one or more steps per update, on the rollout or on episodes replayed from a buffer.
 // `predictive`, `no_kl` (beta_KL = 0) and `joint_rl` (the policy gradient also reaches the

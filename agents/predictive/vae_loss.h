@@ -1,5 +1,5 @@
 #pragma once
-// The VAE objective of SPEC §3.3, per valid step t of an episode:
+// The VAE objective of method §3.3, per valid step t of an episode:
 //   -ELBO_t = -log p(r_t | m_t, a_t) - log p(o_{t+1} | m_t, a_t) + beta_KL KL(q_t || q_{t-1}),
 // with m_t ~ q_t reparameterized, q_{-1} = N(0, I) and the prior q_{t-1} not detached.
 // Everything the loss needs is in the stored network inputs: x_{t+1} = (o_{t+1}, a_t, r_t),

@@ -1,5 +1,5 @@
 #pragma once
-// RL² (SPEC §3.2): RNN (tanh, or GRU) -> bottleneck (tanh) -> hidden (tanh) -> actor and
+// RL² (method §3.2): RNN (tanh, or GRU) -> bottleneck (tanh) -> hidden (tanh) -> actor and
 // critic heads, trained end to end by A2C.
 #include "policy/input_embedding.h"
 #include "policy/network_init.h"

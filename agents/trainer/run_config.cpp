@@ -35,23 +35,23 @@ ConfigField string_field(std::string path, std::string def, std::string help) {
 
 const ConfigSchema& run_config_schema() {
   static const ConfigSchema schema({
-      integer("seed", 1, 0, 9.0e15, "Run seed; every random stream is hashed from it (SPEC conventions)."),
+      integer("seed", 1, 0, 9.0e15, "Run seed; every random stream is hashed from it (method.md, conventions)."),
       integer("threads", 1, 1, 256, "LibTorch intra-op threads (at::set_num_threads), set once at start-up."),
       ConfigField{"task", FieldType::Task, "tiger_s08",
                   "Task to train on: a variant id (`tiger_s08`), a task string (`tiger(accuracy=0.7,horizon=30)`) or "
                   "an object (`{\"name\": \"tiger\", \"accuracy\": 0.7}`)."},
       choice("agent.kind", "rl2", agent_kind_names(),
-             "Agent kind (SPEC §3): RL², meta-RL with predictive modules, and its ablations `no_kl` "
+             "Agent kind (method §3): RL², meta-RL with predictive modules, and its ablations `no_kl` "
              "(beta_KL = 0) and `joint_rl` (the policy gradient also trains the encoder)."),
       choice("agent.rnn", "rnn", {"rnn", "gru"}, "Recurrent cell: tanh RNN (paper) or GRU."),
       integer("agent.hidden_size", 64, 1, 8192, "Recurrent units (paper: 256)."),
       integer("agent.bottleneck", 4, 1, 4096,
-              "Bottleneck layer width (paper: per task, SPEC §3.5). Predictive kinds: 2L, the mean and "
+              "Bottleneck layer width (paper: per task, method §3.5). Predictive kinds: 2L, the mean and "
               "log-variance of an L-dimensional latent, so it must be even."),
       integer("agent.mlp_hidden", 32, 1, 4096, "Hidden layer between bottleneck and heads (paper: 32)."),
       integer("agent.decoder_hidden", 32, 1, 4096, "Predictive kinds: hidden ReLU units of each decoder (paper: 32)."),
       choice("agent.init", "authors", {"torch", "orthogonal", "authors"},
-             "Initial weights (SPEC §3.1): `torch` LibTorch's U(±1/sqrt(fan_in)) everywhere; `orthogonal` "
+             "Initial weights (method §3.1): `torch` LibTorch's U(±1/sqrt(fan_in)) everywhere; `orthogonal` "
              "orthogonal recurrent weights with zero biases; `authors` that, and the encoder and policy Linear "
              "layers normc (rows Gaussian, scaled to norm 5/3) with zero biases, as the authors' code."),
       integer("agent.embed_dim", 8, 0, 4096,
@@ -63,7 +63,7 @@ const ConfigSchema& run_config_schema() {
                   "on it; with it on, SMS's readout of a bottleneck state also gets that step's o_t."},
       integer("train.updates", 3000, 1, 1.0e12, "Updates; each is one full episode in every env."),
       choice("train.algorithm", "a2c", {"a2c", "ppo"},
-             "`a2c` (the paper's, SPEC §3.4: one gradient step per rollout on n-step returns) or `ppo` (clipped "
+             "`a2c` (the paper's, method §3.4: one gradient step per rollout on n-step returns) or `ppo` (clipped "
              "surrogate, GAE(lambda), several epochs over minibatches of whole episodes: the ppo.* keys). Both use "
              "the a2c.* coefficients (entropy, value, clipping, reward scale)."),
       integer("train.num_envs", 16, 1, 1000000, "Parallel environments per update (paper: 16)."),
@@ -89,7 +89,7 @@ const ConfigSchema& run_config_schema() {
           true),
       ConfigField{"a2c.bootstrap_truncation", FieldType::Bool, false,
                   "Bootstrap the return with V(x_T) when the env reports a truncation: an episode cut by a time "
-                  "limit that is not part of the task. Every task's horizon ends its episode (SPEC §3.4: "
+                  "limit that is not part of the task. Every task's horizon ends its episode (method §3.4: "
                   "`terminated`, no bootstrap), so this changes nothing on the built-in tasks."},
       integer("ppo.epochs", 4, 1, 1000, "PPO: passes over each rollout."),
       integer("ppo.minibatches", 4, 1, 1000000,
@@ -119,15 +119,15 @@ const ConfigSchema& run_config_schema() {
               "Predictive kinds: episodes per VAE gradient step drawn from the replay buffer (authors: 25)."),
       integer("vae.steps_per_update", 1, 1, 1000, "Predictive kinds: VAE gradient steps per A2C update."),
       num("vae.max_grad_norm", 0, 0, kInf, "Predictive kinds: gradient-norm clipping of the VAE; 0 disables it."),
-      integer("eval.episodes", 50000, 1, 1.0e12, "Evaluation episodes for `metarl eval` (SPEC §1.8)."),
+      integer("eval.episodes", 50000, 1, 1.0e12, "Evaluation episodes for `metarl eval` (method §1.8)."),
       integer("eval.num_envs", 1000, 1, 1000000, "Environments stepped in lockstep during evaluation."),
       integer("analysis.train_episodes", 300, 2, 1.0e7,
-              "`metarl analyse`: Bayes-optimal reference episodes the mapping functions are fitted on (SPEC §4.1; "
+              "`metarl analyse`: Bayes-optimal reference episodes the mapping functions are fitted on (method §4.1; "
               "authors: 300-1000)."),
       integer("analysis.test_episodes", 200, 1, 1.0e7,
               "`metarl analyse`: reference episodes, on other tasks, the dissimilarities are measured on."),
       ConfigField{"analysis.mapper_hidden", FieldType::String, "64,128,64",
-                  "`metarl analyse`: hidden ReLU layer widths of each mapping MLP, comma-separated (SPEC §4.3)."},
+                  "`metarl analyse`: hidden ReLU layer widths of each mapping MLP, comma-separated (method §4.3)."},
       num("analysis.lr", 1e-3, 0, 1, "`metarl analyse`: Adam learning rate of the mapping MLPs.", true),
       integer("analysis.batch_size", 64, 1, 1000000, "`metarl analyse`: minibatch size of the mapping MLPs."),
       integer("analysis.max_epochs", 500, 1, 1000000, "`metarl analyse`: epoch limit of each mapping MLP."),

@@ -1,5 +1,5 @@
 #pragma once
-// Principal components (Eigen only) for the state-space pictures (SPEC §5.5).
+// Principal components (Eigen only) for the state-space pictures (method §5.5).
 #include <Eigen/Dense>
 
 namespace metarl {

@@ -97,7 +97,7 @@ std::string format_bayes_report(const nlohmann::json& report) {
     ss << buf;
   }
   if (report.contains("solved_threshold"))
-    ss << "solved threshold (episode return, SPEC §1.8): " << report["solved_threshold"].get<double>() << "\n";
+    ss << "solved threshold (episode return, method §1.8): " << report["solved_threshold"].get<double>() << "\n";
   return ss.str();
 }
 

@@ -1,5 +1,5 @@
 #pragma once
-// An agent's evaluation set against the two references of SPEC conventions and §1.8: the
+// An agent's evaluation set against the two references of method.md conventions and §1.8: the
 // reference Bayes-optimal solver and the uniform random policy, on the same task.
 #include <nlohmann/json.hpp>
 #include <optional>

@@ -1,5 +1,5 @@
 #pragma once
-// A meta-RL agent in the state machine simulation (SPEC §4.2): teacher-forced on the Bayes
+// A meta-RL agent in the state machine simulation (method §4.2): teacher-forced on the Bayes
 // agent's inputs, its recurrent and bottleneck states at every reference step, and its
 // readout from either layer (the layers after it, then the greedy action).
 #include <Eigen/Dense>

@@ -1,7 +1,7 @@
 #pragma once
 // `metarl analyse`: state machine simulation of a trained run against the Bayes-optimal agent
-// (SPEC §4) for its checkpoints, both layers and both directions, and the state-space
-// pictures (SPEC §5.5). Writes analysis/sms.json and SVG files into the run directory.
+// (method §4) for its checkpoints, both layers and both directions, and the state-space
+// pictures (method §5.5). Writes analysis/sms.json and SVG files into the run directory.
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-// The two dissimilarities of the state machine simulation (SPEC §4.4-4.5), on test steps.
+// The two dissimilarities of the state machine simulation (method §4.4-4.5), on test steps.
 #include <Eigen/Dense>
 
 #include "sms/reference.h"

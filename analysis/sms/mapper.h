@@ -1,5 +1,5 @@
 #pragma once
-// The mapping functions of the state machine simulation (SPEC §4.3): an MLP (ReLU; hidden
+// The mapping functions of the state machine simulation (method §4.3): an MLP (ReLU; hidden
 // 64-128-64 by default) fitted by Adam on mean squared error, with early stopping on a
 // validation split. Inputs are standardized per dimension and targets centred and scaled by
 // one common factor, so every problem starts at the same scale while the loss still weighs

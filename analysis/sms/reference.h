@@ -1,9 +1,9 @@
 #pragma once
-// Reference data of the state machine simulation (SPEC §4.1): the Bayes-optimal agent plays
+// Reference data of the state machine simulation (method §4.1): the Bayes-optimal agent plays
 // freshly sampled tasks, and per step we keep what it saw, believed and did, the hidden task
 // state, and the env itself (for E[r | s_t, a] of any action). Row t of an episode is the
 // moment before a_t is chosen: its input x_t = (o_t, a_{t-1}, r_{t-1}) has been seen, and its
-// belief is the one a_t is chosen from (the alignment of SPEC §4.2).
+// belief is the one a_t is chosen from (the alignment of method §4.2).
 #include <Eigen/Dense>
 #include <memory>
 #include <string>
@@ -37,7 +37,7 @@ struct ReferenceSet {
   int belief_dim() const { return static_cast<int>(bayes_states.cols()) - 1; }
 };
 
-// The Bayes machine's state for analysis (SPEC §2): the belief, and the steps-to-go as a
+// The Bayes machine's state for analysis (method §2): the belief, and the steps-to-go as a
 // fraction of the horizon (so it is on the scale of the probabilities).
 Eigen::VectorXd bayes_machine_state(const Eigen::VectorXd& belief, int steps_to_go, int horizon);
 

@@ -1,5 +1,5 @@
 #pragma once
-// State machine simulation between two machines (SPEC §4.3-4.5), whatever they are: the
+// State machine simulation between two machines (method §4.3-4.5), whatever they are: the
 // Bayes-optimal agent, a layer of a meta-RL agent, or a synthetic machine in a test.
 #include <functional>
 #include <nlohmann/json.hpp>

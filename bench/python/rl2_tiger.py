@@ -5,7 +5,7 @@ The same loop as `metarl train --config configs/tiger_s08/rl2.json` on tiger_s08
 (accuracy 0.8, horizon 20, stationary tiger), written as a competent PyTorch user would:
 vectorized numpy envs, acting under torch.inference_mode() one step at a time carrying the
 hidden state, and the update replaying the stored episodes through nn.RNN in one call.
-Architecture (SPEC 3.2): tanh RNN -> bottleneck (tanh) -> hidden (tanh) -> actor, critic.
+Architecture (method §3.2): tanh RNN -> bottleneck (tanh) -> hidden (tanh) -> actor, critic.
 A2C with the config's coefficients: discount 0.95, value coef 0.5, entropy 0.01 -> 0 and
 Adam 7e-4 -> 0 annealed linearly, rewards x 0.01 in the loss targets, gradient-norm clip 0.5,
 bootstrap with V(x_T) at truncation. Frozen: it is the baseline the C++ trainer is measured

@@ -37,7 +37,7 @@ StepResult BanditEnv::step(const Action& action, Rng& rng, float* /*obs*/) {
   StepResult r;
   ++t_;
   r.reward = rng.bernoulli(theta_[action.index]) ? 1.0 : 0.0;
-  r.terminated = t_ >= params_.horizon;  // the horizon is part of the task (SPEC §3.4)
+  r.terminated = t_ >= params_.horizon;  // the horizon is part of the task (method §3.4)
   return r;
 }
 

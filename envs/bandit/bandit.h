@@ -1,5 +1,5 @@
 #pragma once
-// Two-armed Bernoulli bandit (SPEC §1.1): theta_a ~ Beta(1, 1) per episode, T pulls, no
+// Two-armed Bernoulli bandit (method §1.1): theta_a ~ Beta(1, 1) per episode, T pulls, no
 // observation. Belief convention, stated once: (n_1, s_1, n_2, s_2) = (pulls of arm 1,
 // rewarded pulls of arm 1, pulls of arm 2, rewarded pulls of arm 2).
 #include <vector>

@@ -1,4 +1,4 @@
-// Belief filter and Bayes-optimal solvers of the Bernoulli bandit (SPEC §1.1, §2).
+// Belief filter and Bayes-optimal solvers of the Bernoulli bandit (method §1.1, §2).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -72,7 +72,7 @@ void BanditDPSolver::solve() {
           ++states_;
         }
   // The undiscounted return of the same policy, by the same backward pass over counts: the
-  // solved criterion (SPEC §1.8) is on undiscounted episode returns.
+  // solved criterion (method §1.8) is on undiscounted episode returns.
   std::vector<double> undiscounted(n * n * n * n, 0.0);
   for (int t = T - 1; t >= 0; --t)
     for (int s1 = 0; s1 <= t; ++s1)

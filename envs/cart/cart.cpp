@@ -54,7 +54,7 @@ StepResult CartEnv::step(const Action& action, Rng& rng, float* obs) {
   x_ = CartParams::next_x(x_, a);
   r.reward = CartParams::mean_reward(x_, a, goal_) + params_.noise * rng.normal();
   obs[0] = static_cast<float>(x_);
-  r.terminated = t_ >= params_.horizon;  // the horizon is part of the task (SPEC §3.4)
+  r.terminated = t_ >= params_.horizon;  // the horizon is part of the task (method §3.4)
   return r;
 }
 

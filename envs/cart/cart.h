@@ -1,5 +1,5 @@
 #pragma once
-// Latent goal cart (SPEC §1.6): goal g in {-1, +1} uniform, x_0 ~ U(-0.1, 0.1), T = 30.
+// Latent goal cart (method §1.6): goal g in {-1, +1} uniform, x_0 ~ U(-0.1, 0.1), T = 30.
 // Action a in R; v = clip(a, -1, 1); x' = clip(x + 0.1 v, -2, 2);
 // r = -(x' - g)^2 - 0.01 a^2 + eps, eps ~ N(0, 0.1^2); observation x'.
 // Filter state convention, stated once: (P(g = +1 | history), x), the belief and the

@@ -51,7 +51,7 @@ StepResult DynBanditEnv::step(const Action& action, Rng& rng, float* /*obs*/) {
   r.reward = rng.bernoulli(params_.p[a][state_[a]]) ? 1.0 : 0.0;
   for (int k = 0; k < 2; ++k)
     if (!rng.bernoulli(params_.stay[k])) state_[k] = 1 - state_[k];
-  r.terminated = t_ >= params_.horizon;  // the horizon is part of the task (SPEC §3.4)
+  r.terminated = t_ >= params_.horizon;  // the horizon is part of the task (method §3.4)
   return r;
 }
 

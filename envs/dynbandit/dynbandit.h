@@ -1,5 +1,5 @@
 #pragma once
-// Dynamic two-armed bandit (SPEC §1.2): arm a has a hidden state s_a in {0, 1}, initial
+// Dynamic two-armed bandit (method §1.2): arm a has a hidden state s_a in {0, 1}, initial
 // states uniform; pulling a gives r ~ Bernoulli(p_a[s_a]); after the reward every arm moves
 // with its symmetric transition matrix ((stay_a, 1 - stay_a), (1 - stay_a, stay_a)).
 // Belief convention, stated once: b_a = P(s_a = 0 | history), state 0 being the first

@@ -51,7 +51,7 @@ StepResult OracleEnv::step(const Action& action, Rng& /*rng*/, float* /*obs*/) {
   StepResult r;
   ++t_;
   r.reward = OracleParams::reward(target_, action.index);
-  r.terminated = t_ >= params_.horizon;  // the horizon is part of the task (SPEC §3.4)
+  r.terminated = t_ >= params_.horizon;  // the horizon is part of the task (method §3.4)
   return r;
 }
 

@@ -1,5 +1,5 @@
 #pragma once
-// Oracle bandit (SPEC §1.5): 11 arms, T = 6. Target k drawn uniformly from `targets`
+// Oracle bandit (method §1.5): 11 arms, T = 6. Target k drawn uniformly from `targets`
 // (subset of 1..10). Arms 1..10 (actions 0..9) pay 5 if the target, else 1; arm 11
 // (action 10), the oracle, pays 0.1 k. No observation. Belief: P(k = j | history), j = 1..10.
 #include <vector>

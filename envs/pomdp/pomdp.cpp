@@ -85,7 +85,7 @@ StepResult PomdpEnv::step(const Action& action, Rng& rng, float* obs) {
   ++t_;
   std::fill(obs, obs + spec_.obs_dim, 0.0F);
   obs[o] = 1.0F;
-  r.terminated = t_ >= spec_.horizon;  // the horizon is part of the task (SPEC §3.4)
+  r.terminated = t_ >= spec_.horizon;  // the horizon is part of the task (method §3.4)
   return r;
 }
 

@@ -1,5 +1,5 @@
 #pragma once
-// Any finite POMDP from a `.POMDP` file as a task (SPEC §1.7): `pomdp(file=PATH,horizon=T)`.
+// Any finite POMDP from a `.POMDP` file as a task (method §1.7): `pomdp(file=PATH,horizon=T)`.
 // The hidden state is drawn from the file's `start` at reset and follows T; each step shows
 // the observation one-hot (all zero at reset) and pays R(a, s, s', o); the episode lasts T
 // steps (the file's problem never ends by itself). The task uses the file's discount.

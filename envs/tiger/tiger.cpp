@@ -65,7 +65,7 @@ StepResult TigerEnv::step(const Action& action, Rng& rng, float* obs) {
     r.reward = opened_left == tiger_left_ ? TigerParams::kTigerReward : TigerParams::kTreasureReward;
     r.terminated = true;
   }
-  // The horizon is part of the task (SPEC §3.4): reaching it ends the episode.
+  // The horizon is part of the task (method §3.4): reaching it ends the episode.
   if (t_ >= params_.horizon) r.terminated = true;
   return r;
 }

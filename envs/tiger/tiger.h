@@ -1,5 +1,5 @@
 #pragma once
-// Tiger, stationary and dynamic (SPEC §1.3, §1.4). Actions: 0 open-left, 1 open-right,
+// Tiger, stationary and dynamic (method §1.3, §1.4). Actions: 0 open-left, 1 open-right,
 // 2 listen. Observation: one-hot (heard-left, heard-right), zeros at reset and after opening.
 // Opening a door ends the episode. With stay_prob < 1 the tiger moves after every listen.
 #include <vector>
@@ -26,7 +26,7 @@ class TigerTask final : public Task {
   std::unique_ptr<Env> make_env() const override;
   std::vector<std::unique_ptr<BayesSolver>> make_solvers() const override;
   nlohmann::json to_json() const override;
-  // Always listen (SPEC §1.8): the baseline a Tiger table shows.
+  // Always listen (method §1.8): the baseline a Tiger table shows.
   std::unique_ptr<BatchPolicy> make_baseline_policy() const override;
   std::unique_ptr<BeliefFilter> make_filter() const override;
   const TigerParams& params() const { return params_; }

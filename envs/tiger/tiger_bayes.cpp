@@ -1,4 +1,4 @@
-// Belief filter and Bayes-optimal solvers for Tiger (SPEC §1.3, §1.4, §2).
+// Belief filter and Bayes-optimal solvers for Tiger (method §1.3, §1.4, §2).
 #include <algorithm>
 #include <cmath>
 

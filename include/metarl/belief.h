@@ -14,7 +14,7 @@
 namespace metarl {
 
 // What each entry of a belief vector is, so a state mapped onto beliefs by the analysis
-// (SPEC §4.5) can be projected back onto valid beliefs.
+// (method §4.5) can be projected back onto valid beliefs.
 struct BeliefSegment {
   enum class Kind {
     Probability,    // independent probabilities: clipped to [0, 1]

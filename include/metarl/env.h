@@ -12,7 +12,7 @@
 
 namespace metarl {
 
-// SPEC conventions: one discount for every task, agent and solver of the paper (tasks loaded
+// method.md conventions: one discount for every task, agent and solver of the paper (tasks loaded
 // from files may declare their own in TaskSpec::discount).
 constexpr double kPaperDiscount = 0.95;
 
@@ -26,7 +26,7 @@ struct ActionSpace {
   int input_width() const { return discrete ? n : static_cast<int>(low.size()); }
 };
 
-// How the predictive agent's decoders model an outcome (SPEC §3.3): a binary value
+// How the predictive agent's decoders model an outcome (method §3.3): a binary value
 // (Bernoulli), one of a finite set of values (categorical) or a real value (Gaussian).
 enum class Likelihood { None, Bernoulli, Categorical, Gaussian };
 const char* likelihood_name(Likelihood likelihood);
@@ -53,7 +53,7 @@ struct TaskSpec {
   // Class of an observation under the categorical likelihood, -1 if it is not one-hot or zero.
   int obs_class(const float* obs) const;
   int obs_classes() const { return obs_dim + 1; }
-  // Network input x_t = concat(o_t, action encoding of a_{t-1}, r_{t-1}) (SPEC §3.1).
+  // Network input x_t = concat(o_t, action encoding of a_{t-1}, r_{t-1}) (method §3.1).
   int input_dim() const { return obs_dim + action.input_width() + 1; }
 };
 
@@ -65,10 +65,10 @@ struct Action {
 struct StepResult {
   double reward = 0.0;
   // The episode ended: by the task (a door was opened) or by reaching the horizon T, which is
-  // part of every task (SPEC §3.4; Gymnasium's meaning). Its return gets no bootstrap.
+  // part of every task (method §3.4; Gymnasium's meaning). Its return gets no bootstrap.
   bool terminated = false;
   // Cut by a time limit that is not part of the task (a bootstrap may then stand in for the
-  // rest). No task of SPEC §1 does this.
+  // rest). No task of method §1 does this.
   bool truncated = false;
 };
 
@@ -99,14 +99,14 @@ class Task {
   virtual ~Task() = default;
   virtual const TaskSpec& spec() const = 0;
   virtual std::unique_ptr<Env> make_env() const = 0;
-  // Bayes-optimal solvers, the reference (finite-horizon, SPEC §2) first. Unsolved.
+  // Bayes-optimal solvers, the reference (finite-horizon, method §2) first. Unsolved.
   virtual std::vector<std::unique_ptr<BayesSolver>> make_solvers() const = 0;
   // The task's parameters as JSON ({"name": ..., "param": value, ...}).
   virtual nlohmann::json to_json() const = 0;
-  // The exact Bayes filter of the task's hidden state given what the agent sees (SPEC §2),
+  // The exact Bayes filter of the task's hidden state given what the agent sees (method §2),
   // fresh; the solvers plan on the same belief.
   virtual std::unique_ptr<BeliefFilter> make_filter() const = 0;
-  // The simple baseline SPEC §1.8 puts in tables: by default the greedy posterior-mean policy
+  // The simple baseline method §1.8 puts in tables: by default the greedy posterior-mean policy
   // (on make_filter()'s belief) for discrete actions and none (nullptr) for box actions; a
   // task with a better-known baseline (Tiger: always listen) overrides it. The policy may
   // refer to the task, which must outlive it. Defined in envs/common/evaluate.cpp.

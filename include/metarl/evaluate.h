@@ -58,7 +58,7 @@ class BeliefTracker {
   std::vector<int> last_actions_;
 };
 
-// The greedy posterior-mean baseline (SPEC §1.8): the action with the highest expected
+// The greedy posterior-mean baseline (method §1.8): the action with the highest expected
 // immediate reward under the exact belief, no look-ahead.
 class GreedyPosteriorPolicy final : public BatchPolicy {
  public:

@@ -38,7 +38,7 @@ struct TaskFamily {
 struct TaskVariant {
   std::string id;                       // "tiger_s08"
   std::string task_string;              // "tiger(accuracy=0.8,horizon=20)"
-  std::optional<double> solved_return;  // SPEC §1.8 threshold on the episode return
+  std::optional<double> solved_return;  // method §1.8 threshold on the episode return
 };
 
 void register_task_family(TaskFamily family);

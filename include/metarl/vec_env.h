@@ -1,7 +1,7 @@
 #pragma once
 // N envs stepped in lockstep, one episode each between `reset_all` calls, into contiguous
 // float32 buffers that tensors can wrap without a copy (EnvPool-style). Row i of `inputs()`
-// is env i's network input x_t = (o_t, one-hot a_{t-1}, r_{t-1}) (SPEC §3.1). Env i draws
+// is env i's network input x_t = (o_t, one-hot a_{t-1}, r_{t-1}) (method §3.1). Env i draws
 // from its own stream, seeded stream_seed(run seed, stream tag, i); nothing allocates per step.
 #include <cstdint>
 #include <memory>

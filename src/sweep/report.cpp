@@ -72,7 +72,7 @@ std::string pm(const Summary& x, int digits, double scale = 1.0) {
   return buf;
 }
 
-// SPEC §1.8 for one agent kind on one variant: solved when >= 5 seeds were evaluated and the
+// method §1.8 for one agent kind on one variant: solved when >= 5 seeds were evaluated and the
 // mean of their expected returns reaches the variant's threshold (one threshold for all runs).
 struct SeedMeanVerdict {
   json solved;     // true / false, or null when it cannot be judged
@@ -180,7 +180,7 @@ std::string fmt_num(double v, int digits) {
 }
 
 // A run's return on its own variant (label empty) or on the further evaluation `label`;
-// NaN where the run lacks it. `control_variate`: the expected return of SPEC §1.8 instead.
+// NaN where the run lacks it. `control_variate`: the expected return of method §1.8 instead.
 double run_return(const RunData& r, const std::string& label, bool control_variate) {
   const json* e = &r.eval;
   if (!label.empty()) {
@@ -201,7 +201,7 @@ std::string fmt_p(double p) {
 
 // Each kind against RL² on each variant and each further evaluation: the difference of the
 // seed means and Welch's two-sided test, which the paper's claims between kinds rest on. The
-// control variate is compared where every run of both cells has it (SPEC §1.8).
+// control variate is compared where every run of both cells has it (method §1.8).
 void write_kind_comparison(const std::vector<RunData>& runs, const std::vector<std::string>& groups,
                            const std::vector<std::string>& kinds,
                            const std::vector<std::pair<std::string, std::string>>& eval_tasks, std::ostream& md,
@@ -368,7 +368,7 @@ void write_returns(const ReportRuns& d, std::ostringstream& md, json& sum) {
       }
       const std::string solved_text = judged ? std::to_string(solved) + "/" + std::to_string(judged) : "–";
       const bool all_cv = cv.s.count() == static_cast<int64_t>(sel.size());
-      // SPEC §1.8: the kind solves the variant when the mean over >= 5 seeds of its runs'
+      // method §1.8: the kind solves the variant when the mean over >= 5 seeds of its runs'
       // expected returns (the control variate where every run has it) reaches the threshold.
       const SeedMeanVerdict verdict = seed_mean_verdict(all_cv ? cv : ret, thresholds, sel.size());
       const json budget = common_budget(sel);
@@ -523,7 +523,7 @@ void write_pooled_sms(const ReportRuns& d, const fs::path& out_dir, SweepReport&
   auto select = [&](const std::string& group, const std::string& kind) { return d.select(group, kind); };
   // ---- pooled view: each kind's dissimilarity over the predictive model's mean bottleneck one ----
   if (std::find(kinds.begin(), kinds.end(), "predictive") != kinds.end()) {
-    md << "\n## Pooled SMS view (SPEC §4.6)\n\nEach final-checkpoint dissimilarity divided by the predictive "
+    md << "\n## Pooled SMS view (method §4.6)\n\nEach final-checkpoint dissimilarity divided by the predictive "
           "model's mean bottleneck dissimilarity of the same measure and variant, pooled over variants and "
           "seeds.\n\n| kind |";
     std::vector<std::string> bars;

@@ -1,7 +1,7 @@
 #pragma once
 // `metarl report --sweep DIR`: a sweep's runs aggregated over seeds into the paper's tables
 // (returns against the Bayes-optimal and random agents; SMS dissimilarities in the layout of
-// SPEC §4.6 with Welch's t-test) and figures (learning curves, the pooled SMS view).
+// method §4.6 with Welch's t-test) and figures (learning curves, the pooled SMS view).
 #include <filesystem>
 #include <string>
 #include <vector>

@@ -152,7 +152,7 @@ TEST(A2CGradients, RejectsNonContiguousOutputs) {
                std::invalid_argument);
 }
 
-// SPEC §3.4: the horizon ends the episode. Envs that run to T report `terminated`, and with the
+// method §3.4: the horizon ends the episode. Envs that run to T report `terminated`, and with the
 // default config the targets are the plain discounted reward sums, whatever the critic says
 // about x_T.
 TEST(A2CHorizon, HorizonEndedEpisodesGetPlainDiscountedSums) {

@@ -1,4 +1,4 @@
-// Initial weights, input embeddings and the policy's optional observation input (SPEC §3.1):
+// Initial weights, input embeddings and the policy's optional observation input (method §3.1):
 // orthogonal recurrent matrices, normc linear rows, embedding layers that exist for both
 // agent kinds and receive gradients (the VAE's for the predictive encoder, A2C's for RL²),
 // and a policy that reads o_t only when asked.

@@ -1,4 +1,4 @@
-// The predictive agent (SPEC §3.3): KL terms, likelihoods and the ELBO against hand
+// The predictive agent (method §3.3): KL terms, likelihoods and the ELBO against hand
 // computations, the alignment of predictions with the latent that chose the action, the
 // stop-gradient, checkpoints of both optimizers, and what the reward decoder learns.
 #include <gtest/gtest.h>

@@ -59,7 +59,7 @@ TEST(Compare, ControlVariateReturnIsTheExactBayesReturnMinusThePairedGap) {
   EXPECT_NEAR(out["return_cv_mean"].get<double>(), 25.0, 1e-12);
   EXPECT_NEAR(out["return_cv_sem"].get<double>(), 0.0, 1e-12);
   EXPECT_NEAR(out["greedy_gap_to_bayes"].get<double>(), 1.0, 1e-12);
-  EXPECT_TRUE(out["solved"].get<bool>());  // the verdict stays SPEC §1.8's: the sampled mean, 24 >= 24
+  EXPECT_TRUE(out["solved"].get<bool>());  // the verdict stays method §1.8's: the sampled mean, 24 >= 24
 
   refs.bayes_expected_return.reset();
   const nlohmann::json plain = compare_with_references(agent, nullptr, refs, 24.0);

@@ -1,4 +1,4 @@
-// State machine simulation against machines whose answers are known (SPEC §4): an invertible
+// State machine simulation against machines whose answers are known (method §4): an invertible
 // affine map of the Bayes belief, independent noise, a verbose copy of the history, and the
 // Bayes agent itself; D_o by hand on a two-step Tiger episode; the reference data's
 // alignment; and the meta-RL agent's teacher forcing and readouts.

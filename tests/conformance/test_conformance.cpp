@@ -66,7 +66,7 @@ Trajectory rollout(const Task& task, uint64_t seed, int episodes) {
       tr.rewards.push_back(r.reward);
       tr.obs.insert(tr.obs.end(), obs.begin(), obs.begin() + spec.obs_dim);
       EXPECT_EQ(env->t(), t + 1);
-      // The horizon ends the episode as the task's own end does (SPEC §3.4): never a truncation.
+      // The horizon ends the episode as the task's own end does (method §3.4): never a truncation.
       EXPECT_FALSE(r.truncated);
       if (t + 1 == spec.horizon) EXPECT_TRUE(r.terminated);
       if (r.terminated || r.truncated) break;
@@ -116,7 +116,7 @@ TEST_P(Conformance, RandomRolloutsStayWithinBounds) {
   }
 }
 
-// The predictive agent's decoders rely on these declarations (SPEC §3.3).
+// The predictive agent's decoders rely on these declarations (method §3.3).
 TEST_P(Conformance, OutcomesFitTheDeclaredLikelihoods) {
   const auto task = make_task(GetParam());
   const TaskSpec& spec = task->spec();
@@ -183,7 +183,7 @@ TEST_P(Conformance, ExpectedRewardsMatchSampledRewards) {
   }
 }
 
-// The analysis projects mapped states onto valid beliefs by the filter's layout (SPEC §4.5):
+// The analysis projects mapped states onto valid beliefs by the filter's layout (method §4.5):
 // the layout must cover the belief exactly, every belief the filter produces must be left
 // alone by the projection, and a perturbed belief must come back valid.
 TEST_P(Conformance, BeliefLayoutCoversTheBeliefAndValidBeliefsAreFixedPoints) {

@@ -93,7 +93,7 @@ TEST(Bandit, ExpectedEpisodeReturnOfThePolicyIsExact) {
     EXPECT_NEAR(*dp.expected_episode_return(), policy_return_by_tree(dp, root, T), 1e-10) << T;
   }
   // T = 40, the `bandit` variant: Monte Carlo of the same policy agrees within 3 sem, and the
-  // exact return sits above the solved threshold (SPEC §1.8 asks for that).
+  // exact return sits above the solved threshold (method §1.8 asks for that).
   auto task = make_task(nlohmann::json("bandit"));
   auto solvers = task->make_solvers();
   std::shared_ptr<BayesSolver> dp = std::move(solvers.front());
@@ -333,7 +333,7 @@ TEST(Cart, ValueConvergesUnderGridRefinement) {
 namespace metarl {
 namespace {
 
-// The analysis's projection onto valid beliefs (SPEC §4.5), by hand.
+// The analysis's projection onto valid beliefs (method §4.5), by hand.
 TEST(ProjectBelief, EachSegmentKindByHand) {
   using K = BeliefSegment::Kind;
   const Eigen::Vector2d ref2(0.5, 0.5);

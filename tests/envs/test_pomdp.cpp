@@ -336,7 +336,7 @@ TEST(PomdpTask, RegisteredWithTheFilesDiscountAndOneHotObservations) {
     EXPECT_EQ(r.reward, -1);
     EXPECT_EQ(obs[0] + obs[1], 1.0F);
     EXPECT_FALSE(r.truncated);
-    EXPECT_EQ(r.terminated, t == 12);  // the horizon ends the episode (SPEC §3.4)
+    EXPECT_EQ(r.terminated, t == 12);  // the horizon ends the episode (method §3.4)
   }
 }
 

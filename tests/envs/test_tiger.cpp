@@ -124,7 +124,7 @@ TEST(BayesSolvers, EverySolverAgreesWithItsMonteCarlo) {
 }
 
 TEST(BayesSolvers, BayesReturnClearsTheSolvedThreshold) {
-  // SPEC §1.8: each threshold sits a little below the Bayes-optimal episode return.
+  // method §1.8: each threshold sits a little below the Bayes-optimal episode return.
   for (const auto& v : task_variants()) {
     const auto task = make_task(v.id);
     auto solvers = task->make_solvers();

@@ -45,7 +45,7 @@ TEST(VecEnv, FinishedEnvsAreNotStepped) {
   EXPECT_EQ(vec.episode_length(0), 1);
   EXPECT_EQ(vec.episode_return(0), ret0);
   EXPECT_EQ(vec.episode_length(1), 20);
-  EXPECT_TRUE(vec.terminated()[1]);  // the horizon ends the episode (SPEC §3.4)
+  EXPECT_TRUE(vec.terminated()[1]);  // the horizon ends the episode (method §3.4)
   EXPECT_FALSE(vec.truncated()[1]);
   EXPECT_EQ(vec.num_active(), 0);
   EXPECT_DOUBLE_EQ(vec.episode_return(1), -20.0);

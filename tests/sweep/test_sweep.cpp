@@ -188,7 +188,7 @@ TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
   EXPECT_NE(rep.markdown.find("| 3.00 ± 1.00 | 2.000 ± 1.000 | 3.500 ± 1.000 |"), std::string::npos) << rep.markdown;
   EXPECT_EQ(returns[0]["solved"], 1);  // rl2: only seed 3 reaches 3
   EXPECT_EQ(returns[1]["solved"], 2);
-  EXPECT_TRUE(returns[0]["solved_seed_mean"].is_null());  // SPEC §1.8 needs >= 5 seeds
+  EXPECT_TRUE(returns[0]["solved_seed_mean"].is_null());  // method §1.8 needs >= 5 seeds
   EXPECT_EQ(returns[0]["threshold"], 3.0);
   EXPECT_NE(rep.markdown.find("– (3 seeds; mean < 3)"), std::string::npos) << rep.markdown;
   EXPECT_NEAR(returns[0]["train_seconds"]["mean"].get<double>(), 3.0, 1e-12);
@@ -238,7 +238,7 @@ TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
 }  // namespace metarl
 
 namespace metarl {
-// SPEC §1.8 over 5 seeds: the seed mean decides, not the count of solved runs, and the
+// method §1.8 over 5 seeds: the seed mean decides, not the count of solved runs, and the
 // control variate replaces the sampled mean where every run has it.
 TEST(SweepReport, SolvedBySeedMeanOverFiveSeeds) {
   const fs::path dir = fresh_dir("report_rule");
@@ -303,7 +303,7 @@ TEST(Sweep, EveryShippedExperimentExpands) {
     if (e.path().extension() != ".json") continue;
     ++files;
     const SweepSpec s = load_sweep_spec(e.path());
-    // Pilots may run 2 seeds; a verdict by SPEC §1.8 needs 5, which the report checks.
+    // Pilots may run 2 seeds; a verdict by method §1.8 needs 5, which the report checks.
     EXPECT_FALSE(s.runs.empty()) << e.path();
   }
   EXPECT_GE(files, 7);

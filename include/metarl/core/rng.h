@@ -1,5 +1,5 @@
 #pragma once
-// Seeding rule (SPEC conventions): every random stream is seeded from
+// Seeding rule (method.md, conventions): every random stream is seeded from
 //   splitmix64-hash(run seed, hash(stream tag), index)
 // so neighbouring run seeds and neighbouring env indices never share a stream.
 // The generator is xoshiro256**; every distribution is written here, so results do not
