@@ -3,10 +3,10 @@
 # infinite-horizon bounds on the textbook model (the value the literature reports), their gap
 # and solve time, and the episode reference pomdp(file=F,horizon=T): its method, value, bounds,
 # Monte Carlo discounted return and solve time.
-# Usage: scripts/pomdp_table.sh [DIR] [HORIZON] [EPISODES]   (defaults ../shared/pomdp, 30, 20000)
+# Usage: scripts/pomdp_table.sh [DIR] [HORIZON] [EPISODES]   (defaults data/pomdp, 30, 20000)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-dir=${1:-../shared/pomdp}
+dir=${1:-data/pomdp}
 horizon=${2:-30}
 episodes=${3:-20000}
 tmp=$(mktemp)

@@ -21,12 +21,11 @@ std::vector<std::string> all_tasks() {
         std::any_of(f.params.begin(), f.params.end(), [](const auto& p) { return p.default_value.is_null(); });
     if (!required && std::find(out.begin(), out.end(), f.name) == out.end()) out.push_back(f.name);
   }
-  // Tasks from .POMDP files: the project's own Tiger, and the classic files when present.
+  // Tasks from .POMDP files: the test Tiger and the classic problems of data/pomdp.
   const std::string source = METARL_SOURCE_DIR;
   out.push_back("pomdp(file=" + source + "/tests/data/pomdp/tiger.POMDP,horizon=25)");
   for (const char* f : {"tiger.95", "1d", "parr95.95", "4x3.95", "cheese.95", "shuttle.95"}) {
-    const std::string path = source + "/../shared/pomdp/" + f + ".POMDP";
-    if (std::ifstream(path).good()) out.push_back("pomdp(file=" + path + ",horizon=30)");
+    out.push_back("pomdp(file=" + source + "/data/pomdp/" + f + ".POMDP,horizon=30)");
   }
   return out;
 }

@@ -1,6 +1,6 @@
 // The .POMDP reader, the pomdp task's filter and its solvers. The project's own Tiger file
-// (tests/data/pomdp/tiger.POMDP) carries the core checks; the classic files in ../shared/pomdp
-// are used when that folder is present.
+// (tests/data/pomdp/tiger.POMDP) carries the core checks; the classic problems of data/pomdp
+// (scripts/classic_pomdps.py) the rest.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -21,10 +21,15 @@ namespace {
 namespace fs = std::filesystem;
 
 const std::string kTigerFile = std::string(METARL_SOURCE_DIR) + "/tests/data/pomdp/tiger.POMDP";
-const fs::path kSharedDir = fs::path(METARL_SOURCE_DIR) / ".." / "shared" / "pomdp";
+// The classic problems, as the repository writes them (data/pomdp, scripts/classic_pomdps.py).
+const fs::path kSharedDir = fs::path(METARL_SOURCE_DIR) / "data" / "pomdp";
 
 std::string shared_file(const std::string& name) { return (kSharedDir / name).string(); }
-bool have_shared() { return fs::exists(kSharedDir / "tiger.95.POMDP"); }
+// Part of the repository: their absence is a broken checkout, not a reason to skip.
+bool have_shared() {
+  if (!fs::exists(kSharedDir / "tiger.95.POMDP")) ADD_FAILURE() << kSharedDir << " is missing its .POMDP files";
+  return true;
+}
 
 std::string expect_parse_error(const std::string& text) {
   try {
@@ -199,8 +204,8 @@ TEST(PomdpFile, FuzzedInputsParseOrFailCleanly) {
 }
 
 TEST(PomdpFile, LoadsEveryClassicFile) {
-  if (!have_shared()) GTEST_SKIP() << kSharedDir << " is absent";
-  // states, actions, observations, discount (from ../shared/pomdp/README.md)
+  ASSERT_TRUE(have_shared());
+  // states, actions, observations, discount (data/pomdp/README.md)
   const std::map<std::string, std::tuple<int, int, int, double>> table = {
       {"tiger.95.POMDP", {2, 3, 2, 0.95}},  {"tiger.aaai.POMDP", {2, 3, 2, 0.75}},
       {"1d.POMDP", {4, 2, 2, 0.75}},        {"parr95.95.POMDP", {7, 3, 6, 0.95}},
@@ -480,7 +485,7 @@ TEST(PomdpSolvers, ExactValueIterationEqualsExpectimaxOnTiger) {
 }
 
 TEST(PomdpSolvers, ExactValueIterationEqualsExpectimaxOnClassicFiles) {
-  if (!have_shared()) GTEST_SKIP() << kSharedDir << " is absent";
+  ASSERT_TRUE(have_shared());
   check_exact_against_expectimax(shared_file("1d.POMDP"), 5);
   check_exact_against_expectimax(shared_file("parr95.95.POMDP"), 4);
 }
@@ -551,7 +556,7 @@ TEST(PomdpSolvers, InfiniteHorizonBoundsOnTheHandWrittenTiger) {
 }
 
 TEST(PomdpSolvers, InfiniteHorizonBoundsBracketThePublishedValues) {
-  if (!have_shared()) GTEST_SKIP() << kSharedDir << " is absent";
+  ASSERT_TRUE(have_shared());
   const std::vector<Reference> refs = {
       // Cassandra's tiger at discount 0.75, V*(uniform) as printed by the R package pomdp (Hahsler &
       // Cassandra), README "Total expected reward: 1.933439" (pomdp-solve, grid method, converged).
