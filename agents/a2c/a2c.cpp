@@ -24,6 +24,20 @@ void episode_returns(const float* rewards, const float* values, const int* lengt
   }
 }
 
+double log_softmax_row(const float* z, int64_t A, double* log_p) {
+  double top = z[0];
+  for (int64_t j = 1; j < A; ++j) top = std::max(top, static_cast<double>(z[j]));
+  double sum = 0;
+  for (int64_t j = 0; j < A; ++j) sum += std::exp(z[j] - top);
+  const double log_sum = top + std::log(sum);
+  double h = 0;
+  for (int64_t j = 0; j < A; ++j) {
+    log_p[j] = z[j] - log_sum;
+    h -= std::exp(log_p[j]) * log_p[j];
+  }
+  return h;
+}
+
 A2CLoss a2c_loss(const torch::Tensor& logits, const torch::Tensor& values, const torch::Tensor& actions,
                  const torch::Tensor& returns, const torch::Tensor& mask, double value_coef, double entropy_coef,
                  const torch::Tensor& log_std) {
@@ -110,17 +124,7 @@ A2CGradients a2c_gradients(const torch::Tensor& logits, const torch::Tensor& val
     for (int64_t k = 0; k < K; ++k) {
       if (m[k] == 0) continue;
       const double w = m[k] / count, delta = static_cast<double>(ret[k]) - v[k];
-      const float* z = lg + k * A;
-      double top = z[0];
-      for (int64_t j = 1; j < A; ++j) top = std::max(top, static_cast<double>(z[j]));
-      double sum = 0;
-      for (int64_t j = 0; j < A; ++j) sum += std::exp(z[j] - top);
-      const double log_sum = top + std::log(sum);
-      double h = 0;
-      for (int64_t j = 0; j < A; ++j) {
-        log_p[j] = z[j] - log_sum;
-        h -= std::exp(log_p[j]) * log_p[j];
-      }
+      const double h = log_softmax_row(lg + k * A, A, log_p.data());
       const int64_t taken = a[k];
       policy -= w * log_p[taken] * delta;
       value += w * 0.5 * delta * delta;

@@ -4,6 +4,8 @@
 // one step per update, taken with the last minibatch's: until then a kind whose policy step
 // leaves the recurrent states unchanged (predictive) replays its episodes from the acting
 // step's states, and every other pass recomputes them from the episodes' start.
+#include <fmt/format.h>
+
 #include <numeric>
 
 #include "algorithms/algorithm.h"
@@ -50,10 +52,11 @@ class PPO : public Algorithm {
       m.declare_mean(c);
   }
   std::string describe() const override {
-    return "ppo: " + std::to_string(config_.ppo_epochs) + " epoch(s) x " + std::to_string(config_.ppo_minibatches) +
-           " minibatch(es) of whole episodes | clip " + std::to_string(config_.ppo_clip) + " | value clip " +
-           std::to_string(config_.ppo_value_clip) + " | GAE lambda " + std::to_string(config_.gae_lambda) +
-           " | advantages " + (config_.normalize_advantages ? "normalized" : "as they are");
+    return fmt::format(
+        "ppo: {} epoch(s) x {} minibatch(es) of whole episodes | clip {} | value clip {} | GAE lambda {} | "
+        "advantages {}",
+        config_.ppo_epochs, config_.ppo_minibatches, config_.ppo_clip, config_.ppo_value_clip, config_.gae_lambda,
+        config_.normalize_advantages ? "normalized" : "as they are");
   }
 
   void update(const Rollout& rollout, AgentKind& kind, const UpdateContext& ctx, IntervalMetrics& m) override {

@@ -3,27 +3,13 @@
 #include <stdexcept>
 #include <vector>
 
+#include "a2c/a2c.h"
 #include "ppo/ppo.h"
 
 namespace metarl {
 namespace {
 
 const double kHalfLog2Pi = 0.5 * std::log(2.0 * M_PI);
-
-// log p_j of a row of logits into log_p; returns the entropy (the arithmetic of a2c_gradients).
-double log_softmax_row(const float* z, int64_t A, std::vector<double>& log_p) {
-  double top = z[0];
-  for (int64_t j = 1; j < A; ++j) top = std::max(top, static_cast<double>(z[j]));
-  double sum = 0;
-  for (int64_t j = 0; j < A; ++j) sum += std::exp(z[j] - top);
-  const double log_sum = top + std::log(sum);
-  double h = 0;
-  for (int64_t j = 0; j < A; ++j) {
-    log_p[j] = z[j] - log_sum;
-    h -= std::exp(log_p[j]) * log_p[j];
-  }
-  return h;
-}
 
 double gaussian_log_prob(const float* a, const float* mu, const float* log_s, const std::vector<double>& inv_s,
                          int64_t A) {
@@ -73,7 +59,7 @@ torch::Tensor action_log_probs(const torch::Tensor& logits, const torch::Tensor&
   } else {
     std::vector<double> log_p(A);
     for (int64_t k = 0; k < K; ++k) {
-      log_softmax_row(z + k * A, A, log_p);
+      log_softmax_row(z + k * A, A, log_p.data());
       o[k] = log_p[act.data_ptr<int64_t>()[k]];
     }
   }
@@ -113,7 +99,7 @@ PPOGradients ppo_gradients(const torch::Tensor& logits, const torch::Tensor& val
     if (gaussian) {
       lp = gaussian_log_prob(act.data_ptr<float>() + k * A, lg + k * A, ls.data_ptr<float>(), inv_s, A);
     } else {
-      h = log_softmax_row(lg + k * A, A, log_p);
+      h = log_softmax_row(lg + k * A, A, log_p.data());
       lp = log_p[act.data_ptr<int64_t>()[k]];
     }
     const double log_r = lp - old[k], r = std::exp(log_r), a = adv[k];
