@@ -133,11 +133,13 @@ TEST(Sweep, BadSpecsNameTheFileAndKey) {
       message(R"J({"name": "x y", "config": ")J" + cfg + R"J(", "axes": {"variant": ["tiger_s08"]}})J");
   EXPECT_NE(m6.find("name"), std::string::npos) << m6;
   // A placeholder in "set" must be an axis (or {sweeps}): it would reach the config as text.
-  const std::string m7 = message(R"J({"name": "x", "config": ")J" + cfg +
-                                 R"J(", "axes": {"variant": ["tiger_s08"]}, "set": {"train.init_checkpoint": "{sweep}/a.pt"}})J");
+  const std::string m7 =
+      message(R"J({"name": "x", "config": ")J" + cfg +
+              R"J(", "axes": {"variant": ["tiger_s08"]}, "set": {"train.init_checkpoint": "{sweep}/a.pt"}})J");
   EXPECT_NE(m7.find("set.train.init_checkpoint: placeholder {sweep} is not an axis"), std::string::npos) << m7;
-  const std::string m8 = message(R"J({"name": "x", "config": ")J" + cfg +
-                                 R"J(", "axes": {"variant": ["tiger_s08"]}, "set": {"train.init_checkpoint": "{variant}.pt"}})J");
+  const std::string m8 =
+      message(R"J({"name": "x", "config": ")J" + cfg +
+              R"J(", "axes": {"variant": ["tiger_s08"]}, "set": {"train.init_checkpoint": "{variant}.pt"}})J");
   EXPECT_EQ(m8.find("placeholder"), std::string::npos) << m8;
   fs::remove_all(dir);
 }
@@ -315,8 +317,8 @@ namespace metarl {
 // its stage and error, in the report, not as "not evaluated yet".
 TEST(SweepReport, FailedRunsAreMarkedFailed) {
   const fs::path dir = fresh_dir("report_failed");
-  const SweepSpec spec = load_sweep_spec(write_spec(dir, R"J({"name": "fail", "config": ")J" + kConfigs +
-                                                             R"J(/tiger_s08/rl2.json", "axes": {"seed": [1, 2, 3]}})J"));
+  const SweepSpec spec = load_sweep_spec(write_spec(
+      dir, R"J({"name": "fail", "config": ")J" + kConfigs + R"J(/tiger_s08/rl2.json", "axes": {"seed": [1, 2, 3]}})J"));
   const fs::path sweep = dir / "out";
   prepare_sweep_dir(spec, sweep);
   for (const SweepRun& run : spec.runs) {
@@ -327,8 +329,8 @@ TEST(SweepReport, FailedRunsAreMarkedFailed) {
       continue;
     }
     write_file_atomic(r / "checkpoints" / "final.pt", "x");
-    json eval = {{"task", "tiger_s08"}, {"return_mean", 1.0}, {"bayes_return", 5.0}, {"random_return", 0.0},
-                 {"normalized_score", 0.2}, {"solved", false}, {"solved_threshold", 3.0}};
+    json eval = {{"task", "tiger_s08"},     {"return_mean", 1.0}, {"bayes_return", 5.0},    {"random_return", 0.0},
+                 {"normalized_score", 0.2}, {"solved", false},    {"solved_threshold", 3.0}};
     write_file_atomic(r / "eval.json", eval.dump());
   }
   EXPECT_EQ(run_status(spec, sweep, spec.runs[1]), RunStatus::Failed);
