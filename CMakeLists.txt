@@ -11,6 +11,14 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(METARL_BUILD_TESTS "Build the test suite" ON)
 option(METARL_BUILD_BENCH "Build the benchmarks" ON)
+option(METARL_BUILD_PYTHON "Build the Python module metarl (pybind11, Debian's /usr/bin/python3)" ON)
+if(METARL_BUILD_PYTHON)
+  # The module links the static libraries into a shared object, so they are -fPIC; so is every
+  # other target, or the precompiled torch header (built -fPIC) would be refused by the
+  # executables' -fPIE. No semantic interposition: calls between the libraries' own functions
+  # stay as direct (and inlinable) as without -fPIC.
+  add_compile_options(-fPIC -fno-semantic-interposition)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
@@ -20,6 +28,13 @@ find_package(Torch REQUIRED)
 find_package(BLAS REQUIRED)  # the acting step multiplies through it (OpenBLAS at run time)
 
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
+
+# `metarl --version` and metarl.__commit__: the commit the build was configured from.
+execute_process(COMMAND git -C ${CMAKE_CURRENT_SOURCE_DIR} rev-parse --short HEAD OUTPUT_VARIABLE METARL_GIT_COMMIT
+                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT METARL_GIT_COMMIT)
+  set(METARL_GIT_COMMIT "unknown")
+endif()
 
 # Layer 0: config, RNG, files, errors (no Eigen, no LibTorch).
 add_library(metarl_core STATIC src/core/config.cpp src/core/files.cpp src/core/resources.cpp src/core/run_lock.cpp
@@ -66,15 +81,18 @@ target_link_libraries(metarl_sweep PUBLIC metarl_agents)
 file(GLOB METARL_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(metarl ${METARL_CLI_SOURCES})
 target_link_libraries(metarl PRIVATE metarl_sms metarl_sweep CLI11::CLI11)
-# `metarl --version`: the project version and the commit it was configured from.
-execute_process(COMMAND git -C ${CMAKE_CURRENT_SOURCE_DIR} rev-parse --short HEAD OUTPUT_VARIABLE METARL_GIT_COMMIT
-                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT METARL_GIT_COMMIT)
-  set(METARL_GIT_COMMIT "unknown")
-endif()
 target_compile_definitions(metarl PRIVATE METARL_VERSION="${PROJECT_VERSION}" METARL_GIT_COMMIT="${METARL_GIT_COMMIT}")
 target_precompile_headers(metarl REUSE_FROM metarl_agents)
 
+if(METARL_BUILD_PYTHON)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)  # Debian's, with python3-numpy (not a pyenv shim)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  add_subdirectory(python)
+endif()
 if(METARL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -13,6 +13,8 @@ PACKAGES=(
   googletest libgtest-dev libbenchmark-dev
   libopenblas0-pthread libblas-dev  # libblas-dev: the link-time libblas.so (OpenBLAS serves it at run time)
   python3-torch python3-numpy  # the Python reference bench/python/rl2_tiger.py (same LibTorch)
+  pybind11-dev python3-dev  # the Python module `metarl` (python/), built against /usr/bin/python3
+  librsvg2-bin  # rsvg-convert: `metarl plot` writes PNG beside each SVG when it is present
   slurm-wlm munge  # `metarl sweep --backend slurm`; the tests start a one-node cluster (scripts/slurm_local.sh)
 )
 

@@ -63,3 +63,14 @@ foreach(target pomdp_reader task_string run_config sweep_spec checkpoint_seal)
   target_link_libraries(fuzz_replay_${target} PRIVATE metarl_sweep)
   add_test(NAME fuzz.replay_${target} COMMAND fuzz_replay_${target} ${PROJECT_SOURCE_DIR}/fuzz/corpus/${target})
 endforeach()
+
+# The Python module under Debian's python3 and numpy: its envs, filters and Bayes agents
+# against the CLI, and a trained policy's outputs against the network's C++ forward.
+if(METARL_BUILD_PYTHON)
+  add_executable(policy_trace python/policy_trace.cpp)
+  target_link_libraries(policy_trace PRIVATE metarl_agents)
+  target_precompile_headers(policy_trace REUSE_FROM metarl_agents)
+  add_test(NAME python.module COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_metarl.py)
+  set_tests_properties(python.module PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;METARL_CLI=$<TARGET_FILE:metarl>;METARL_POLICY_TRACE=$<TARGET_FILE:policy_trace>;METARL_SOURCE_DIR=${PROJECT_SOURCE_DIR};OPENBLAS_NUM_THREADS=1")
+endif()

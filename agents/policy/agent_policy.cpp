@@ -5,6 +5,22 @@
 
 namespace metarl {
 
+int sample_discrete(const float* logits, int n, bool greedy, Rng& rng, std::vector<float>& probs) {
+  // softmax, shifted by the largest logit
+  probs.resize(n);
+  const float top = *std::max_element(logits, logits + n);
+  float sum = 0;
+  for (int a = 0; a < n; ++a) sum += probs[a] = std::exp(logits[a] - top);
+  for (float& p : probs) p /= sum;
+  return greedy ? static_cast<int>(std::max_element(probs.begin(), probs.end()) - probs.begin())
+                : rng.categorical(probs.data(), n);
+}
+
+void sample_gaussian(const float* means, const float* log_std, int dim, bool greedy, Rng& rng, float* action) {
+  for (int d = 0; d < dim; ++d)
+    action[d] = greedy ? means[d] : means[d] + std::exp(log_std[d]) * static_cast<float>(rng.normal());
+}
+
 void AgentPolicy::begin(const VecEnv& vec) {
   // The weights are read afresh each episode batch: they change with every update and load.
   step_ = std::make_unique<ActingStep>(net_->acting_weights());
@@ -32,26 +48,12 @@ void AgentPolicy::act(const VecEnv& vec, bool greedy, ActionBatch& batch) {
   if (net_->continuous()) {
     const int dim = net_->num_actions();
     const torch::Tensor log_std = net_->log_std();
-    const float* log_s = log_std.data_ptr<float>();
-    for (int64_t r = 0; r < m; ++r) {
-      float* a = batch.row(active_[r], dim);
-      for (int d = 0; d < dim; ++d)
-        a[d] = greedy ? out(r, d) : out(r, d) + std::exp(log_s[d]) * static_cast<float>(rng_.normal());
-    }
+    for (int64_t r = 0; r < m; ++r)
+      sample_gaussian(&out(r, 0), log_std.data_ptr<float>(), dim, greedy, rng_, batch.row(active_[r], dim));
     return;
   }
-  const auto a_dim = static_cast<int>(out.cols());
-  probs_.resize(a_dim);
-  for (int64_t r = 0; r < m; ++r) {
-    // softmax, shifted by the largest logit
-    const float top = out.row(r).maxCoeff();
-    float sum = 0;
-    for (int a = 0; a < a_dim; ++a) sum += probs_[a] = std::exp(out(r, a) - top);
-    for (float& p : probs_) p /= sum;
-    int& action = batch.index[active_[r]];
-    action = greedy ? static_cast<int>(std::max_element(probs_.begin(), probs_.end()) - probs_.begin())
-                    : rng_.categorical(probs_.data(), a_dim);
-  }
+  for (int64_t r = 0; r < m; ++r)
+    batch.index[active_[r]] = sample_discrete(&out(r, 0), static_cast<int>(out.cols()), greedy, rng_, probs_);
 }
 
 }  // namespace metarl

@@ -12,6 +12,12 @@
 
 namespace metarl {
 
+// An action from one env's acting-step outputs. Discrete: the argmax (greedy) or a sample of
+// the softmax of `logits` (`probs` is scratch). Gaussian: the mean (greedy) or
+// mean + exp(log_std) * N(0, 1) per dimension, written into `action`.
+int sample_discrete(const float* logits, int n, bool greedy, Rng& rng, std::vector<float>& probs);
+void sample_gaussian(const float* means, const float* log_std, int dim, bool greedy, Rng& rng, float* action);
+
 class AgentPolicy final : public BatchPolicy {
  public:
   AgentPolicy(RecurrentAgent net, std::string name, uint64_t seed, const std::string& stream)

@@ -7,7 +7,7 @@
 #include "metarl/registry.h"
 #include "policy/agent_policy.h"
 #include "report/compare.h"
-#include "trainer/checkpoint.h"
+#include "trainer/run_agent.h"
 #include "trainer/trainer.h"
 
 namespace metarl {
@@ -23,10 +23,8 @@ nlohmann::json run_evaluation(const EvalRequest& req, fs::path* written) {
   std::unique_ptr<RunLock> lock;  // eval writes its result into the run directory
   if (!req.run_dir.empty()) {
     lock = std::make_unique<RunLock>(req.run_dir, "eval");
-    const fs::path config_path = req.run_dir / "config.json";
-    if (!fs::exists(config_path))
-      throw Error("run directory " + req.run_dir.string() + ": no config.json (not a metarl run)");
-    const RunConfig config = RunConfig::from_json(load_saved_config(config_path.string()), config_path.string());
+    const RunConfig config =
+        RunConfig::from_json(load_run_config_json(req.run_dir), (req.run_dir / "config.json").string());
     seed = config.seed;
     episodes = req.episodes.value_or(config.eval_episodes);
     num_envs = config.eval_num_envs;
@@ -36,11 +34,10 @@ nlohmann::json run_evaluation(const EvalRequest& req, fs::path* written) {
         task->spec().action.n != trained_task->spec().action.n)
       throw Error("task " + task->spec().id + " has other input or action sizes than the run's task " +
                   trained_task->spec().id);
-    RecurrentAgent net = make_agent(config, trained_task->spec());
-    const fs::path ckpt = resolve_checkpoint(req.run_dir, req.checkpoint);
-    const TrainingState state = load_checkpoint(ckpt, *net, {});
-    require_checkpoint_of(ckpt, state, config.resolved, *net);
-    net->eval();
+    const RunNetwork loaded = load_run_network(config, req.run_dir, req.checkpoint);
+    const RecurrentAgent& net = loaded.net;
+    const fs::path& ckpt = loaded.checkpoint;
+    const TrainingState& state = loaded.state;
     policy = std::make_unique<AgentPolicy>(net, config.agent_kind, seed, "eval_actions");
     result["agent"] = config.agent_kind;
     result["run"] = req.run_dir.string();

@@ -16,8 +16,8 @@
 #include "plot/svg_scatter.h"
 #include "sms/agent_states.h"
 #include "sms/simulation.h"
-#include "trainer/checkpoint.h"
 #include "trainer/evaluation.h"
+#include "trainer/run_agent.h"
 #include "trainer/trainer.h"
 
 namespace metarl {
@@ -148,11 +148,10 @@ void analyse_checkpoint(const std::string& which, const AnalysisContext& c, json
   const ReferenceSet &train = c.train, &test = c.test;
   const MachineView& bayes = c.bayes;
   const fs::path& out_dir = c.out_dir;
-  const fs::path ckpt = resolve_checkpoint(req.run_dir, which);
-  RecurrentAgent net = make_agent(config, spec);
-  const TrainingState state = load_checkpoint(ckpt, *net, {});
-  require_checkpoint_of(ckpt, state, config.resolved, *net);
-  net->eval();
+  const RunNetwork loaded = load_run_network(config, req.run_dir, which);
+  const RecurrentAgent& net = loaded.net;
+  const fs::path& ckpt = loaded.checkpoint;
+  const TrainingState& state = loaded.state;
   const AgentStates agent_train = teacher_force(*net, train), agent_test = teacher_force(*net, test);
   const std::string key = file_safe(fs::path(which).stem().string());
   json& result = sms["checkpoints"][key];
@@ -233,10 +232,8 @@ void analyse_checkpoint(const std::string& which, const AnalysisContext& c, json
 json run_analysis(const AnalyseRequest& req) {
   const auto t_start = std::chrono::steady_clock::now();
   const fs::path config_path = req.run_dir / "config.json";
-  if (!fs::exists(config_path))
-    throw Error("run directory " + req.run_dir.string() + ": no config.json (not a metarl run)");
+  json user = load_run_config_json(req.run_dir);
   const RunLock lock(req.run_dir, "analyse");  // the analysis is written into the run directory
-  json user = load_saved_config(config_path.string());
   for (const auto& o : req.overrides) {
     if (o.rfind("analysis.", 0) != 0)
       throw Error("analyse: --set " + o + ": only analysis.* keys can be changed for an analysis");

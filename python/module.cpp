@@ -1,0 +1,18 @@
+// `import metarl`: the tasks, their exact belief filters and Bayes-optimal agents, and trained
+// runs' policies, from Python. docs/python.md documents it.
+#include <pybind11/stl.h>
+
+#include "bindings.h"
+#include "metarl/core/error.h"
+
+PYBIND11_MODULE(metarl, m) {
+  namespace py = pybind11;
+  m.doc() = "metarl: POMDP task families, their exact Bayes-optimal agents, and trained meta-RL policies";
+  m.attr("__version__") = METARL_VERSION;
+  m.attr("__commit__") = METARL_GIT_COMMIT;
+  // metarl's own errors (bad task strings, missing runs, ...) arrive as ValueError.
+  py::register_exception<metarl::Error>(m, "Error", PyExc_ValueError);
+  metarl::python::bind_tasks(m);
+  metarl::python::bind_bayes(m);
+  metarl::python::bind_policies(m);
+}

@@ -1,0 +1,212 @@
+// metarl.make / make_vec / tasks: one env with Gymnasium's reset/step shape, and N envs
+// stepped in lockstep into numpy arrays (the VecEnv the trainer uses).
+#include <pybind11/stl.h>
+
+#include <random>
+
+#include "bindings.h"
+#include "metarl/core/error.h"
+#include "metarl/registry.h"
+#include "metarl/vec_env.h"
+
+namespace metarl::python {
+namespace {
+
+nlohmann::json spec_json(const TaskSpec& s) {
+  nlohmann::json action = {{"discrete", s.action.discrete}, {"dim", s.action.dim()}};
+  if (s.action.discrete)
+    action["n"] = s.action.n;
+  else
+    action.update({{"low", s.action.low}, {"high", s.action.high}});
+  return {{"name", s.name},
+          {"id", s.id},
+          {"obs_dim", s.obs_dim},
+          {"obs_low", s.obs_low},
+          {"obs_high", s.obs_high},
+          {"action", action},
+          {"action_names", s.action_names},
+          {"horizon", s.horizon},
+          {"discount", s.discount},
+          {"reward_min", s.reward_min},
+          {"reward_max", s.reward_max},
+          {"input_dim", s.input_dim()}};
+}
+
+// Gymnasium's rule: a seed starts a new stream; None keeps the current one (fresh entropy at
+// the first reset).
+uint64_t entropy_seed() { return (static_cast<uint64_t>(std::random_device{}()) << 32) ^ std::random_device{}(); }
+
+}  // namespace
+
+Action to_action(const TaskSpec& spec, const py::handle& a, std::vector<float>& values) {
+  if (spec.action.discrete) {
+    const int index = py::cast<int>(a);
+    if (index < 0 || index >= spec.action.n)
+      throw Error(spec.id + ": action " + std::to_string(index) + " is not in [0, " + std::to_string(spec.action.n) +
+                  ")");
+    return {index, nullptr};
+  }
+  const auto array = FloatArray::ensure(a);
+  if (!array || array.size() != spec.action.dim())
+    throw Error(spec.id + ": a box action is " + std::to_string(spec.action.dim()) + " numbers");
+  values.assign(array.data(), array.data() + array.size());
+  return {0, values.data()};
+}
+
+namespace {
+
+class PyEnv {
+ public:
+  explicit PyEnv(std::shared_ptr<const Task> task) : task_(std::move(task)), env_(task_->make_env()) {
+    obs_.resize(static_cast<size_t>(spec().obs_dim));
+  }
+  const TaskSpec& spec() const { return task_->spec(); }
+  std::shared_ptr<const Task> task() const { return task_; }
+
+  py::tuple reset(std::optional<uint64_t> seed) {
+    if (seed || !seeded_) rng_ = Rng(seed ? *seed : entropy_seed(), "python_env", 0);
+    seeded_ = true;
+    env_->reset(rng_, obs_.data());
+    done_ = false;
+    return py::make_tuple(obs(), info());
+  }
+
+  py::tuple step(const py::handle& a) {
+    if (!seeded_ || done_) throw Error(spec().id + ": the episode has ended (or not begun): call reset()");
+    const StepResult r = env_->step(to_action(spec(), a, action_values_), rng_, obs_.data());
+    done_ = r.terminated || r.truncated;
+    return py::make_tuple(obs(), r.reward, r.terminated, r.truncated, info());
+  }
+
+ private:
+  py::array_t<float> obs() const { return float_array(obs_.data(), {spec().obs_dim}); }
+  py::dict info() const {
+    const Eigen::VectorXd hidden = env_->hidden_state();
+    py::dict d;
+    d["t"] = env_->t();
+    d["hidden_state"] = double_array(hidden.data(), hidden.size());  // for analysis: the agent never sees it
+    return d;
+  }
+
+  std::shared_ptr<const Task> task_;
+  std::unique_ptr<Env> env_;
+  Rng rng_;
+  bool seeded_ = false, done_ = true;
+  std::vector<float> obs_, action_values_;
+};
+
+class PyVecEnv {
+ public:
+  PyVecEnv(std::shared_ptr<const Task> task, int num_envs, uint64_t seed)
+      : task_(std::move(task)), num_envs_(num_envs) {
+    if (num_envs < 1) throw Error("make_vec: num_envs must be at least 1 (got " + std::to_string(num_envs) + ")");
+    make(seed);
+  }
+  const TaskSpec& spec() const { return task_->spec(); }
+  int size() const { return num_envs_; }
+
+  py::tuple reset(std::optional<uint64_t> seed) {
+    if (seed) make(*seed);
+    vec_->reset_all();
+    return py::make_tuple(obs(), info());
+  }
+
+  py::tuple step(const py::array& actions) {
+    if (vec_->num_active() == 0) throw Error(spec().id + ": every env's episode has ended: call reset()");
+    read_actions(actions);
+    vec_->step(batch_);
+    return py::make_tuple(obs(), float_array(vec_->rewards(), {num_envs_}), flags(vec_->terminated()),
+                          flags(vec_->truncated()), info());
+  }
+
+ private:
+  void make(uint64_t seed) {
+    vec_ = std::make_unique<VecEnv>(*task_, num_envs_, seed, "python_vec");
+    batch_ = vec_->make_actions();
+  }
+  void read_actions(const py::array& actions) {
+    const int dim = spec().action.dim();
+    if (spec().action.discrete) {
+      const auto a = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(actions);
+      if (!a || a.size() != num_envs_)
+        throw Error(spec().id + ": step needs one action per env (" + std::to_string(num_envs_) + ")");
+      for (int i = 0; i < num_envs_; ++i) {
+        if (vec_->active()[i] && (a.data()[i] < 0 || a.data()[i] >= spec().action.n))
+          throw Error(spec().id + ": env " + std::to_string(i) + "'s action " + std::to_string(a.data()[i]) +
+                      " is not in [0, " + std::to_string(spec().action.n) + ")");
+        batch_.index[i] = a.data()[i];
+      }
+      return;
+    }
+    const auto a = FloatArray::ensure(actions);
+    if (!a || a.size() != static_cast<py::ssize_t>(num_envs_) * dim)
+      throw Error(spec().id + ": step needs [num_envs, " + std::to_string(dim) + "] action values");
+    std::copy(a.data(), a.data() + a.size(), batch_.values.begin());
+  }
+  py::array_t<float> obs() const {
+    const int d = spec().obs_dim, D = vec_->input_dim();
+    py::array_t<float> out({num_envs_, d});
+    for (int i = 0; i < num_envs_; ++i)
+      std::copy(vec_->inputs() + static_cast<size_t>(i) * D, vec_->inputs() + static_cast<size_t>(i) * D + d,
+                out.mutable_data(i, 0));
+    return out;
+  }
+  py::array_t<bool> flags(const uint8_t* f) const {
+    py::array_t<bool> out(num_envs_);
+    for (int i = 0; i < num_envs_; ++i) out.mutable_data()[i] = f[i] != 0;
+    return out;
+  }
+  py::dict info() const {
+    py::dict d;
+    d["t"] = vec_->t();
+    d["inputs"] = float_array(vec_->inputs(), {num_envs_, vec_->input_dim()});  // x_t, what a policy reads
+    d["active"] = flags(vec_->active());
+    return d;
+  }
+
+  std::shared_ptr<const Task> task_;
+  int num_envs_;
+  std::unique_ptr<VecEnv> vec_;
+  ActionBatch batch_;
+};
+
+}  // namespace
+
+void bind_tasks(py::module_& m) {
+  py::class_<PyEnv>(m, "Env", "One env of a task: a new hidden task sample at every reset (Gymnasium's shape)")
+      .def("reset", &PyEnv::reset, py::arg("seed") = py::none(),
+           "-> (obs, info). A seed starts a new stream; None continues it (fresh entropy the first time)")
+      .def("step", &PyEnv::step, py::arg("action"),
+           "-> (obs, reward, terminated, truncated, info). The horizon ends the episode (terminated)")
+      .def_property_readonly("spec", [](const PyEnv& e) { return to_python(spec_json(e.spec())); })
+      .def_property_readonly("id", [](const PyEnv& e) { return e.spec().id; })
+      .def("__repr__", [](const PyEnv& e) { return "<metarl.Env " + e.spec().id + ">"; });
+  py::class_<PyVecEnv>(m, "VecEnv", "N envs of a task stepped in lockstep, one episode each between resets")
+      .def("reset", &PyVecEnv::reset, py::arg("seed") = py::none(),
+           "-> (obs [N, obs_dim], info). A seed restarts every env's stream")
+      .def("step", &PyVecEnv::step, py::arg("actions"),
+           "-> (obs, rewards [N], terminated [N], truncated [N], info); envs already ended are not stepped")
+      .def_property_readonly("num_envs", &PyVecEnv::size)
+      .def_property_readonly("spec", [](const PyVecEnv& e) { return to_python(spec_json(e.spec())); })
+      .def("__len__", &PyVecEnv::size);
+  m.def(
+      "make", [](const std::string& task) { return PyEnv(make_task(task)); }, py::arg("task"),
+      "An env of a variant id ('tiger_s08') or task string ('tiger(accuracy=0.7)')");
+  m.def(
+      "make_vec",
+      [](const std::string& task, int num_envs, uint64_t seed) { return PyVecEnv(make_task(task), num_envs, seed); },
+      py::arg("task"), py::arg("num_envs"), py::arg("seed") = 1,
+      "num_envs envs of a task; env i draws from stream_seed(seed, 'python_vec', i)");
+  m.def(
+      "tasks",
+      [] {
+        py::dict out;
+        for (const TaskVariant& v : task_variants()) out[py::str(v.id)] = v.task_string;
+        return out;
+      },
+      "The variant ids and their task strings");
+  m.def(
+      "spec", [](const std::string& task) { return to_python(spec_json(make_task(task)->spec())); }, py::arg("task"));
+}
+
+}  // namespace metarl::python
