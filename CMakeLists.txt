@@ -100,3 +100,14 @@ endif()
 if(METARL_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# `cmake --install build [--prefix P]`: the CLI, the Python module, and the configs and the
+# classic .POMDP files (paths in configs are relative to the working directory: run from
+# P/share/metarl to use them as they are).
+include(GNUInstallDirs)
+install(TARGETS metarl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(METARL_BUILD_PYTHON)
+  install(TARGETS metarl_python LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages)
+endif()
+install(DIRECTORY configs data DESTINATION ${CMAKE_INSTALL_DATADIR}/metarl)
+install(FILES LICENSE README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/metarl)

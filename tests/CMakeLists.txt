@@ -64,6 +64,10 @@ foreach(target pomdp_reader task_string run_config sweep_spec checkpoint_seal)
   add_test(NAME fuzz.replay_${target} COMMAND fuzz_replay_${target} ${PROJECT_SOURCE_DIR}/fuzz/corpus/${target})
 endforeach()
 
+# `cmake --install`: the CLI, the configs and data, the Python module when it is built.
+add_test(NAME install.layout COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_install.sh ${CMAKE_BINARY_DIR}
+                                      "$<$<BOOL:${METARL_BUILD_PYTHON}>:${Python_EXECUTABLE}>")
+
 # The Python module under Debian's python3 and numpy: its envs, filters and Bayes agents
 # against the CLI, and a trained policy's outputs against the network's C++ forward.
 if(METARL_BUILD_PYTHON)
