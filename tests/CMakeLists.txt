@@ -7,7 +7,7 @@ target_link_libraries(test_core PRIVATE metarl_envs GTest::gtest_main)
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)
 
 add_executable(test_envs envs/test_tiger.cpp envs/test_bandits.cpp envs/test_registry.cpp envs/test_vec_env.cpp
-                         envs/test_pomdp.cpp conformance/test_conformance.cpp analysis/test_pictures.cpp
+                         envs/test_pomdp.cpp envs/test_coin.cpp conformance/test_conformance.cpp analysis/test_pictures.cpp
                          analysis/test_compare.cpp)
 target_link_libraries(test_envs PRIVATE metarl_analysis GTest::gtest_main)
 target_compile_definitions(test_envs PRIVATE METARL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -49,6 +49,8 @@ add_test(NAME cli.analyse COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_
                                        ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.pomdp COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_pomdp.sh $<TARGET_FILE:metarl>
                                      ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.solverless COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_solverless.sh
+                                          $<TARGET_FILE:metarl> ${PROJECT_SOURCE_DIR})
 add_test(NAME scripts.time_to_solve COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_time_to_solve.sh
                                                 ${PROJECT_SOURCE_DIR} $<TARGET_FILE:metarl>)
 add_test(NAME cli.version COMMAND $<TARGET_FILE:metarl> --version)

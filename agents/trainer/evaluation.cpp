@@ -49,6 +49,7 @@ nlohmann::json run_evaluation(const EvalRequest& req, fs::path* written) {
     task = make_task(*req.task);
     if (req.reference_agent == "bayes") {
       auto solvers = task->make_solvers();
+      if (solvers.empty()) throw Error("eval --agent bayes: task " + task->spec().id + " has no Bayes-optimal solver");
       std::shared_ptr<BayesSolver> solver = std::move(solvers.front());
       solve_within_limits(*solver, task->spec().id);
       policy = std::make_unique<BayesPolicy>(solver);

@@ -85,6 +85,7 @@ std::string format_bayes_report(const nlohmann::json& report) {
       ss << "\n";
     }
   }
+  if (report["solvers"].empty()) ss << "(no Bayes-optimal solver for this task: only the references below)\n";
   std::snprintf(buf, sizeof buf, "%-22s %10s %12.4f ± %-7.4f %12.4f ± %-7.4f\n", "random", "-",
                 report["random_discounted_mean"].get<double>(), report["random_discounted_sem"].get<double>(),
                 report["random_return_mean"].get<double>(), report["random_return_sem"].get<double>());

@@ -7,7 +7,13 @@ namespace metarl {
 
 References compute_references(const Task& task, int64_t episodes, uint64_t seed, int num_envs) {
   References refs;
+  RandomPolicy random(seed);
+  refs.random = evaluate(random, task, episodes, num_envs, seed, "eval", false);
   auto solvers = task.make_solvers();
+  if (solvers.empty()) {
+    refs.has_bayes = false;
+    return refs;
+  }
   std::shared_ptr<BayesSolver> reference = std::move(solvers.front());
   const auto start = std::chrono::steady_clock::now();
   solve_within_limits(*reference, task.spec().id);
@@ -17,8 +23,6 @@ References compute_references(const Task& task, int64_t episodes, uint64_t seed,
   refs.bayes_expected_return = reference->expected_episode_return();
   BayesPolicy bayes(reference);
   refs.bayes = evaluate(bayes, task, episodes, num_envs, seed, "eval", true);
-  RandomPolicy random(seed);
-  refs.random = evaluate(random, task, episodes, num_envs, seed, "eval", false);
   return refs;
 }
 
@@ -80,6 +84,14 @@ nlohmann::json compare_with_references(const EvalStats& sampled, const EvalStats
     out["greedy_discounted_return_mean"] = greedy->discounted_return.mean();
     out["greedy_gap_to_bayes"] = greedy_gap.mean;
     out["greedy_gap_to_bayes_sem"] = greedy_gap.sem;
+  }
+  if (!refs.has_bayes) {
+    for (const char* key :
+         {"bayes_solver", "bayes_return", "bayes_return_sem", "bayes_value", "bayes_discounted_return_mean",
+          "normalized_score", "normalized_score_sem", "gap_to_bayes", "gap_to_bayes_sem", "gap_to_bayes_ci95",
+          "gap_to_bayes_paired", "greedy_gap_to_bayes", "greedy_gap_to_bayes_sem"})
+      if (out.contains(key)) out[key] = nullptr;
+    out["bayes_skipped"] = "the task has no Bayes-optimal solver";
   }
   if (solved_threshold) {
     out["solved_threshold"] = *solved_threshold;

@@ -10,6 +10,9 @@
 namespace metarl {
 
 struct References {
+  // False for a task without a Bayes-optimal solver: only the random policy was played, and
+  // every Bayes field of the comparison is null (with `bayes_skipped` saying why).
+  bool has_bayes = true;
   std::string solver;                           // name of the reference (finite-horizon) solver
   double bayes_value = 0;                       // its discounted value at the initial belief
   std::optional<double> bayes_expected_return;  // its exact undiscounted return, where known
@@ -19,7 +22,7 @@ struct References {
 };
 
 // Solves the reference solver and plays it and the random policy for `episodes` episodes
-// on the evaluation stream of `seed`.
+// on the evaluation stream of `seed` (the random policy alone when the task has no solver).
 References compute_references(const Task& task, int64_t episodes, uint64_t seed, int num_envs = 1000);
 
 // Normalized score (R - R_random) / (R_bayes - R_random) on episode returns.

@@ -245,6 +245,13 @@ json run_analysis(const AnalyseRequest& req) {
   const TaskSpec& spec = task->spec();
 
   auto solvers = task->make_solvers();
+  if (solvers.empty()) {
+    const std::string why = spec.id +
+                            " has no Bayes-optimal solver; state machine simulation and the state-space pictures "
+                            "compare the agent with one, so the analysis is skipped (nothing written)";
+    spdlog::warn("analyse {}: {}", req.run_dir.string(), why);
+    return {{"skipped", why}};
+  }
   std::shared_ptr<BayesSolver> solver = std::move(solvers.front());
   solve_within_limits(*solver, spec.id);
   const ReferenceSet train = collect_reference(*task, solver, settings.train_episodes, settings.seed, "sms_train");

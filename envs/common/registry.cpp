@@ -7,6 +7,7 @@
 
 #include "bandit/bandit.h"
 #include "cart/cart.h"
+#include "coin/coin.h"
 #include "dynbandit/dynbandit.h"
 #include "metarl/core/config.h"
 #include "metarl/core/error.h"
@@ -38,6 +39,7 @@ void ensure_builtin() {
     register_oracle_tasks();
     register_cart_tasks();
     register_pomdp_tasks();
+    register_coin_tasks();
   });
 }
 

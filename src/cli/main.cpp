@@ -49,15 +49,21 @@ void print_eval(const json& r) {
               r["greedy_return_sem"].get<double>());
   std::printf("  discounted return         %9.3f ± %.3f\n", r["discounted_return_mean"].get<double>(),
               r["discounted_return_sem"].get<double>());
-  std::printf("  Bayes-optimal (%s)  return %.3f ± %.3f, value %.4f\n", r["bayes_solver"].get<std::string>().c_str(),
-              r["bayes_return"].get<double>(), r["bayes_return_sem"].get<double>(), r["bayes_value"].get<double>());
-  std::printf("  random policy             %9.3f ± %.3f\n", r["random_return"].get<double>(),
-              r["random_return_sem"].get<double>());
-  std::printf("  normalized score          %9.4f ± %.4f\n", r["normalized_score"].get<double>(),
-              r["normalized_score_sem"].get<double>());
-  std::printf("  gap to Bayes              %9.3f  (95%% CI %.3f .. %.3f, %s)\n", r["gap_to_bayes"].get<double>(),
-              r["gap_to_bayes_ci95"][0].get<double>(), r["gap_to_bayes_ci95"][1].get<double>(),
-              r["gap_to_bayes_paired"].get<bool>() ? "paired by episode" : "unpaired");
+  if (r["bayes_return"].is_null()) {
+    std::printf("  Bayes-optimal             skipped: %s\n", r["bayes_skipped"].get<std::string>().c_str());
+    std::printf("  random policy             %9.3f ± %.3f\n", r["random_return"].get<double>(),
+                r["random_return_sem"].get<double>());
+  } else {
+    std::printf("  Bayes-optimal (%s)  return %.3f ± %.3f, value %.4f\n", r["bayes_solver"].get<std::string>().c_str(),
+                r["bayes_return"].get<double>(), r["bayes_return_sem"].get<double>(), r["bayes_value"].get<double>());
+    std::printf("  random policy             %9.3f ± %.3f\n", r["random_return"].get<double>(),
+                r["random_return_sem"].get<double>());
+    std::printf("  normalized score          %9.4f ± %.4f\n", r["normalized_score"].get<double>(),
+                r["normalized_score_sem"].get<double>());
+    std::printf("  gap to Bayes              %9.3f  (95%% CI %.3f .. %.3f, %s)\n", r["gap_to_bayes"].get<double>(),
+                r["gap_to_bayes_ci95"][0].get<double>(), r["gap_to_bayes_ci95"][1].get<double>(),
+                r["gap_to_bayes_paired"].get<bool>() ? "paired by episode" : "unpaired");
+  }
   if (r.contains("return_cv_mean"))
     std::printf("  return, control variate   %9.3f ± %.3f  (exact Bayes return %.3f minus the paired gap)\n",
                 r["return_cv_mean"].get<double>(), r["return_cv_sem"].get<double>(),
@@ -211,9 +217,14 @@ class AnalyseCommand {
     const json r = metarl::run_analysis(req);
     if (analyse_json)
       std::cout << r.dump(2) << "\n";
+    else if (r.contains("skipped"))
+      std::cout << "analysis skipped: " << r["skipped"].get<std::string>() << "\n";
     else
       std::cout << metarl::format_sms_summary(r);
+    if (r.contains("skipped")) return 0;
     spdlog::info("wrote {}", (fs::path(analyse_run) / "analysis" / "sms.json").string());
+    for (const auto& [name, file] : r["pictures"].items())
+      spdlog::info("wrote {} ({})", (fs::path(analyse_run) / file.get<std::string>()).string(), name);
     return 0;
   }
 

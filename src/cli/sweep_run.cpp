@@ -58,8 +58,9 @@ int run_stages(const SweepSpec& spec, const fs::path& sweep_dir, int index, cons
     if (spec.eval_episodes > 0) req.episodes = spec.eval_episodes;
     fs::path written;
     const json r = run_evaluation(req, &written);
-    spdlog::info("evaluated {} on {}: return {:.3f}, normalized {:.4f}; wrote {}", run.name,
-                 r["task"].get<std::string>(), r["return_mean"].get<double>(), r["normalized_score"].get<double>(),
+    const json& norm = r["normalized_score"];  // null without a Bayes reference
+    spdlog::info("evaluated {} on {}: return {:.3f}, normalized {}; wrote {}", run.name, r["task"].get<std::string>(),
+                 r["return_mean"].get<double>(), norm.is_number() ? fmt::format("{:.4f}", norm.get<double>()) : "-",
                  written.string());
   }
   if (spec.analyse && !fs::exists(dir / "analysis" / "sms.json")) {
@@ -67,8 +68,11 @@ int run_stages(const SweepSpec& spec, const fs::path& sweep_dir, int index, cons
     *stage = "analyse";
     AnalyseRequest req;
     req.run_dir = dir;
-    run_analysis(req);
-    spdlog::info("analysed {}: wrote {}", run.name, (dir / "analysis" / "sms.json").string());
+    const json r = run_analysis(req);
+    if (r.contains("skipped"))
+      spdlog::info("analysis of {} skipped: {}", run.name, r["skipped"].get<std::string>());
+    else
+      spdlog::info("analysed {}: wrote {}", run.name, (dir / "analysis" / "sms.json").string());
   }
   return 0;
 }

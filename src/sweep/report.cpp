@@ -59,6 +59,10 @@ struct Summary {
   void add(double v) {
     if (std::isfinite(v)) s.add(v), values.push_back(v);
   }
+  // A field of eval.json; null (no Bayes reference on a task without a solver) adds nothing.
+  void add(const json& v) {
+    if (v.is_number()) add(v.get<double>());
+  }
 };
 
 std::string pm(const Summary& x, int digits, double scale = 1.0) {
@@ -356,12 +360,13 @@ void write_returns(const ReportRuns& d, std::ostringstream& md, json& sum) {
         if (r->eval.contains("solved_threshold") && r->eval["solved_threshold"].is_number())
           thresholds.push_back(r->eval["solved_threshold"].get<double>());
         ret.add(r->eval.at("return_mean").get<double>());
-        gap.add(r->eval.at("bayes_return").get<double>() - r->eval.at("return_mean").get<double>());
+        if (r->eval.at("bayes_return").is_number())
+          gap.add(r->eval["bayes_return"].get<double>() - r->eval.at("return_mean").get<double>());
         // Only where eval knew the exact Bayes return (the bandit): see compare_with_references.
         if (r->eval.contains("return_cv_mean")) cv.add(r->eval["return_cv_mean"].get<double>());
-        bayes.add(r->eval.at("bayes_return").get<double>());
-        random.add(r->eval.at("random_return").get<double>());
-        norm.add(r->eval.at("normalized_score").get<double>());
+        bayes.add(r->eval.at("bayes_return"));
+        random.add(r->eval.at("random_return"));
+        norm.add(r->eval.at("normalized_score"));
         secs.add(r->train_seconds);
         if (r->eval.contains("solved") && r->eval["solved"].is_boolean())
           ++judged, solved += r->eval["solved"].get<bool>();
@@ -412,8 +417,8 @@ void write_other_tasks(const ReportRuns& d, std::ostringstream& md, json& sum) {
             const auto it = r->extra_evals.find(label);
             if (it == r->extra_evals.end()) continue;
             ret.add(it->second.at("return_mean").get<double>());
-            bayes.add(it->second.at("bayes_return").get<double>());
-            norm.add(it->second.at("normalized_score").get<double>());
+            bayes.add(it->second.at("bayes_return"));
+            norm.add(it->second.at("normalized_score"));
           }
           if (ret.s.count() == 0) continue;
           md << "| " << g << " | " << k << " | `" << task << "` | " << ret.s.count() << " | " << pm(ret, 2) << " | "
@@ -606,11 +611,11 @@ void write_curves(const ReportRuns& d, const fs::path& out_dir, SweepReport& rep
         s.lo.push_back(y.mean() - y.stddev());
         s.hi.push_back(y.mean() + y.stddev());
       }
-      for (const RunData* r : sel)
-        bayes.add(r->eval.at("bayes_return").get<double>()), random.add(r->eval.at("random_return").get<double>());
+      for (const RunData* r : sel) bayes.add(r->eval.at("bayes_return")), random.add(r->eval.at("random_return"));
       chart.series.push_back(std::move(s));
     }
-    chart.references = {{"Bayes-optimal", bayes.s.mean()}, {"random", random.s.mean()}};
+    if (bayes.s.count() > 0) chart.references.push_back({"Bayes-optimal", bayes.s.mean()});
+    chart.references.push_back({"random", random.s.mean()});
     std::string file = "curves_";
     for (char c : g) file += std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' ? c : '_';
     const fs::path f = out_dir / (file + ".svg");

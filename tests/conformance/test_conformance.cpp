@@ -98,7 +98,9 @@ TEST_P(Conformance, SpecIsConsistent) {
     EXPECT_EQ(static_cast<int>(spec.action_names.size()), spec.action.dim());
   }
   EXPECT_EQ(make_task(spec.id)->spec().id, spec.id);  // the canonical id builds the same task
-  EXPECT_FALSE(task->make_solvers().empty());
+  // A solver is optional (docs/adding-a-task.md), but every task of the paper's tables has one.
+  const TaskVariant* variant = find_variant(*task);
+  if (variant && variant->solved_return) EXPECT_FALSE(task->make_solvers().empty());
 }
 
 TEST_P(Conformance, RandomRolloutsStayWithinBounds) {
@@ -188,9 +190,7 @@ TEST_P(Conformance, ExpectedRewardsMatchSampledRewards) {
 TEST_P(Conformance, BeliefLayoutCoversTheBeliefAndValidBeliefsAreFixedPoints) {
   const auto task = make_task(GetParam());
   const TaskSpec& spec = task->spec();
-  const auto solvers = task->make_solvers();
-  ASSERT_FALSE(solvers.empty());
-  auto filter = solvers.front()->make_filter();
+  auto filter = task->make_filter();  // every solver's too (TheTasksFilterIsTheOneItsSolversPlanOn)
   auto env = task->make_env();
   Rng rng(5, "conformance", 0), act_rng(5, "conformance_actions", 0), noise(5, "conformance_noise", 0);
   RandomAction random;
