@@ -45,11 +45,48 @@ void frame(std::ostringstream& s, const std::string& title, const std::string& x
     << ") rotate(-90)\" text-anchor=\"middle\">" << escape(y_label) << "</text>\n";
 }
 
+// Long names (run directories) keep their two ends, so the legend stays inside the image.
+std::string legend_name(const std::string& name) {
+  constexpr size_t kMax = 22;
+  if (name.size() <= kMax) return name;
+  return name.substr(0, 10) + "…" + name.substr(name.size() - 10);
+}
+
 void legend_entry(std::ostringstream& s, size_t row, const std::string& colour, const std::string& name, bool dashed) {
   const double y = kTop + 12 + 18 * static_cast<double>(row), x = kWidth - kRight + 12;
   s << "<line x1=\"" << fmt(x) << "\" y1=\"" << fmt(y) << "\" x2=\"" << fmt(x + 22) << "\" y2=\"" << fmt(y)
     << "\" stroke=\"" << colour << "\" stroke-width=\"2.5\"" << (dashed ? " stroke-dasharray=\"5,3\"" : "")
-    << "/>\n<text x=\"" << fmt(x + 28) << "\" y=\"" << fmt(y + 4) << "\">" << escape(name) << "</text>\n";
+    << "/>\n<text x=\"" << fmt(x + 28) << "\" y=\"" << fmt(y + 4) << "\">" << escape(legend_name(name)) << "</text>\n";
+}
+template <class Scale>
+void y_ticks(std::ostringstream& s, const svg::Ticks& ty, const Scale& sy) {
+  for (double fy : ty.values)
+    s << "<text x=\"" << fmt(kLeft - 6) << "\" y=\"" << fmt(sy(fy) + 4) << "\" text-anchor=\"end\">"
+      << tick(fy, ty.step) << "</text>\n";
+}
+
+// Group g's label under its bars. A label may have a second line ("D_o M→B\nbottleneck"):
+// consecutive groups sharing it show it once, centred under all of them, so long words do
+// not run into each other.
+void group_label(std::ostringstream& s, const std::vector<std::string>& groups, size_t g, double gx, double group_w,
+                 double y) {
+  auto split = [](const std::string& label) {
+    const size_t nl = label.find('\n');
+    return nl == std::string::npos ? std::make_pair(label, std::string())
+                                   : std::make_pair(label.substr(0, nl), label.substr(nl + 1));
+  };
+  const auto [first, second] = split(groups[g]);
+  s << "<text x=\"" << fmt(gx + group_w / 2) << "\" y=\"" << fmt(y) << "\" text-anchor=\"middle\" font-size=\"11\">"
+    << escape(first) << "</text>\n";
+  if (second.empty() || (g > 0 && split(groups[g - 1]).second == second)) return;
+  size_t run = 1;
+  while (g + run < groups.size() && split(groups[g + run]).second == second) ++run;
+  const double centre = gx + group_w * static_cast<double>(run) / 2;
+  s << "<text x=\"" << fmt(centre) << "\" y=\"" << fmt(y + 18) << "\" text-anchor=\"middle\" font-size=\"11\">"
+    << escape(second) << "</text>\n";
+  if (run > 1)  // a bracket over the run's width
+    s << "<line x1=\"" << fmt(gx + 4) << "\" y1=\"" << fmt(y + 5) << "\" x2=\"" << fmt(gx + group_w * run - 4)
+      << "\" y2=\"" << fmt(y + 5) << "\" stroke=\"#999\"/>\n";
 }
 }  // namespace
 
@@ -73,17 +110,17 @@ std::string render_svg(const LineChart& c) {
   for (const auto& r : c.references) yr.add(r.y);
   xr.finish(false);
   yr.finish(true);
+  const svg::Ticks tx = svg::nice_ticks(xr.lo, xr.hi), ty = svg::nice_ticks(yr.lo, yr.hi);
+  xr.lo = tx.values.front(), xr.hi = tx.values.back(), yr.lo = ty.values.front(), yr.hi = ty.values.back();
   const double pw = kWidth - kLeft - kRight, ph = kHeight - kTop - kBottom;
   auto sx = [&](double x) { return kLeft + (x - xr.lo) / (xr.hi - xr.lo) * pw; };
   auto sy = [&](double y) { return kTop + ph - (y - yr.lo) / (yr.hi - yr.lo) * ph; };
   std::ostringstream s;
   frame(s, c.title, c.x_label, c.y_label);
-  for (int i = 0; i <= 4; ++i) {
-    const double fx = xr.lo + (xr.hi - xr.lo) * i / 4, fy = yr.lo + (yr.hi - yr.lo) * i / 4;
-    s << "<text x=\"" << fmt(sx(fx)) << "\" y=\"" << fmt(kTop + ph + 16) << "\" text-anchor=\"middle\">" << tick(fx)
-      << "</text>\n<text x=\"" << fmt(kLeft - 6) << "\" y=\"" << fmt(sy(fy) + 4) << "\" text-anchor=\"end\">"
-      << tick(fy) << "</text>\n";
-  }
+  for (double fx : tx.values)
+    s << "<text x=\"" << fmt(sx(fx)) << "\" y=\"" << fmt(kTop + ph + 16) << "\" text-anchor=\"middle\">"
+      << tick(fx, tx.step) << "</text>\n";
+  y_ticks(s, ty, sy);
   size_t row = 0;
   for (size_t k = 0; k < c.series.size(); ++k) {
     const LineSeries& ser = c.series[k];
@@ -121,41 +158,35 @@ std::string render_svg(const BarChart& c) {
     for (size_t g = 0; g < G; ++g) {
       const double e = std::isfinite(c.error[k][g]) ? c.error[k][g] : 0.0;
       yr.add(c.value[k][g] + e);
-      yr.add(c.value[k][g] - e);
+      yr.add(c.nonnegative ? std::max(0.0, c.value[k][g] - e) : c.value[k][g] - e);
     }
   }
   yr.finish(true);
+  if (c.nonnegative) yr.lo = std::max(yr.lo, 0.0);
+  const svg::Ticks ty = svg::nice_ticks(yr.lo, yr.hi);
+  yr.lo = ty.values.front(), yr.hi = ty.values.back();
   const double pw = kWidth - kLeft - kRight, ph = kHeight - kTop - kBottom;
   auto sy = [&](double y) { return kTop + ph - (y - yr.lo) / (yr.hi - yr.lo) * ph; };
   const double group_w = pw / static_cast<double>(std::max<size_t>(G, 1)),
                bar_w = 0.8 * group_w / static_cast<double>(std::max<size_t>(S, 1));
   std::ostringstream s;
   frame(s, c.title, "", c.y_label);
-  for (int i = 0; i <= 4; ++i) {
-    const double fy = yr.lo + (yr.hi - yr.lo) * i / 4;
-    s << "<text x=\"" << fmt(kLeft - 6) << "\" y=\"" << fmt(sy(fy) + 4) << "\" text-anchor=\"end\">" << tick(fy)
-      << "</text>\n";
-  }
+  y_ticks(s, ty, sy);
   s << "<line x1=\"" << fmt(kLeft) << "\" y1=\"" << fmt(sy(0)) << "\" x2=\"" << fmt(kLeft + pw) << "\" y2=\""
     << fmt(sy(0)) << "\" stroke=\"#444\"/>\n";
   for (size_t g = 0; g < G; ++g) {
     const double gx = kLeft + group_w * static_cast<double>(g);
-    // A label may have several lines ("D_o M→B\nbottleneck").
-    std::istringstream lines(c.groups[g]);
-    int line_no = 0;
-    for (std::string line; std::getline(lines, line); ++line_no)
-      s << "<text x=\"" << fmt(gx + group_w / 2) << "\" y=\"" << fmt(kTop + ph + 16 + 14 * line_no)
-        << "\" text-anchor=\"middle\" font-size=\"11\">" << escape(line) << "</text>\n";
+    group_label(s, c.groups, g, gx, group_w, kTop + ph + 16);
     for (size_t k = 0; k < S; ++k) {
       const double v = c.value[k][g];
       if (!std::isfinite(v)) continue;
       const double x = gx + 0.1 * group_w + bar_w * static_cast<double>(k);
       s << "<rect x=\"" << fmt(x) << "\" y=\"" << fmt(std::min(sy(v), sy(0))) << "\" width=\"" << fmt(bar_w * 0.92)
         << "\" height=\"" << fmt(std::abs(sy(v) - sy(0))) << "\" fill=\"" << series_colour(k) << "\"/>\n";
-      const double e = c.error[k][g];
+      const double e = c.error[k][g], low = c.nonnegative ? std::max(0.0, v - e) : v - e;
       if (std::isfinite(e) && e > 0)
-        s << "<line x1=\"" << fmt(x + bar_w * 0.46) << "\" y1=\"" << fmt(sy(v - e)) << "\" x2=\""
-          << fmt(x + bar_w * 0.46) << "\" y2=\"" << fmt(sy(v + e)) << "\" stroke=\"#000\" stroke-width=\"1.2\"/>\n";
+        s << "<line x1=\"" << fmt(x + bar_w * 0.46) << "\" y1=\"" << fmt(sy(low)) << "\" x2=\"" << fmt(x + bar_w * 0.46)
+          << "\" y2=\"" << fmt(sy(v + e)) << "\" stroke=\"#000\" stroke-width=\"1.2\"/>\n";
     }
   }
   for (size_t k = 0; k < S; ++k) legend_entry(s, k, series_colour(k), c.series[k], false);

@@ -29,6 +29,7 @@ struct BarChart {
   std::vector<std::string> groups;                // along x
   std::vector<std::string> series;                // one bar per series in every group
   std::vector<std::vector<double>> value, error;  // [series][group]; NaN: no bar
+  bool nonnegative = false;                       // the quantity cannot be negative: error bars stop at 0
 };
 
 std::string render_svg(const BarChart& chart);

@@ -34,7 +34,7 @@ std::string ramp(double t) {
 std::string category_colour(int category, int categories) {
   static const char* palette[] = {"#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b",
                                   "#e377c2", "#bcbd22", "#17becf", "#7f7f7f", "#aec7e8"};
-  if (category == categories - 1) return "#000000";
+  (void)categories;  // black is the trajectory's, so no category (Tiger's "listen" was) gets it
   return palette[static_cast<size_t>(category) % (sizeof palette / sizeof *palette)];
 }
 
@@ -58,7 +58,8 @@ std::string render_svg(const ScatterPlot& p) {
   if (x1 - x0 < 1e-12) x0 -= 0.5, x1 += 0.5;
   if (y1 - y0 < 1e-12) y0 -= 0.5, y1 += 0.5;
   const double pad_x = 0.04 * (x1 - x0), pad_y = 0.04 * (y1 - y0);
-  x0 -= pad_x, x1 += pad_x, y0 -= pad_y, y1 += pad_y;
+  const svg::Ticks tx = svg::nice_ticks(x0 - pad_x, x1 + pad_x), ty = svg::nice_ticks(y0 - pad_y, y1 + pad_y);
+  x0 = tx.values.front(), x1 = tx.values.back(), y0 = ty.values.front(), y1 = ty.values.back();
   const double pw = kWidth - kLeft - kRight, ph = kHeight - kTop - kBottom;
   auto sx = [&](double x) { return kLeft + (x - x0) / (x1 - x0) * pw; };
   auto sy = [&](double y) { return kTop + ph - (y - y0) / (y1 - y0) * ph; };
@@ -78,13 +79,12 @@ std::string render_svg(const ScatterPlot& p) {
     << "</text>\n"
     << "<rect x=\"" << kLeft << "\" y=\"" << kTop << "\" width=\"" << pw << "\" height=\"" << ph
     << "\" fill=\"none\" stroke=\"#444\"/>\n";
-  for (int i = 0; i <= 4; ++i) {
-    const double fx = x0 + (x1 - x0) * i / 4, fy = y0 + (y1 - y0) * i / 4;
-    s << "<text x=\"" << fmt(sx(fx)) << "\" y=\"" << fmt(kTop + ph + 16) << "\" text-anchor=\"middle\">" << tick(fx)
-      << "</text>\n"
-      << "<text x=\"" << fmt(kLeft - 6) << "\" y=\"" << fmt(sy(fy) + 4) << "\" text-anchor=\"end\">" << tick(fy)
-      << "</text>\n";
-  }
+  for (double fx : tx.values)
+    s << "<text x=\"" << fmt(sx(fx)) << "\" y=\"" << fmt(kTop + ph + 16) << "\" text-anchor=\"middle\">"
+      << tick(fx, tx.step) << "</text>\n";
+  for (double fy : ty.values)
+    s << "<text x=\"" << fmt(kLeft - 6) << "\" y=\"" << fmt(sy(fy) + 4) << "\" text-anchor=\"end\">"
+      << tick(fy, ty.step) << "</text>\n";
   s << "<text x=\"" << fmt(kLeft + pw / 2) << "\" y=\"" << fmt(kHeight - 18) << "\" text-anchor=\"middle\">"
     << escape(p.x_label) << "</text>\n"
     << "<text transform=\"translate(18," << fmt(kTop + ph / 2) << ") rotate(-90)\" text-anchor=\"middle\">"

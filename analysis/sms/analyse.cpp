@@ -310,13 +310,16 @@ std::string format_sms_summary(const json& sms) {
   s << "state machine simulation: " << sms.at("task").get<std::string>() << " | agent "
     << sms.at("agent").get<std::string>() << " | Bayes " << sms.at("bayes_solver").get<std::string>() << " | test "
     << sms.at("samples").at("test_episodes") << " episodes (" << sms.at("samples").at("test_steps") << " steps)\n";
+  // D_s and D_o in units of 1e-2, as docs/results.md and the sweep reports print them (sms.json
+  // keeps the fractions).
   auto num = [](const json& v) {
     return v.is_null() ? std::string("   n/a") : [&] {
       char b[32];
-      std::snprintf(b, sizeof b, "%6.4f", v.get<double>());
+      std::snprintf(b, sizeof b, "%6.2f", 100 * v.get<double>());
       return std::string(b);
     }();
   };
+  s << "  (D_s, D_o and D_s(belief) in units of 1e-2; D_s_raw unnormalized; disagreement a fraction of steps)\n";
   for (const auto& [ckpt, layers] : sms.at("checkpoints").items()) {
     s << "  checkpoint " << ckpt << "\n";
     std::snprintf(line, sizeof line, "    %-11s %-14s %8s %10s %9s %12s %11s\n", "layer", "direction", "D_s", "D_s_raw",
@@ -324,8 +327,8 @@ std::string format_sms_summary(const json& sms) {
     s << line;
     for (const auto& [layer, dirs] : layers.items())
       for (const auto& [dir, r] : dirs.items()) {
-        std::snprintf(line, sizeof line, "    %-11s %-14s %8s %10.4g %9.4f %12.3f %11s\n", layer.c_str(), dir.c_str(),
-                      num(r.at("D_s")).c_str(), r.at("D_s_raw").get<double>(), r.at("D_o").get<double>(),
+        std::snprintf(line, sizeof line, "    %-11s %-14s %8s %10.4g %9.2f %12.3f %11s\n", layer.c_str(), dir.c_str(),
+                      num(r.at("D_s")).c_str(), r.at("D_s_raw").get<double>(), 100 * r.at("D_o").get<double>(),
                       r.at("disagreement").get<double>(),
                       r.contains("D_s_belief") ? num(r.at("D_s_belief")).c_str() : "-");
         s << line;

@@ -13,6 +13,7 @@
 #include "metarl/core/run_lock.h"
 #include "metarl/core/system.h"
 #include "metarl/registry.h"
+#include "plot/run_plots.h"
 #include "report/bayes_report.h"
 #include "sms/analyse.h"
 #include "sweep/report.h"
@@ -411,6 +412,28 @@ class ReportCommand {
   std::string report_out;
 };
 
+// `metarl plot`: learning curves of runs, without a sweep.
+class PlotCommand {
+ public:
+  explicit PlotCommand(CLI::App& app) {
+    cmd_ = app.add_subcommand("plot", "Learning curves of one or more runs (SVG, and PNG where rsvg-convert is)");
+    cmd_->add_option("--run", runs, "Run directory (several: one curve each, on shared charts)")->required();
+    cmd_->add_option("--out", out, "Where the charts go (default: the first run's plots/)");
+  }
+  bool chosen() const { return cmd_->parsed(); }
+  int run() const {
+    const fs::path dir = out.empty() ? fs::path(runs[0]) / "plots" : fs::path(out);
+    for (const fs::path& f : metarl::plot_runs(std::vector<fs::path>(runs.begin(), runs.end()), dir))
+      std::cout << "wrote " << f.string() << "\n";
+    return 0;
+  }
+
+ private:
+  CLI::App* cmd_ = nullptr;
+  std::vector<std::string> runs;
+  std::string out;
+};
+
 // `metarl config`: the config schema.
 class ConfigCommand {
  public:
@@ -449,6 +472,7 @@ int main(int argc, char** argv) {
   SweepCommand sweep(app);         // parsing writes into its members
   SweepRunCommand sweep_run(app);  // parsing writes into its members
   ReportCommand report(app);       // parsing writes into its members
+  PlotCommand plot(app);           // parsing writes into its members
   ConfigCommand config(app);       // parsing writes into its members
 
   try {
@@ -458,9 +482,10 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   if (app.get_subcommands().empty()) {
-    std::fprintf(stderr,
-                 "%s\nerror: a subcommand is required (train, eval, analyse, bayes, sweep, report, tasks, config)\n",
-                 app.help().c_str());
+    std::fprintf(
+        stderr,
+        "%s\nerror: a subcommand is required (train, eval, analyse, bayes, sweep, report, plot, tasks, config)\n",
+        app.help().c_str());
     return 2;
   }
   try {
@@ -472,6 +497,7 @@ int main(int argc, char** argv) {
     if (sweep.chosen()) return sweep.run();
     if (sweep_run.chosen()) return sweep_run.run();
     if (report.chosen()) return report.run();
+    if (plot.chosen()) return plot.run();
     if (config.chosen()) return config.run();
   } catch (const metarl::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -11,6 +11,7 @@
 #include "metarl/core/error.h"
 #include "metarl/core/files.h"
 #include "metarl/core/stats.h"
+#include "plot/run_plots.h"
 #include "plot/svg_charts.h"
 #include "report/welch.h"
 #include "sweep/sweep.h"
@@ -133,27 +134,14 @@ json stats_json(const Summary& x) {
 
 // metrics.csv: the env_steps and charts/episode_return columns, and the last wall_s.
 void read_curve(const fs::path& csv, RunData& r) {
-  std::ifstream in(csv);
-  std::string line;
-  if (!std::getline(in, line)) return;
-  std::vector<std::string> cols;
-  std::stringstream hs(line);
-  for (std::string c; std::getline(hs, c, ',');) cols.push_back(c);
-  const auto col = [&](const std::string& name) {
-    const auto it = std::find(cols.begin(), cols.end(), name);
-    return it == cols.end() ? -1 : static_cast<int>(it - cols.begin());
-  };
-  const int steps = col("env_steps"), ret = col("charts/episode_return"), wall = col("wall_s");
-  if (steps < 0 || ret < 0) throw Error(csv.string() + ": lacks env_steps or charts/episode_return");
-  while (std::getline(in, line)) {
-    std::vector<double> v;
-    std::stringstream ls(line);
-    for (std::string c; std::getline(ls, c, ',');) v.push_back(std::strtod(c.c_str(), nullptr));
-    if (static_cast<int>(v.size()) != static_cast<int>(cols.size())) continue;
-    r.curve_steps.push_back(v[static_cast<size_t>(steps)]);
-    r.curve_return.push_back(v[static_cast<size_t>(ret)]);
-    if (wall >= 0) r.train_seconds = v[static_cast<size_t>(wall)];
-  }
+  if (!fs::exists(csv) || fs::file_size(csv) == 0) return;  // a run not started yet
+  const MetricsTable t = read_metrics_csv(csv);
+  if (t.index("env_steps") < 0 || t.index("charts/episode_return") < 0)
+    throw Error(csv.string() + ": lacks env_steps or charts/episode_return");
+  r.curve_steps = t.column("env_steps");
+  r.curve_return = t.column("charts/episode_return");
+  const std::vector<double> wall = t.column("wall_s");
+  if (!wall.empty()) r.train_seconds = wall.back();
 }
 
 std::vector<std::string> kinds_in(const std::vector<RunData>& runs) {
@@ -546,6 +534,7 @@ void write_pooled_sms(const ReportRuns& d, const fs::path& out_dir, SweepReport&
     chart.title = "SMS dissimilarities relative to the predictive bottleneck (" + name + ")";
     chart.y_label = "dissimilarity / predictive bottleneck mean";
     chart.groups = bars;
+    chart.nonnegative = true;  // dissimilarities
     sum["pooled"] = json::array();
     for (const auto& k : kinds) {
       std::vector<double> values, errors;

@@ -1,11 +1,14 @@
 // PCA against data whose principal directions are known, and the SVG writer's output.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <regex>
 
 #include "metarl/core/rng.h"
 #include "pca/pca.h"
+#include "plot/svg_charts.h"
 #include "plot/svg_scatter.h"
+#include "plot/svg_text.h"
 
 namespace metarl {
 namespace {
@@ -76,15 +79,64 @@ TEST(Svg, ScatterIsWellFormedWithOneCirclePerPoint) {
   EXPECT_EQ(count(svg, "<text"), count(svg, "</text>"));
 }
 
-TEST(Svg, CategoricalPointsGetALegendAndTheLastCategoryIsBlack) {
+TEST(Svg, CategoricalPointsGetALegendAndNoneIsTheTrajectorysBlack) {
   ScatterPlot plot;
   plot.points = Eigen::MatrixXd::Random(6, 2);
   plot.categories = {0, 1, 2, 2, 1, 0};
   plot.category_names = {"open-left", "open-right", "listen"};
+  plot.trajectory = plot.points.topRows(3);
   const std::string svg = render_svg(plot);
   EXPECT_NE(svg.find(">listen</text>"), std::string::npos);
-  EXPECT_EQ(category_colour(2, 3), "#000000");
-  EXPECT_EQ(count(svg, "fill=\"#000000\""), 2 + 1);  // two points and the legend swatch
+  for (int c = 0; c < 11; ++c) EXPECT_NE(category_colour(c, 11), "#000000") << c;
+  EXPECT_NE(category_colour(2, 3), category_colour(1, 3));
+  EXPECT_EQ(count(svg, "fill=\"" + category_colour(2, 3) + "\""), 2 + 1);  // two points and the legend swatch
+  EXPECT_NE(svg.find("stroke=\"black\""), std::string::npos);              // the trajectory
+}
+
+// Every <text> label of an SVG, in order.
+std::vector<std::string> labels(const std::string& svg) {
+  std::vector<std::string> out;
+  const std::regex text("<text[^>]*>([^<]*)</text>");
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), text); it != std::sregex_iterator(); ++it)
+    out.push_back((*it)[1].str());
+  return out;
+}
+
+TEST(Svg, TicksAreRoundNumbers) {
+  const svg::Ticks a = svg::nice_ticks(-50.7, 2370);
+  EXPECT_EQ(a.step, 500);
+  EXPECT_EQ(a.values.front(), -500);
+  EXPECT_EQ(a.values.back(), 2500);
+  EXPECT_EQ(svg::tick(1500, a.step), "1500");
+  const svg::Ticks b = svg::nice_ticks(0.012, 0.083);
+  EXPECT_DOUBLE_EQ(b.step, 0.01);
+  EXPECT_EQ(svg::tick(b.values[2], b.step), "0.03");
+  const svg::Ticks c = svg::nice_ticks(0, 1.53e8);
+  EXPECT_EQ(svg::tick(c.values[1], c.step), "50M");
+  EXPECT_EQ(svg::tick(0, c.step), "0");
+  EXPECT_EQ(svg::tick(15000, 5000), "15k");
+  EXPECT_EQ(svg::tick(-0.0, 0.5), "0.0");
+  LineChart chart;
+  chart.series.push_back({"run", {0, 1000, 2370}, {-50.7, -3.2, 3.1}, {}, {}});
+  for (const std::string& l : labels(render_svg(chart)))
+    EXPECT_EQ(l.find("e+"), std::string::npos) << "a tick in exponent notation: " << l;
+}
+
+TEST(Svg, PooledBarsShareTheirSecondLabelAndErrorBarsStopAtZero) {
+  BarChart chart;
+  chart.groups = {"D_o M→B\nbottleneck", "D_s M→B\nbottleneck", "D_o M→B\nrecurrent", "D_s M→B\nrecurrent"};
+  chart.series = {"rl2"};
+  chart.value = {{1.0, 0.2, 3.0, 0.5}};
+  chart.error = {{0.5, 0.9, 1.0, 2.0}};  // 0.2 - 0.9 and 0.5 - 2 would go below zero
+  chart.nonnegative = true;
+  const std::string svg = render_svg(chart);
+  const std::vector<std::string> l = labels(svg);
+  EXPECT_EQ(std::count(l.begin(), l.end(), "bottleneck"), 1);
+  EXPECT_EQ(std::count(l.begin(), l.end(), "recurrent"), 1);
+  EXPECT_EQ(std::count(l.begin(), l.end(), "D_o M→B"), 2);
+  // No tick below zero: the axis starts at 0.
+  for (const std::string& t : l)
+    if (!t.empty() && (std::isdigit(static_cast<unsigned char>(t[0])) || t[0] == '-')) EXPECT_NE(t[0], '-') << t;
 }
 
 TEST(Svg, MismatchedColoursAreAnError) {
