@@ -49,6 +49,8 @@ add_test(NAME cli.analyse COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_
                                        ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.pomdp COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_pomdp.sh $<TARGET_FILE:metarl>
                                      ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.extend COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_extend.sh $<TARGET_FILE:metarl>
+                                      ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.plot COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_plot.sh $<TARGET_FILE:metarl>
                                     ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.solverless COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_solverless.sh

@@ -117,7 +117,47 @@ std::vector<fs::path> resume_candidates(const fs::path& run_dir, std::vector<std
   return out;
 }
 
+std::string extension_refusal(const nlohmann::json& saved, const RunConfig& c, bool finished) {
+  const int64_t had = saved.at("train").at("updates").get<int64_t>();
+  if (c.updates <= had)
+    return "train.updates=" + std::to_string(c.updates) + " does not extend it (it has " + std::to_string(had) + ")";
+  auto annealed = [](const char* key, double from, double to) {
+    return fmt::format(
+        "{} anneals from {:g} to {:g} over train.updates, so its schedule depends on the run's length "
+        "(a run meant to be extended keeps it constant: {}_final equal to it)",
+        key, from, to, key);
+  };
+  if (c.lr != c.lr_final) return annealed("train.lr", c.lr, c.lr_final);
+  if (c.entropy_coef != c.entropy_coef_final) return annealed("a2c.entropy_coef", c.entropy_coef, c.entropy_coef_final);
+  if (c.predictive() && c.vae_lr != c.vae_lr_final) return annealed("vae.lr", c.vae_lr, c.vae_lr_final);
+  if (finished && c.predictive() && c.buffer_episodes > 0)
+    return "its VAE replay buffer (vae.buffer_episodes) is not kept once a run finishes";
+  return "";
+}
+
 namespace {
+
+// An extension: checks that only train.updates changed and that the run allows it, then turns
+// final.pt into the periodic checkpoint of its update and records the new length.
+void prepare_extension(const RunConfig& config, const fs::path& run_dir) {
+  const fs::path config_path = run_dir / "config.json";
+  const nlohmann::json saved = load_saved_config(config_path.string());
+  nlohmann::json a = saved, b = config.resolved;
+  a["train"].erase("updates"), b["train"].erase("updates");
+  if (a != b) throw Error("cannot extend " + run_dir.string() + ": only train.updates may change");
+  const fs::path final_pt = run_dir / "checkpoints" / "final.pt";
+  const std::string why = extension_refusal(saved, config, fs::exists(final_pt));
+  if (!why.empty()) throw Error("cannot extend " + run_dir.string() + ": " + why);
+  if (fs::exists(final_pt)) {
+    const fs::path periodic =
+        run_dir / "checkpoints" / ("update_" + std::to_string(checkpoint_update(final_pt)) + ".pt");
+    if (fs::exists(periodic))
+      fs::remove(final_pt);
+    else
+      fs::rename(final_pt, periodic);
+  }
+  write_file_atomic(config_path, config.resolved.dump(2) + "\n");
+}
 
 // Checks the directory and the config before anything is written; a fresh run gets its
 // config.json. Returns the checkpoints a resumed run may continue from.
@@ -127,6 +167,7 @@ std::vector<fs::path> prepare_run_dir(const RunConfig& config, const fs::path& r
     const fs::path config_path = run_dir / "config.json";
     if (!fs::exists(config_path))
       throw Error("cannot resume " + run_dir.string() + ": it holds no run (no config.json)");
+    if (options.extend) prepare_extension(config, run_dir);
     if (load_saved_config(config_path.string()) != config.resolved)
       throw Error("cannot resume " + run_dir.string() + ": its config.json differs from the config given");
     return resume_candidates(run_dir, skipped);

@@ -31,6 +31,11 @@ struct TrainOptions {
   // newest checkpoint; metrics.csv is cut back to that update. A resumed run ends with the
   // same metrics, bit for bit, as one never interrupted (the timing columns aside).
   bool resume = false;
+  // With resume: `config` may raise the run's train.updates (and nothing else), extending a
+  // finished or stopped run (extension_refusal says when its schedules do not allow it). The
+  // old final.pt becomes update_<N>.pt and config.json records the new length; the run then
+  // continues as one trained for the new length from the start would (constant schedules).
+  bool extend = false;
   // Checked after every update: when set (by a SIGTERM/SIGINT handler), write
   // checkpoints/resume.pt and return with `interrupted`.
   const std::atomic<bool>* stop = nullptr;
@@ -48,6 +53,12 @@ TrainSummary train(const RunConfig& config, const std::filesystem::path& run_dir
 // The peak memory of training `config` on `spec`, from the sizes alone (checked before the
 // run allocates anything).
 ResourceEstimate training_memory(const RunConfig& config, const TaskSpec& spec);
+
+// Why `run`'s config (`saved`, resolved) cannot be extended to `config`'s train.updates, or ""
+// if it can: more updates than it has, schedules that do not depend on the run's length (the
+// learning rates and the entropy coefficient constant), and, for a finished run, no VAE
+// replay buffer (it is dropped when a run finishes).
+std::string extension_refusal(const nlohmann::json& saved, const RunConfig& config, bool finished);
 
 // The checkpoints a resumed run may continue from, newest first: checkpoints/resume.pt,
 // update_<N>.pt and untrained.pt by update (resume.pt first on a tie: only it holds the

@@ -90,11 +90,13 @@ class TrainCommand {
     cmd_ = app.add_subcommand("train", "Train an agent from a JSON config into a run directory");
     auto* config_opt = cmd_->add_option("--config", config_path, "JSON config file");
     auto* resume_opt = cmd_->add_option("--resume", resume_dir,
-                                        "Continue the interrupted run in this directory from its newest checkpoint");
+                                        "Continue the interrupted run in this directory from its newest checkpoint "
+                                        "(with --set train.updates=N: extend it to N updates)");
     config_opt->excludes(resume_opt);
     auto* out_opt = cmd_->add_option("--out", out_dir, "Run directory (default runs/<task>-<agent>-seed<seed>)");
-    auto* set_opt = cmd_->add_option("--set", overrides, "Override a config key: key.path=value (repeatable)");
-    resume_opt->excludes(out_opt)->excludes(set_opt);
+    cmd_->add_option("--set", overrides,
+                     "Override a config key: key.path=value (repeatable; with --resume only train.updates=N)");
+    resume_opt->excludes(out_opt);
   }
   bool chosen() const { return cmd_->parsed(); }
   int run() const {
@@ -111,6 +113,13 @@ class TrainCommand {
         throw metarl::Error("cannot resume " + dir.string() + ": it holds no run (no config.json)");
       user = metarl::load_saved_config(source);
       options.resume = true;
+      for (const auto& o : overrides) {  // extending: the run's length is all that may change
+        if (o.rfind("train.updates=", 0) != 0)
+          throw metarl::Error("train --resume: only --set train.updates=N (extending the run) is allowed, not --set " +
+                              o);
+        metarl::run_config_schema().apply_override(user, o);
+        options.extend = true;
+      }
     } else {
       source = config_path;
       user = metarl::load_json_file(config_path);
