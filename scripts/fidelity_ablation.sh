@@ -13,7 +13,7 @@
 # Two runs at a time (one per core). Finished runs (eval.json present) are skipped; a run
 # stopped half-way is resumed. Then prints the table (scripts/fidelity_table.py).
 # Usage: scripts/fidelity_ablation.sh OUT_DIR "VARIANT ..." "KIND ..." "STEP ..." SEED ...
-#   e.g. BASE_DIR=/tmp/metarl_base scripts/fidelity_ablation.sh /work/runs/fidelity \
+#   e.g. BASE_DIR=/tmp/metarl_base scripts/fidelity_ablation.sh runs/fidelity \
 #          "oracle tiger_s08" "rl2 predictive" "0-bootstrap 1-horizon 2-init 3-embed 4-replay" 1 2 3
 set -euo pipefail
 cd "$(dirname "$0")/.."
