@@ -100,7 +100,8 @@ SeedMeanVerdict seed_mean_verdict(const Summary& expected_return, const std::vec
   const bool reaches = n > 0 && expected_return.s.mean() >= thresholds.front();
   char buf[96];
   if (n < kSeedsToJudge) {
-    std::snprintf(buf, sizeof buf, "– (%zu seeds; mean %s %g)", n, reaches ? ">=" : "<", thresholds.front());
+    std::snprintf(buf, sizeof buf, "– (%zu seed%s; mean %s %g)", n, n == 1 ? "" : "s", reaches ? ">=" : "<",
+                  thresholds.front());
     v.text = buf;
     return v;
   }
@@ -591,7 +592,7 @@ void write_curves(const ReportRuns& d, const fs::path& out_dir, SweepReport& rep
       size_t rows = std::numeric_limits<size_t>::max();
       for (const RunData* r : sel) rows = std::min(rows, r->curve_steps.size());
       LineSeries s;
-      s.name = k + " (" + std::to_string(sel.size()) + " seeds)";
+      s.name = k + " (" + std::to_string(sel.size()) + (sel.size() == 1 ? " seed)" : " seeds)");
       for (size_t i = 0; i < rows; ++i) {
         RunningStats x, y;
         for (const RunData* r : sel) x.add(r->curve_steps[i]), y.add(r->curve_return[i]);
