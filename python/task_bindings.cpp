@@ -146,9 +146,9 @@ class PyVecEnv {
   py::array_t<float> obs() const {
     const int d = spec().obs_dim, D = vec_->input_dim();
     py::array_t<float> out({num_envs_, d});
+    float* dst = out.mutable_data();  // raw rows: obs_dim may be 0 (the bandits see no observation)
     for (int i = 0; i < num_envs_; ++i)
-      std::copy(vec_->inputs() + static_cast<size_t>(i) * D, vec_->inputs() + static_cast<size_t>(i) * D + d,
-                out.mutable_data(i, 0));
+      std::copy_n(vec_->inputs() + static_cast<size_t>(i) * D, d, dst + static_cast<size_t>(i) * d);
     return out;
   }
   py::array_t<bool> flags(const uint8_t* f) const {

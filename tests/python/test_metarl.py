@@ -83,6 +83,23 @@ class Envs(unittest.TestCase):
         self.assertTrue(math.isfinite(reward))
         self.assertIn("tiger_s08", metarl.tasks())
 
+    def test_tasks_without_observations(self):
+        # The bandits see no observation (obs_dim 0): empty arrays, rewards in the inputs.
+        vec = metarl.make_vec("bandit", num_envs=3, seed=2)
+        obs, info = vec.reset()
+        self.assertEqual(obs.shape, (3, 0))
+        obs, rewards, *_ , info = vec.step(np.array([0, 1, 0]))
+        self.assertEqual(obs.shape, (3, 0))
+        np.testing.assert_array_equal(info["inputs"][:, -1], rewards)  # x_t ends with r_{t-1}
+        env = metarl.make("bandit")
+        obs, _ = env.reset(seed=1)
+        self.assertEqual(obs.shape, (0,))
+        obs, reward, *_ = env.step(1)
+        agent = metarl.BayesAgent("bandit")
+        agent.reset(obs)
+        agent.update(1, obs, reward)
+        self.assertIn(agent.act(), (0, 1))
+
     def test_vec_env_steps_every_env_into_arrays(self):
         vec = metarl.make_vec("tiger_s08", num_envs=5, seed=4)
         obs, info = vec.reset()
