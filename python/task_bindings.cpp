@@ -111,7 +111,7 @@ class PyVecEnv {
     return py::make_tuple(obs(), info());
   }
 
-  py::tuple step(const py::array& actions) {
+  py::tuple step(const py::handle& actions) {
     if (vec_->num_active() == 0) throw Error(spec().id + ": every env's episode has ended: call reset()");
     read_actions(actions);
     vec_->step(batch_);
@@ -124,7 +124,7 @@ class PyVecEnv {
     vec_ = std::make_unique<VecEnv>(*task_, num_envs_, seed, "python_vec");
     batch_ = vec_->make_actions();
   }
-  void read_actions(const py::array& actions) {
+  void read_actions(const py::handle& actions) {
     const int dim = spec().action.dim();
     if (spec().action.discrete) {
       const auto a = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(actions);
