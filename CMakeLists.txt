@@ -29,12 +29,13 @@ find_package(BLAS REQUIRED)  # the acting step multiplies through it (OpenBLAS a
 
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 
-# `metarl --version` and metarl.__commit__: the commit the build was configured from.
-execute_process(COMMAND git -C ${CMAKE_CURRENT_SOURCE_DIR} rev-parse --short HEAD OUTPUT_VARIABLE METARL_GIT_COMMIT
-                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT METARL_GIT_COMMIT)
-  set(METARL_GIT_COMMIT "unknown")
-endif()
+# `metarl --version` and metarl.__commit__: the commit the build was made from, written into
+# generated/metarl_version.h at every build (rewritten only when it changes).
+set(METARL_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
+add_custom_target(metarl_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+          -DOUT=${METARL_GENERATED_DIR}/metarl_version.h -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/write_version.cmake
+  BYPRODUCTS ${METARL_GENERATED_DIR}/metarl_version.h)
 
 # Layer 0: config, RNG, files, errors (no Eigen, no LibTorch).
 add_library(metarl_core STATIC src/core/config.cpp src/core/files.cpp src/core/resources.cpp src/core/run_lock.cpp
@@ -81,7 +82,8 @@ target_link_libraries(metarl_sweep PUBLIC metarl_agents)
 file(GLOB METARL_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(metarl ${METARL_CLI_SOURCES})
 target_link_libraries(metarl PRIVATE metarl_sms metarl_sweep CLI11::CLI11)
-target_compile_definitions(metarl PRIVATE METARL_VERSION="${PROJECT_VERSION}" METARL_GIT_COMMIT="${METARL_GIT_COMMIT}")
+add_dependencies(metarl metarl_version)
+target_include_directories(metarl PRIVATE ${METARL_GENERATED_DIR})
 target_precompile_headers(metarl REUSE_FROM metarl_agents)
 
 if(METARL_BUILD_PYTHON)

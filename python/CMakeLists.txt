@@ -3,4 +3,5 @@ pybind11_add_module(metarl_python MODULE NO_EXTRAS module.cpp task_bindings.cpp 
                     policy_bindings.cpp)
 set_target_properties(metarl_python PROPERTIES OUTPUT_NAME metarl LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
 target_link_libraries(metarl_python PRIVATE metarl_agents)
-target_compile_definitions(metarl_python PRIVATE METARL_VERSION="${PROJECT_VERSION}" METARL_GIT_COMMIT="${METARL_GIT_COMMIT}")
+add_dependencies(metarl_python metarl_version)
+target_include_directories(metarl_python PRIVATE ${METARL_GENERATED_DIR})

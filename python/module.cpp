@@ -4,6 +4,7 @@
 
 #include "bindings.h"
 #include "metarl/core/error.h"
+#include "metarl_version.h"  // generated: METARL_VERSION, METARL_GIT_COMMIT
 
 PYBIND11_MODULE(metarl, m) {
   namespace py = pybind11;

@@ -23,6 +23,7 @@
 #include "trainer/run_config.h"
 #include "trainer/threads.h"
 #include "trainer/trainer.h"
+#include "metarl_version.h"  // generated: METARL_VERSION, METARL_GIT_COMMIT
 
 namespace fs = std::filesystem;
 using metarl::json;
