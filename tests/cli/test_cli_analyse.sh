@@ -14,6 +14,10 @@ small=(--set analysis.train_episodes=40 --set analysis.test_episodes=30 --set an
 "$bin" analyse --run "$tmp/run" "${small[@]}" >"$tmp/analyse.out" 2>"$tmp/analyse.err" ||
   { cat "$tmp/analyse.err"; exit 1; }
 grep -q "meta_to_bayes" "$tmp/analyse.out" || { echo "no summary printed"; cat "$tmp/analyse.out"; exit 1; }
+grep -q "units of 1e-2" "$tmp/analyse.out" || { echo "the summary must say its units"; exit 1; }
+grep -q "wrote $tmp/run/analysis/sms.json" "$tmp/analyse.err" || { echo "sms.json not listed"; exit 1; }
+grep -q "wrote $tmp/run/analysis/state_space_final_bottleneck.svg" "$tmp/analyse.err" ||
+  { echo "the pictures are not listed"; cat "$tmp/analyse.err"; exit 1; }
 python3 - "$tmp/run" <<'PY'
 import json, os, re, sys
 run = sys.argv[1]
