@@ -13,6 +13,7 @@
 #include "metarl/core/run_lock.h"
 #include "metarl/core/system.h"
 #include "metarl/registry.h"
+#include "metarl_version.h"  // generated: METARL_VERSION, METARL_GIT_COMMIT
 #include "plot/run_plots.h"
 #include "report/bayes_report.h"
 #include "sms/analyse.h"
@@ -23,7 +24,6 @@
 #include "trainer/run_config.h"
 #include "trainer/threads.h"
 #include "trainer/trainer.h"
-#include "metarl_version.h"  // generated: METARL_VERSION, METARL_GIT_COMMIT
 
 namespace fs = std::filesystem;
 using metarl::json;
