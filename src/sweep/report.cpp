@@ -49,7 +49,7 @@ struct RunData {
   json eval;
   std::map<std::string, json> extra_evals;  // eval task label -> eval json
   json sms;                                 // null if not analysed
-  std::vector<double> curve_steps, curve_return;
+  std::vector<double> curve_updates, curve_steps, curve_return;
   double train_seconds = kNaN;
   json budget;  // {"updates", "hidden_size"} from its config.json (null entries if absent)
 };
@@ -139,6 +139,7 @@ void read_curve(const fs::path& csv, RunData& r) {
   const MetricsTable t = read_metrics_csv(csv);
   if (t.index("env_steps") < 0 || t.index("charts/episode_return") < 0)
     throw Error(csv.string() + ": lacks env_steps or charts/episode_return");
+  if (t.index("update") >= 0) r.curve_updates = t.column("update");
   r.curve_steps = t.column("env_steps");
   r.curve_return = t.column("charts/episode_return");
   const std::vector<double> wall = t.column("wall_s");
@@ -238,6 +239,108 @@ void write_kind_comparison(const std::vector<RunData>& runs, const std::vector<s
   if (rows.str().empty()) return;
   md << "\n## Kinds compared (returns, Welch's t-test, two-sided)\n\n"
      << "| variant | evaluated on | kinds | seeds | difference of the means | t | df | p |\n"
+     << "|---|---|---|---|---|---|---|---|\n"
+     << rows.str();
+}
+
+// Learning speed, the oracle transfer's question (method §5.2b: which kind adapts faster), from a
+// run's training curve: the mean training return over its logging rows (the area under the curve
+// per row; comparable between runs of one budget and log interval) and the first update at which
+// the mean of the last kSpeedWindow rows reaches kSpeedFraction of the run's Bayes return (NaN
+// when it never does, or when the task has no positive Bayes return to take a fraction of).
+constexpr size_t kSpeedWindow = 5;
+constexpr double kSpeedFraction = 0.9;
+
+double curve_mean(const RunData& r) {
+  if (r.curve_return.empty()) return kNaN;
+  RunningStats s;
+  for (double v : r.curve_return) s.add(v);
+  return s.mean();
+}
+
+double updates_to_fraction_of_bayes(const RunData& r) {
+  const json& bayes = r.eval.at("bayes_return");
+  if (!bayes.is_number() || bayes.get<double>() <= 0 || r.curve_updates.size() != r.curve_return.size()) return kNaN;
+  const double target = kSpeedFraction * bayes.get<double>();
+  double window_sum = 0;
+  for (size_t i = 0; i < r.curve_return.size(); ++i) {
+    window_sum += r.curve_return[i];
+    if (i >= kSpeedWindow) window_sum -= r.curve_return[i - kSpeedWindow];
+    if (i + 1 >= kSpeedWindow && window_sum / kSpeedWindow >= target) return r.curve_updates[i];
+  }
+  return kNaN;
+}
+
+// One Welch row of the learning-speed comparison: `measure` of kind k against the base kind.
+void speed_comparison_row(const std::string& g, const std::string& k, const std::string& base,
+                          const std::string& measure, const Summary& a, const Summary& b, std::ostream& rows,
+                          json& out) {
+  if (a.s.count() == 0 || b.s.count() == 0) return;
+  const WelchResult w = welch_t_test(a.values, b.values);
+  const double diff = a.s.mean() - b.s.mean();
+  rows << "| " << g << " | " << measure << " | " << k << " − " << base << " | " << a.s.count() << " / " << b.s.count()
+       << " | " << fmt_num(diff, 3) << " | " << fmt_num(w.t, 2) << " | " << fmt_num(w.df, 1) << " | " << fmt_p(w.p)
+       << " |\n";
+  out.push_back({{"variant", g},
+                 {"measure", measure},
+                 {"agent", k},
+                 {"against", base},
+                 {"n", {a.s.count(), b.s.count()}},
+                 {"difference", diff},
+                 {"t", std::isfinite(w.t) ? json(w.t) : json()},
+                 {"df", std::isfinite(w.df) ? json(w.df) : json()},
+                 {"p", std::isfinite(w.p) ? json(w.p) : json()}});
+}
+
+// The learning-speed table (per variant and kind) and each kind against RL² on both measures;
+// the updates are compared only where every run of both kinds reached the fraction.
+void write_learning_speed(const std::vector<RunData>& runs, const std::vector<std::string>& groups,
+                          const std::vector<std::string>& kinds, std::ostream& md, json& sum) {
+  if (std::none_of(runs.begin(), runs.end(), [](const RunData& r) { return !r.curve_return.empty(); })) return;
+  auto cell = [&](const std::string& g, const std::string& k, Summary& mean, Summary& updates) {
+    size_t n = 0;
+    for (const RunData& r : runs)
+      if (r.group == g && r.kind == k) ++n, mean.add(curve_mean(r)), updates.add(updates_to_fraction_of_bayes(r));
+    return n;
+  };
+  md << "\n## Learning speed (training curves)\n\nThe mean training return over each run's logging rows (the area "
+        "under its curve), and the first update at which the mean of the last "
+     << kSpeedWindow << " rows reaches " << kSpeedFraction * 100 << "% of the Bayes-optimal return.\n\n"
+     << "| variant | agent | seeds | training-curve mean return | reached " << kSpeedFraction * 100
+     << "% of Bayes | updates to reach it |\n|---|---|---|---|---|---|\n";
+  sum["learning_speed"] = json::array();
+  for (const auto& g : groups)
+    for (const auto& k : kinds) {
+      Summary mean, updates;
+      const size_t n = cell(g, k, mean, updates);
+      if (n == 0) continue;
+      md << "| " << g << " | " << k << " | " << n << " | " << pm(mean, 3) << " | " << updates.s.count() << "/" << n
+         << " | " << (updates.s.count() ? pm(updates, 0) : "never") << " |\n";
+      sum["learning_speed"].push_back({{"variant", g},
+                                       {"agent", k},
+                                       {"seeds", n},
+                                       {"curve_mean_return", stats_json(mean)},
+                                       {"reached", updates.s.count()},
+                                       {"updates_to_fraction", stats_json(updates)},
+                                       {"fraction_of_bayes", kSpeedFraction}});
+    }
+  const auto base = std::find(kinds.begin(), kinds.end(), "rl2");
+  if (base == kinds.end()) return;
+  std::ostringstream rows;
+  sum["learning_speed_compared"] = json::array();
+  for (const auto& g : groups)
+    for (const auto& k : kinds) {
+      if (k == *base) continue;
+      Summary mean_a, upd_a, mean_b, upd_b;
+      const size_t n_a = cell(g, k, mean_a, upd_a), n_b = cell(g, *base, mean_b, upd_b);
+      speed_comparison_row(g, k, *base, "training-curve mean return", mean_a, mean_b, rows,
+                           sum["learning_speed_compared"]);
+      if (upd_a.s.count() == static_cast<int64_t>(n_a) && upd_b.s.count() == static_cast<int64_t>(n_b))
+        speed_comparison_row(g, k, *base, "updates to reach the fraction", upd_a, upd_b, rows,
+                             sum["learning_speed_compared"]);
+    }
+  if (rows.str().empty()) return;
+  md << "\n| variant | measure | kinds | seeds | difference of the means | t | df | p |\n"
      << "|---|---|---|---|---|---|---|---|\n"
      << rows.str();
 }
@@ -637,6 +740,7 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
   write_returns(d, md, sum);
   write_other_tasks(d, md, sum);
   write_kind_comparison(runs, d.groups, d.kinds, d.eval_tasks, md, sum);
+  write_learning_speed(runs, d.groups, d.kinds, md, sum);
   const bool any_sms = std::any_of(runs.begin(), runs.end(), [](const RunData& r) { return !r.sms.is_null(); });
   if (any_sms) {
     md << "\n## State machine simulation (units of 1e-2)\n\n"

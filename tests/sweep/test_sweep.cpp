@@ -285,6 +285,55 @@ TEST(SweepReport, SolvedBySeedMeanOverFiveSeeds) {
   fs::remove_all(dir);
 }
 
+// Learning speed from synthetic training curves (10 logging rows of 100 updates, Bayes return
+// 10, so 90% is 9 and a window of 5 rows of 0 or 10 reaches it only when all 5 are 10).
+// predictive seed s: 10 from row s on -> reached at update 100 (s + 4), curve mean 11 - s;
+// rl2 seeds 1, 2: from row s + 2 -> 700, 800, means 8, 7; rl2 seed 3 from row 7: never, mean 4.
+TEST(SweepReport, LearningSpeedFromTrainingCurves) {
+  const fs::path dir = fresh_dir("report_speed");
+  const SweepSpec spec = load_sweep_spec(write_spec(dir, R"J({"name": "speed", "config": ")J" + kConfigs +
+                                                             R"J(/oracle/{agent}.json",
+      "axes": {"agent": ["rl2", "predictive"], "seed": [1, 2, 3]}})J"));
+  const fs::path sweep = dir / "out";
+  prepare_sweep_dir(spec, sweep);
+  for (const SweepRun& run : spec.runs) {
+    const fs::path r = run_dir_of(sweep, run);
+    fs::create_directories(r);
+    const std::string kind = run.axes["agent"];
+    const int seed = run.axes["seed"];
+    const int first_high = kind == "predictive" ? seed : seed + 2 + (seed == 3 ? 2 : 0);
+    write_file_atomic(r / "config.json", json({{"agent", {{"kind", kind}}}, {"seed", seed}}).dump());
+    write_file_atomic(r / "eval.json", json({{"task", "oracle"},
+                                             {"return_mean", 1.0},
+                                             {"bayes_return", 10.0},
+                                             {"random_return", 0.0},
+                                             {"normalized_score", 0.1}})
+                                           .dump());
+    std::string csv = "update,env_steps,wall_s,charts/episode_return\n";
+    for (int row = 1; row <= 10; ++row)
+      csv += std::to_string(100 * row) + "," + std::to_string(1000 * row) + ",1," + (row >= first_high ? "10" : "0") +
+             "\n";
+    write_file_atomic(r / "metrics.csv", csv);
+  }
+  const SweepReport rep = write_sweep_report({sweep}, sweep / "report");
+  const json& speed = rep.summary["learning_speed"];
+  ASSERT_EQ(speed.size(), 2u);
+  EXPECT_EQ(speed[0]["agent"], "rl2");
+  EXPECT_EQ(speed[0]["reached"], 2);
+  EXPECT_NEAR(speed[0]["updates_to_fraction"]["mean"].get<double>(), 750.0, 1e-9);
+  EXPECT_NEAR(speed[0]["curve_mean_return"]["mean"].get<double>(), 19.0 / 3.0, 1e-9);
+  EXPECT_EQ(speed[1]["reached"], 3);
+  EXPECT_NEAR(speed[1]["updates_to_fraction"]["mean"].get<double>(), 600.0, 1e-9);
+  EXPECT_NEAR(speed[1]["curve_mean_return"]["mean"].get<double>(), 9.0, 1e-9);
+  // rl2 seed 3 never reached 90%: only the curve means are compared.
+  const json& cmp = rep.summary["learning_speed_compared"];
+  ASSERT_EQ(cmp.size(), 1u);
+  EXPECT_EQ(cmp[0]["measure"], "training-curve mean return");
+  EXPECT_NEAR(cmp[0]["difference"].get<double>(), 9.0 - 19.0 / 3.0, 1e-9);
+  EXPECT_NE(rep.markdown.find("| oracle | rl2 | 3 | 6.333 ± 2.082 | 2/3 |"), std::string::npos) << rep.markdown;
+  fs::remove_all(dir);
+}
+
 // {sweeps}: the directory holding the sweep's own, so a sweep finds another's runs there.
 TEST(Sweep, SweepsPlaceholderNamesTheDirectoryHoldingTheSweep) {
   const fs::path dir = fresh_dir("sweeps_placeholder");
