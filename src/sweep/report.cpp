@@ -271,26 +271,31 @@ double updates_to_fraction_of_bayes(const RunData& r) {
   return kNaN;
 }
 
-// One Welch row of the learning-speed comparison: `measure` of kind k against the base kind.
-void speed_comparison_row(const std::string& g, const std::string& k, const std::string& base,
-                          const std::string& measure, const Summary& a, const Summary& b, std::ostream& rows,
-                          json& out) {
+// One Welch row of a comparison table: `measure` of cell a (named a_name) against cell b; the
+// difference of the means in the table's units (`scale` times the raw values).
+void comparison_row(const std::string& g, const std::string& measure, const std::string& a_name,
+                    const std::string& b_name, const Summary& a, const Summary& b, double scale, std::ostream& rows,
+                    json& out) {
   if (a.s.count() == 0 || b.s.count() == 0) return;
   const WelchResult w = welch_t_test(a.values, b.values);
   const double diff = a.s.mean() - b.s.mean();
-  rows << "| " << g << " | " << measure << " | " << k << " − " << base << " | " << a.s.count() << " / " << b.s.count()
-       << " | " << fmt_num(diff, 3) << " | " << fmt_num(w.t, 2) << " | " << fmt_num(w.df, 1) << " | " << fmt_p(w.p)
-       << " |\n";
+  rows << "| " << g << " | " << measure << " | " << a_name << " − " << b_name << " | " << a.s.count() << " / "
+       << b.s.count() << " | " << fmt_num(diff * scale, 3) << " | " << fmt_num(w.t, 2) << " | " << fmt_num(w.df, 1)
+       << " | " << fmt_p(w.p) << " |\n";
   out.push_back({{"variant", g},
                  {"measure", measure},
-                 {"agent", k},
-                 {"against", base},
+                 {"a", a_name},
+                 {"b", b_name},
                  {"n", {a.s.count(), b.s.count()}},
                  {"difference", diff},
                  {"t", std::isfinite(w.t) ? json(w.t) : json()},
                  {"df", std::isfinite(w.df) ? json(w.df) : json()},
                  {"p", std::isfinite(w.p) ? json(w.p) : json()}});
 }
+
+const char* kComparisonHead =
+    "| variant | measure | cells | seeds | difference of the means | t | df | p |\n"
+    "|---|---|---|---|---|---|---|---|\n";
 
 // The learning-speed table (per variant and kind) and each kind against RL² on both measures;
 // the updates are compared only where every run of both kinds reached the fraction.
@@ -333,16 +338,14 @@ void write_learning_speed(const std::vector<RunData>& runs, const std::vector<st
       if (k == *base) continue;
       Summary mean_a, upd_a, mean_b, upd_b;
       const size_t n_a = cell(g, k, mean_a, upd_a), n_b = cell(g, *base, mean_b, upd_b);
-      speed_comparison_row(g, k, *base, "training-curve mean return", mean_a, mean_b, rows,
-                           sum["learning_speed_compared"]);
+      comparison_row(g, "training-curve mean return", k, *base, mean_a, mean_b, 1.0, rows,
+                     sum["learning_speed_compared"]);
       if (upd_a.s.count() == static_cast<int64_t>(n_a) && upd_b.s.count() == static_cast<int64_t>(n_b))
-        speed_comparison_row(g, k, *base, "updates to reach the fraction", upd_a, upd_b, rows,
-                             sum["learning_speed_compared"]);
+        comparison_row(g, "updates to reach the fraction", k, *base, upd_a, upd_b, 1.0, rows,
+                       sum["learning_speed_compared"]);
     }
   if (rows.str().empty()) return;
-  md << "\n| variant | measure | kinds | seeds | difference of the means | t | df | p |\n"
-     << "|---|---|---|---|---|---|---|---|\n"
-     << rows.str();
+  md << "\n" << kComparisonHead << rows.str();
 }
 }  // namespace
 
@@ -611,6 +614,34 @@ void write_sms_table(const ReportRuns& d, const std::string& g, std::ostringstre
   tex << "\\bottomrule\n\\end{tabular}\n\n";
 }
 
+// The SMS comparisons the paper's claims rest on (final checkpoints, D_s in both directions,
+// units of 1e-2): each kind's bottleneck against RL²'s and each ablation's against the predictive
+// agent's (C3, C7), and each kind's recurrent layer against its own bottleneck (C4).
+void write_sms_comparisons(const ReportRuns& d, std::ostringstream& md, json& sum) {
+  auto values = [&](const std::string& g, const std::string& k, const std::string& layer, const std::string& dir) {
+    Summary s;
+    for (const RunData* r : d.select(g, k)) s.add(sms_value(r->sms, "final", layer, {"D_s", dir}));
+    return s;
+  };
+  std::ostringstream rows;
+  json& out = sum["sms_compared"] = json::array();
+  for (const auto& g : d.groups)
+    for (const std::string dir : {"bayes_to_meta", "meta_to_bayes"}) {
+      const std::string measure = dir == "bayes_to_meta" ? "D_s B→M" : "D_s M→B";
+      for (const auto& k : d.kinds) {
+        const Summary bottleneck = values(g, k, "bottleneck", dir);
+        for (const std::string base : {"rl2", "predictive"})
+          if (k != "rl2" && k != base)
+            comparison_row(g, measure, k + " bottleneck", base + " bottleneck", bottleneck,
+                           values(g, base, "bottleneck", dir), 100.0, rows, out);
+        comparison_row(g, measure, k + " recurrent", k + " bottleneck", values(g, k, "recurrent", dir), bottleneck,
+                       100.0, rows, out);
+      }
+    }
+  if (rows.str().empty()) return;
+  md << "\n### Compared (Welch's t-test, two-sided; differences in units of 1e-2)\n\n" << kComparisonHead << rows.str();
+}
+
 // Each kind's dissimilarity over the predictive model's mean bottleneck one, pooled.
 void write_pooled_sms(const ReportRuns& d, const fs::path& out_dir, SweepReport& rep, std::ostringstream& md,
                       json& sum) {
@@ -750,6 +781,7 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
     tex << "% metarl report: SMS tables of sweep " << name << " (units of 1e-2; bold as in report.md)\n";
     sum["sms"] = json::array();
     for (const auto& g : d.groups) write_sms_table(d, g, md, tex, sum);
+    write_sms_comparisons(d, md, sum);
     write_pooled_sms(d, out_dir, rep, md, sum);
   }
   write_curves(d, out_dir, rep, md);

@@ -220,6 +220,24 @@ TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
     if (cell["measure"] == "D_o") {
       EXPECT_FALSE(cell["bold"].get<bool>());  // equal to untrained: not bold
     }
+  // SMS compared (C3, C4): per direction, predictive's bottleneck against rl2's and each kind's
+  // recurrent layer against its bottleneck (equal here: difference 0).
+  const json& sms_cmp = rep.summary["sms_compared"];
+  ASSERT_EQ(sms_cmp.size(), 6u);
+  int kinds_rows = 0;
+  for (const auto& c : sms_cmp) {
+    if (c["a"] == "predictive bottleneck" && c["b"] == "rl2 bottleneck") {
+      ++kinds_rows;
+      EXPECT_NEAR(c["difference"].get<double>(), 0.012 - 0.22, 1e-12);
+      EXPECT_NEAR(c["t"].get<double>(), -0.208 / std::sqrt(1e-6 / 3 + 1e-4 / 3), 1e-6);
+    } else {
+      EXPECT_NEAR(c["difference"].get<double>(), 0.0, 1e-12) << c.dump();
+    }
+  }
+  EXPECT_EQ(kinds_rows, 2);
+  EXPECT_NE(rep.markdown.find("| tiger_s08 | D_s B→M | predictive bottleneck − rl2 bottleneck | 3 / 3 | -20.800 |"),
+            std::string::npos)
+      << rep.markdown;
   // Pooled: predictive's bottleneck relative to itself has mean exactly 1.
   for (const auto& p : rep.summary["pooled"])
     if (p["agent"] == "predictive" && p["layer"] == "bottleneck") {
