@@ -31,10 +31,9 @@ std::string ramp(double t) {
 }
 }  // namespace
 
-std::string category_colour(int category, int categories) {
+std::string category_colour(int category) {
   static const char* palette[] = {"#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b",
                                   "#e377c2", "#bcbd22", "#17becf", "#7f7f7f", "#aec7e8"};
-  (void)categories;  // black is the trajectory's, so no category (Tiger's "listen" was) gets it
   return palette[static_cast<size_t>(category) % (sizeof palette / sizeof *palette)];
 }
 
@@ -91,8 +90,7 @@ std::string render_svg(const ScatterPlot& p) {
     << escape(p.y_label) << "</text>\n";
   s << "<g id=\"points\" fill-opacity=\"0.7\">\n";
   for (Eigen::Index i = 0; i < n; ++i) {
-    const std::string colour = categorical ? category_colour(p.categories[i], static_cast<int>(p.category_names.size()))
-                                           : ramp((p.values[i] - v0) / (v1 - v0));
+    const std::string colour = categorical ? category_colour(p.categories[i]) : ramp((p.values[i] - v0) / (v1 - v0));
     s << "<circle cx=\"" << fmt(sx(p.points(i, 0))) << "\" cy=\"" << fmt(sy(p.points(i, 1))) << "\" r=\"2.2\" fill=\""
       << colour << "\"/>\n";
   }
@@ -111,7 +109,7 @@ std::string render_svg(const ScatterPlot& p) {
     for (size_t c = 0; c < p.category_names.size(); ++c) {
       const double y = kTop + 10 + 18 * static_cast<double>(c);
       s << "<rect x=\"" << fmt(lx) << "\" y=\"" << fmt(y - 9) << "\" width=\"10\" height=\"10\" fill=\""
-        << category_colour(static_cast<int>(c), static_cast<int>(p.category_names.size())) << "\"/>\n"
+        << category_colour(static_cast<int>(c)) << "\"/>\n"
         << "<text x=\"" << fmt(lx + 16) << "\" y=\"" << fmt(y) << "\">" << escape(p.category_names[c]) << "</text>\n";
     }
   } else {

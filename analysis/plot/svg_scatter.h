@@ -18,9 +18,8 @@ struct ScatterPlot {
   Eigen::MatrixXd trajectory;  // [m, 2]: one episode, in order, drawn as a black line
 };
 
-// Category colours: the last category black (Tiger's listen, the oracle arm: as in the
-// paper's figures), the others from a fixed palette.
-std::string category_colour(int category, int categories);
+// Category colours from a fixed palette that has no black: black is the example trajectory's.
+std::string category_colour(int category);
 
 std::string render_svg(const ScatterPlot& plot);
 

@@ -87,10 +87,10 @@ TEST(Svg, CategoricalPointsGetALegendAndNoneIsTheTrajectorysBlack) {
   plot.trajectory = plot.points.topRows(3);
   const std::string svg = render_svg(plot);
   EXPECT_NE(svg.find(">listen</text>"), std::string::npos);
-  for (int c = 0; c < 11; ++c) EXPECT_NE(category_colour(c, 11), "#000000") << c;
-  EXPECT_NE(category_colour(2, 3), category_colour(1, 3));
-  EXPECT_EQ(count(svg, "fill=\"" + category_colour(2, 3) + "\""), 2 + 1);  // two points and the legend swatch
-  EXPECT_NE(svg.find("stroke=\"black\""), std::string::npos);              // the trajectory
+  for (int c = 0; c < 11; ++c) EXPECT_NE(category_colour(c), "#000000") << c;
+  EXPECT_NE(category_colour(2), category_colour(1));
+  EXPECT_EQ(count(svg, "fill=\"" + category_colour(2) + "\""), 2 + 1);  // two points and the legend swatch
+  EXPECT_NE(svg.find("stroke=\"black\""), std::string::npos);           // the trajectory
 }
 
 // Every <text> label of an SVG, in order.
