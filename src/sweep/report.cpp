@@ -258,10 +258,16 @@ double curve_mean(const RunData& r) {
   return s.mean();
 }
 
-double updates_to_fraction_of_bayes(const RunData& r) {
+// Whether a run has what the updates-to-a-fraction measure needs: a positive Bayes return
+// (90% of a negative one is no target) and the update column.
+bool has_speed_target(const RunData& r) {
   const json& bayes = r.eval.at("bayes_return");
-  if (!bayes.is_number() || bayes.get<double>() <= 0 || r.curve_updates.size() != r.curve_return.size()) return kNaN;
-  const double target = kSpeedFraction * bayes.get<double>();
+  return bayes.is_number() && bayes.get<double>() > 0 && r.curve_updates.size() == r.curve_return.size();
+}
+
+double updates_to_fraction_of_bayes(const RunData& r) {
+  if (!has_speed_target(r)) return kNaN;
+  const double target = kSpeedFraction * r.eval.at("bayes_return").get<double>();
   double window_sum = 0;
   for (size_t i = 0; i < r.curve_return.size(); ++i) {
     window_sum += r.curve_return[i];
@@ -302,10 +308,15 @@ const char* kComparisonHead =
 void write_learning_speed(const std::vector<RunData>& runs, const std::vector<std::string>& groups,
                           const std::vector<std::string>& kinds, std::ostream& md, json& sum) {
   if (std::none_of(runs.begin(), runs.end(), [](const RunData& r) { return !r.curve_return.empty(); })) return;
+  size_t judged = 0;  // runs of the last cell with a target (has_speed_target)
   auto cell = [&](const std::string& g, const std::string& k, Summary& mean, Summary& updates) {
     size_t n = 0;
+    judged = 0;
     for (const RunData& r : runs)
-      if (r.group == g && r.kind == k) ++n, mean.add(curve_mean(r)), updates.add(updates_to_fraction_of_bayes(r));
+      if (r.group == g && r.kind == k) {
+        ++n, judged += has_speed_target(r);
+        mean.add(curve_mean(r)), updates.add(updates_to_fraction_of_bayes(r));
+      }
     return n;
   };
   md << "\n## Learning speed (training curves)\n\nThe mean training return over each run's logging rows (the area "
@@ -319,13 +330,18 @@ void write_learning_speed(const std::vector<RunData>& runs, const std::vector<st
       Summary mean, updates;
       const size_t n = cell(g, k, mean, updates);
       if (n == 0) continue;
-      md << "| " << g << " | " << k << " | " << n << " | " << pm(mean, 3) << " | " << updates.s.count() << "/" << n
-         << " | " << (updates.s.count() ? pm(updates, 0) : "never") << " |\n";
+      const std::string reached = judged ? std::to_string(updates.s.count()) + "/" + std::to_string(judged) : "–";
+      md << "| " << g << " | " << k << " | " << n << " | " << pm(mean, 3) << " | " << reached << " | "
+         << (updates.s.count() ? pm(updates, 0)
+             : judged          ? "never"
+                               : "– (no positive Bayes return)")
+         << " |\n";
       sum["learning_speed"].push_back({{"variant", g},
                                        {"agent", k},
                                        {"seeds", n},
                                        {"curve_mean_return", stats_json(mean)},
                                        {"reached", updates.s.count()},
+                                       {"judged", judged},
                                        {"updates_to_fraction", stats_json(updates)},
                                        {"fraction_of_bayes", kSpeedFraction}});
     }

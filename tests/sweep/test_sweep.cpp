@@ -349,6 +349,17 @@ TEST(SweepReport, LearningSpeedFromTrainingCurves) {
   EXPECT_EQ(cmp[0]["measure"], "training-curve mean return");
   EXPECT_NEAR(cmp[0]["difference"].get<double>(), 9.0 - 19.0 / 3.0, 1e-9);
   EXPECT_NE(rep.markdown.find("| oracle | rl2 | 3 | 6.333 ± 2.082 | 2/3 |"), std::string::npos) << rep.markdown;
+  // A negative Bayes return (dynamic Tiger) has no 90% target: no verdict, not "never".
+  for (const SweepRun& run : spec.runs) {
+    const fs::path f = run_dir_of(sweep, run) / "eval.json";
+    json eval = load_json_file(f.string());
+    eval["bayes_return"] = -10.0;
+    write_file_atomic(f, eval.dump());
+  }
+  const SweepReport negative = write_sweep_report({sweep}, sweep / "report");
+  EXPECT_EQ(negative.summary["learning_speed"][0]["judged"], 0);
+  EXPECT_NE(negative.markdown.find("| – | – (no positive Bayes return) |"), std::string::npos) << negative.markdown;
+  ASSERT_EQ(negative.summary["learning_speed_compared"].size(), 1u);  // the curve means only
   fs::remove_all(dir);
 }
 
