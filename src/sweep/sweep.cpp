@@ -96,30 +96,61 @@ void check_keys(const json& obj, const std::set<std::string>& known, const std::
 
 namespace {
 using ordered_json = nlohmann::ordered_json;
-using Axes = std::vector<std::pair<std::string, std::vector<json>>>;
+// One axis: its values, and for an axis of named override sets each value's overrides.
+struct Axis {
+  std::string name;
+  std::vector<json> values;
+  std::vector<json> overrides;  // empty, or one {config key: value} object per value
+};
+using Axes = std::vector<Axis>;
 
-// "axes": each a config key or a {placeholder} of "config", in the order written.
+// An axis of named override sets: {"name": {config key: value, ...}, ...}, one run per name,
+// for changes of several keys at once or one change at a time ("base": {} is the unchanged one).
+Axis read_named_sets(const std::string& axis, const ordered_json& sets, const std::string& where) {
+  if (sets.empty()) throw Error(where + ": axes." + axis + ": expected at least one named override set");
+  if (is_config_key(axis))
+    throw Error(where + ": axes." + axis +
+                ": a config key takes a list of values; named override sets need an axis "
+                "name of their own");
+  Axis a{axis, {}, {}};
+  for (auto it = sets.begin(); it != sets.end(); ++it) {
+    if (it.key().empty() || safe_part(it.key()) != it.key())
+      throw Error(where + ": axes." + axis + ": set name '" + it.key() + "': expected letters, digits, '.', '-', '_'");
+    if (!it.value().is_object())
+      throw Error(where + ": axes." + axis + "." + it.key() + ": expected an object of config key -> value");
+    a.values.emplace_back(it.key());
+    a.overrides.push_back(json::parse(it.value().dump()));
+  }
+  return a;
+}
+
+// "axes": each a config key or a {placeholder} of "config" with a list of values, or an axis of
+// named override sets (an object), in the order written.
 Axes read_axes(const ordered_json& j, const std::string& config_template, const std::string& where, SweepSpec* out) {
   SweepSpec& spec = *out;
   Axes axes;
   for (auto it = j["axes"].begin(); it != j["axes"].end(); ++it) {
+    const bool templated = config_template.find("{" + it.key() + "}") != std::string::npos;
+    spec.axis_names.push_back(it.key());
+    if (it.value().is_object()) {
+      axes.push_back(read_named_sets(it.key(), it.value(), where));
+      continue;
+    }
     if (!it.value().is_array() || it.value().empty())
-      throw Error(where + ": axes." + it.key() + ": expected a non-empty list of values");
+      throw Error(where + ": axes." + it.key() +
+                  ": expected a non-empty list of values (or an object of named override sets)");
     std::vector<json> values;
     for (const auto& v : it.value()) values.push_back(json::parse(v.dump()));
-    const bool templated = config_template.find("{" + it.key() + "}") != std::string::npos;
     if (!templated && !is_config_key(it.key()))
       throw Error(where + ": axes." + it.key() + ": neither a config key (see docs/config.md) nor a {" + it.key() +
                   "} placeholder of \"config\"");
     if (templated && is_config_key(it.key()))
       throw Error(where + ": axes." + it.key() + ": a config key cannot also be a placeholder of \"config\"");
-    spec.axis_names.push_back(it.key());
-    axes.emplace_back(it.key(), std::move(values));
+    axes.push_back({it.key(), std::move(values), {}});
   }
   for (const std::string& p : placeholders(config_template))
     if (std::find(spec.axis_names.begin(), spec.axis_names.end(), p) == spec.axis_names.end())
       throw Error(where + ": config: placeholder {" + p + "} is not an axis");
-
   return axes;
 }
 
@@ -193,8 +224,8 @@ void expand_runs(const fs::path& spec_path, const std::string& where, const std:
     std::vector<std::string> parts;
     run.axes = json::object();
     for (size_t a = 0; a < axes.size(); ++a) {
-      const auto& [name, vals] = axes[a];
-      const json& v = vals[index[a]];
+      const std::string& name = axes[a].name;
+      const json& v = axes[a].values[index[a]];
       run.axes[name] = v;
       values[name] = value_text(v);
       parts.push_back(run_name_part(name, v));
@@ -213,10 +244,17 @@ void expand_runs(const fs::path& spec_path, const std::string& where, const std:
         if (v.is_string()) v = substitute(v.get<std::string>(), values);
         run_config_schema().apply_override(run.config, it.key(), v, "set." + it.key());
       }
-      for (size_t a = 0; a < axes.size(); ++a)
-        if (is_config_key(axes[a].first))
-          run_config_schema().apply_override(run.config, axes[a].first, axes[a].second[index[a]],
-                                             "axes." + axes[a].first);
+      for (size_t a = 0; a < axes.size(); ++a) {
+        const Axis& axis = axes[a];
+        if (!axis.overrides.empty()) {
+          const json& set_of = axis.overrides[index[a]];
+          const std::string at = "axes." + axis.name + "." + value_text(axis.values[index[a]]) + ".";
+          for (auto it = set_of.begin(); it != set_of.end(); ++it)
+            run_config_schema().apply_override(run.config, it.key(), it.value(), at + it.key());
+        } else if (is_config_key(axis.name)) {
+          run_config_schema().apply_override(run.config, axis.name, axis.values[index[a]], "axes." + axis.name);
+        }
+      }
       (void)RunConfig::from_json(run.config, run_where);  // every run's config is valid before any starts
     } catch (const Error& e) {
       throw Error(std::string(e.what()).find(run_where) == 0 ? std::string(e.what()) : run_where + ": " + e.what());
@@ -224,7 +262,7 @@ void expand_runs(const fs::path& spec_path, const std::string& where, const std:
     spec.runs.push_back(std::move(run));
     more = false;
     for (size_t a = axes.size(); a-- > 0;) {
-      if (++index[a] < axes[a].second.size()) {
+      if (++index[a] < axes[a].values.size()) {
         more = true;
         break;
       }
@@ -256,7 +294,7 @@ SweepSpec load_sweep_spec(const fs::path& spec_path) {
     throw Error(where + ": config: expected a path template such as \"../{variant}/{agent}.json\"");
   const std::string config_template = j["config"].get<std::string>();
   if (!j.contains("axes") || !j["axes"].is_object() || j["axes"].empty())
-    throw Error(where + ": axes: expected an object of axis name -> non-empty list of values");
+    throw Error(where + ": axes: expected an object of axis name -> non-empty list of values (or named override sets)");
 
   const Axes axes = read_axes(j, config_template, where, &spec);
   const json set = read_set(j, spec, where);

@@ -92,6 +92,52 @@ TEST(Sweep, ExpandsTheCartesianProductWithNamesAndValues) {
   fs::remove_all(dir);
 }
 
+// An axis of named override sets: one change (of one or several keys) per run, applied after
+// "set"; "base" changes nothing. Its names are the runs' name parts (and report groups).
+TEST(Sweep, NamedOverrideSetsAreOneAxis) {
+  const fs::path dir = fresh_dir("spec_sets");
+  const SweepSpec s = load_sweep_spec(write_spec(dir, R"J({"name": "one_at_a_time", "config": ")J" + kConfigs +
+                                                          R"J(/tiger_s08/rl2.json",
+      "axes": {"change": {"base": {}, "wide": {"agent.hidden_size": 128, "train.lr": 0.001},
+                          "paper_entropy": {"a2c.entropy_coef": 0.003, "a2c.entropy_coef_final": -1}},
+               "seed": [1, 2]},
+      "set": {"train.updates": 7, "train.lr": 0.002}})J"));
+  ASSERT_EQ(s.runs.size(), 6u);
+  EXPECT_EQ(s.runs[0].name, "base-seed1");
+  EXPECT_EQ(s.runs[3].name, "wide-seed2");
+  EXPECT_EQ(s.runs[5].name, "paper_entropy-seed2");
+  EXPECT_EQ(s.runs[0].config["train"]["lr"], 0.002);  // "set" only
+  EXPECT_EQ(s.runs[0].config["agent"]["hidden_size"], 64);
+  EXPECT_EQ(s.runs[2].config["agent"]["hidden_size"], 128);
+  EXPECT_EQ(s.runs[2].config["train"]["lr"], 0.001);  // the set's value wins over "set"
+  EXPECT_EQ(s.runs[2].config["train"]["updates"], 7);
+  EXPECT_EQ(s.runs[4].config["a2c"]["entropy_coef_final"], -1);
+  EXPECT_EQ(s.runs[4].axes["change"], "paper_entropy");
+  EXPECT_EQ(sweep_to_json(sweep_from_json(sweep_to_json(s), "test")), sweep_to_json(s));
+  auto message = [&](const std::string& axes) {
+    try {
+      load_sweep_spec(write_spec(
+          dir, R"J({"name": "x", "config": ")J" + kConfigs + R"J(/tiger_s08/rl2.json", "axes": )J" + axes + "}"));
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string bad_key = message(R"J({"change": {"wide": {"agent.hidden_sise": 128}}})J");
+  EXPECT_NE(bad_key.find("axes.change.wide.agent.hidden_sise"), std::string::npos) << bad_key;
+  const std::string bad_value = message(R"J({"change": {"wide": {"agent.hidden_size": -1}}})J");
+  EXPECT_NE(bad_value.find("axes.change.wide.agent.hidden_size"), std::string::npos) << bad_value;
+  const std::string not_object = message(R"J({"change": {"wide": 128}})J");
+  EXPECT_NE(not_object.find("axes.change.wide: expected an object"), std::string::npos) << not_object;
+  const std::string key_axis = message(R"J({"train.lr": {"a": {}}})J");
+  EXPECT_NE(key_axis.find("axes.train.lr: a config key takes a list"), std::string::npos) << key_axis;
+  const std::string empty = message(R"J({"change": {}})J");
+  EXPECT_NE(empty.find("at least one named override set"), std::string::npos) << empty;
+  const std::string bad_name = message(R"J({"change": {"a b": {}}})J");
+  EXPECT_NE(bad_name.find("set name 'a b'"), std::string::npos) << bad_name;
+  fs::remove_all(dir);
+}
+
 TEST(Sweep, ChangedSpecIsRefusedForAnExistingSweepDirectory) {
   const fs::path dir = fresh_dir("spec_changed");
   const std::string head =
