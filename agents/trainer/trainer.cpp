@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 
 #include "algorithms/algorithm.h"
 #include "kinds/agent_kind.h"
@@ -211,6 +212,7 @@ class Trainer {
 
  private:
   void log_setup();
+  void record_provenance() const;
   void resume(const std::vector<fs::path>& candidates, std::vector<std::string> skipped);
   void restore(const fs::path& from);
   void load_initial_weights();
@@ -379,6 +381,27 @@ bool Trainer::stop_requested(int64_t update) {
   return true;
 }
 
+// One entry per start or resume in RUN/provenance.json: which build trained from which update.
+void Trainer::record_provenance() const {
+  const fs::path file = run_dir_ / "provenance.json";
+  json entries = json::array();
+  if (fs::exists(file)) {
+    try {
+      entries = load_json_file(file.string());
+    } catch (const Error& e) {
+      log_->warn("{}: unreadable ({}); starting it afresh", file.string(), e.what());
+    }
+    if (!entries.is_array()) entries = json::array();
+  }
+  const std::time_t now = std::time(nullptr);
+  char when[32];
+  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  const std::string build = options_.build.empty() ? "unknown" : options_.build;
+  entries.push_back({{"build", build}, {"from_update", state_.update}, {"started", when}});
+  write_file_atomic(file, entries.dump(2) + "\n");
+  log_->info("trained by {} from update {}", build, state_.update);
+}
+
 TrainSummary Trainer::run(const std::vector<fs::path>& candidates, std::vector<std::string> skipped) {
   if (const int stale = remove_stale_temporaries(run_dir_))
     log_->info("removed {} temporary file(s) a killed writer left in {}", stale, run_dir_.string());
@@ -389,6 +412,7 @@ TrainSummary Trainer::run(const std::vector<fs::path>& candidates, std::vector<s
     if (!config_.init_checkpoint.empty()) load_initial_weights();
     checkpoint("untrained.pt");
   }
+  record_provenance();
   writer_ = std::make_unique<MetricsWriter>(
       options_.resume ? MetricsWriter::resume(run_dir_ / "metrics.csv", metrics_.names(), state_.update)
                       : MetricsWriter(run_dir_ / "metrics.csv", metrics_.names()));

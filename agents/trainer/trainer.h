@@ -39,6 +39,10 @@ struct TrainOptions {
   // Checked after every update: when set (by a SIGTERM/SIGINT handler), write
   // checkpoints/resume.pt and return with `interrupted`.
   const std::atomic<bool>* stop = nullptr;
+  // The build that trains, e.g. "metarl 0.1.0 (commit 1a2b3c4)": appended, with the update it
+  // starts from, to RUN/provenance.json at every start and resume, so a run says which
+  // binaries made it (a long run may be resumed by another). Empty: recorded as "unknown".
+  std::string build;
   int64_t stop_after_update = 0;  // > 0: behave as if stopped after this update (tests)
   int64_t kill_after_update = 0;  // > 0: return after this update writing nothing, as a SIGKILL (tests)
 };

@@ -8,12 +8,12 @@
 #include <cstdio>
 #include <iostream>
 
+#include "build_identity.h"
 #include "metarl/core/error.h"
 #include "metarl/core/files.h"
 #include "metarl/core/run_lock.h"
 #include "metarl/core/system.h"
 #include "metarl/registry.h"
-#include "metarl_version.h"  // generated: METARL_VERSION, METARL_GIT_COMMIT
 #include "plot/run_plots.h"
 #include "report/bayes_report.h"
 #include "sms/analyse.h"
@@ -104,6 +104,7 @@ class TrainCommand {
     if (config_path.empty() == resume_dir.empty())
       throw metarl::Error("train: give exactly one of --config FILE or --resume RUN_DIR");
     metarl::TrainOptions options;
+    options.build = metarl::build_identity();
     fs::path dir;
     json user;
     std::string source;
@@ -472,7 +473,7 @@ int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S] %v");
 
   CLI::App app{"metarl: meta-reinforcement learning under partial observability"};
-  app.set_version_flag("--version", std::string("metarl ") + METARL_VERSION + " (commit " + METARL_GIT_COMMIT + ")");
+  app.set_version_flag("--version", metarl::build_identity());
   app.require_subcommand(0, 1);
   TrainCommand train(app);         // parsing writes into its members
   EvalCommand eval(app);           // parsing writes into its members

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "build_identity.h"
 #include "metarl/core/error.h"
 #include "metarl/core/files.h"
 #include "metarl/core/run_lock.h"
@@ -32,6 +33,7 @@ int run_stages(const SweepSpec& spec, const fs::path& sweep_dir, int index, cons
   const RunConfig cfg = RunConfig::from_json(run.config, (sweep_dir / "sweep.json").string() + ", run " + run.name);
   if (!fs::exists(dir / "checkpoints" / "final.pt")) {
     TrainOptions options;
+    options.build = build_identity();
     options.stop = &stop_requested();
     if (fs::exists(dir / "config.json") && !holds_a_checkpoint(dir)) {
       // Stopped before its first checkpoint: nothing in it is worth keeping.

@@ -51,8 +51,24 @@ struct RunData {
   json sms;                                 // null if not analysed
   std::vector<double> curve_updates, curve_steps, curve_return;
   double train_seconds = kNaN;
-  json budget;  // {"updates", "hidden_size"} from its config.json (null entries if absent)
+  json budget;                      // {"updates", "hidden_size"} from its config.json (null entries if absent)
+  std::vector<std::string> builds;  // the builds that trained it (provenance.json), in order
 };
+
+// The distinct builds named in a run's provenance.json (none when the file is absent: runs
+// trained before it existed); an unreadable file is an error naming it.
+std::vector<std::string> read_builds(const fs::path& file) {
+  std::vector<std::string> out;
+  if (!fs::exists(file)) return out;
+  const json entries = load_json_file(file.string());
+  if (!entries.is_array()) throw Error(file.string() + ": expected a list of {build, from_update, started}");
+  for (const auto& e : entries) {
+    const std::string b = e.is_object() && e.contains("build") && e["build"].is_string() ? e["build"].get<std::string>()
+                                                                                         : std::string("unknown");
+    if (std::find(out.begin(), out.end(), b) == out.end()) out.push_back(b);
+  }
+  return out;
+}
 
 struct Summary {
   RunningStats s;
@@ -241,6 +257,33 @@ void write_kind_comparison(const std::vector<RunData>& runs, const std::vector<s
      << "| variant | evaluated on | kinds | seeds | difference of the means | t | df | p |\n"
      << "|---|---|---|---|---|---|---|---|\n"
      << rows.str();
+}
+
+// Which builds trained the evaluated runs (each run's provenance.json), so a report names the
+// binary behind its numbers; runs from before provenance.json are counted as not recorded.
+void write_builds(const std::vector<RunData>& runs, std::ostream& md, json& sum) {
+  std::vector<std::pair<std::string, int>> builds;
+  int unrecorded = 0;
+  for (const RunData& r : runs) {
+    if (r.builds.empty()) ++unrecorded;
+    for (const std::string& b : r.builds) {
+      auto it = std::find_if(builds.begin(), builds.end(), [&](const auto& x) { return x.first == b; });
+      if (it == builds.end())
+        builds.emplace_back(b, 1);
+      else
+        ++it->second;
+    }
+  }
+  sum["builds"] = json::array();
+  for (const auto& [b, n] : builds) sum["builds"].push_back({{"build", b}, {"runs", n}});
+  sum["builds_not_recorded"] = unrecorded;
+  if (builds.empty()) return;  // older runs only: nothing to name
+  md << "Trained by";
+  for (size_t i = 0; i < builds.size(); ++i)
+    md << (i ? "; " : " ") << builds[i].first << " (" << builds[i].second
+       << (builds[i].second == 1 ? " run)" : " runs)");
+  if (unrecorded) md << "; not recorded for " << unrecorded << (unrecorded == 1 ? " run" : " runs");
+  md << ".\n\n";
 }
 
 // Learning speed, the oracle transfer's question (method §5.2b: which kind adapts faster), from a
@@ -440,6 +483,7 @@ ReportRuns load_report_runs(const std::vector<fs::path>& sweep_dirs) {
       }
       if (fs::exists(dir / "analysis" / "sms.json")) r.sms = load_json_file((dir / "analysis" / "sms.json").string());
       read_curve(dir / "metrics.csv", r);
+      r.builds = read_builds(dir / "provenance.json");
       r.evaluated = true;
       if (std::find(groups.begin(), groups.end(), r.group) == groups.end()) groups.push_back(r.group);
       runs.push_back(std::move(r));
@@ -784,6 +828,7 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
   if (!missing.empty()) md << " (not yet: " << missing.size() << ")";
   if (!failed.empty()) md << " (**failed: " << failed.size() << "**, listed at the end)";
   md << ". Mean ± std over seeds.\n\n";
+  write_builds(runs, md, sum);
   write_returns(d, md, sum);
   write_other_tasks(d, md, sum);
   write_kind_comparison(runs, d.groups, d.kinds, d.eval_tasks, md, sum);

@@ -65,7 +65,7 @@ TEST(Training, SameSeedGivesIdenticalMetricsOtherSeedDoesNot) {
   EXPECT_GT(std::count(ma.begin(), ma.end(), '\n'), 6);  // header + 6 rows
   EXPECT_EQ(ma, metrics_without_timing(b));
   EXPECT_NE(ma, metrics_without_timing(c));
-  for (const char* f : {"config.json", "metrics.csv", "train.log", "effective_coefficients.json",
+  for (const char* f : {"config.json", "metrics.csv", "train.log", "effective_coefficients.json", "provenance.json",
                         "checkpoints/untrained.pt", "checkpoints/update_30.pt", "checkpoints/final.pt"})
     EXPECT_TRUE(fs::exists(a / f)) << f;
   for (const auto& d : {a, b, c}) fs::remove_all(d);
@@ -140,11 +140,19 @@ void expect_resumed_run_equals_uninterrupted(const RunConfig& cfg, int64_t stop_
   EXPECT_FALSE(fs::exists(parts / "checkpoints" / "final.pt"));
   TrainOptions resume;
   resume.resume = true;
+  resume.build = "metarl test (commit resumer)";
   const TrainSummary second = train(cfg, parts, resume);
   EXPECT_FALSE(second.interrupted);
   EXPECT_EQ(second.updates, cfg.updates);
   EXPECT_EQ(second.resumed_from,
             hard_kill ? stop_after / cfg.checkpoint_interval * cfg.checkpoint_interval : stop_after);
+  // provenance.json: one entry per start, the resume's with its build and starting update.
+  const json provenance = load_json_file((parts / "provenance.json").string());
+  ASSERT_EQ(provenance.size(), 2u);
+  EXPECT_EQ(provenance[0]["build"], "unknown");  // this test's first start names no build
+  EXPECT_EQ(provenance[0]["from_update"], 0);
+  EXPECT_EQ(provenance[1]["build"], "metarl test (commit resumer)");
+  EXPECT_EQ(provenance[1]["from_update"], second.resumed_from);
   EXPECT_EQ(metrics_without_timing(whole), metrics_without_timing(parts));
   const auto a = final_parameters(whole, cfg), b = final_parameters(parts, cfg);
   ASSERT_EQ(a.size(), b.size());

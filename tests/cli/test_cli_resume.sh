@@ -55,6 +55,15 @@ for ra, rb in zip(a, b):
     assert ra == rb, (ra, rb)
 PY
 
+# provenance.json: the start and both resumes, each naming this binary (its --version).
+python3 - "$tmp/parts/provenance.json" "$("$bin" --version)" <<'PY'
+import json, sys
+entries = json.load(open(sys.argv[1]))
+assert len(entries) == 3, entries
+assert all(e["build"] == sys.argv[2] for e in entries), (entries, sys.argv[2])
+assert entries[0]["from_update"] == 0 and 0 < entries[1]["from_update"] < entries[2]["from_update"], entries
+PY
+
 # Resuming a finished run, or with --config, is refused with a message.
 if "$bin" train --resume "$tmp/parts" >"$tmp/err.out" 2>&1; then echo "resumed a finished run"; exit 1; fi
 grep -q "has finished" "$tmp/err.out" || { cat "$tmp/err.out"; exit 1; }

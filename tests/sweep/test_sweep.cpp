@@ -222,8 +222,21 @@ TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
         sms["checkpoints"]["untrained"][layer][dir_name] = {{"D_s", 0.5 + 0.01 * seed}, {"D_o", 0.1}};
       }
     write_file_atomic(r / "analysis" / "sms.json", sms.dump());
+    // Provenance: rl2 seed 1 from before provenance.json; predictive seed 3 resumed by another build.
+    json provenance = json::array({{{"build", "metarl t (commit a)"}, {"from_update", 0}}});
+    if (kind == "predictive" && seed == 3)
+      provenance.push_back({{"build", "metarl t (commit b)"}, {"from_update", 10}});
+    if (!(kind == "rl2" && seed == 1)) write_file_atomic(r / "provenance.json", provenance.dump());
   }
   const SweepReport rep = write_sweep_report({sweep}, sweep / "report");
+  EXPECT_EQ(
+      rep.summary["builds"],
+      json::parse(R"J([{"build": "metarl t (commit a)", "runs": 5}, {"build": "metarl t (commit b)", "runs": 1}])J"));
+  EXPECT_EQ(rep.summary["builds_not_recorded"], 1);
+  EXPECT_NE(rep.markdown.find("Trained by metarl t (commit a) (5 runs); metarl t (commit b) (1 run); not recorded "
+                              "for 1 run."),
+            std::string::npos)
+      << rep.markdown;
   const json& returns = rep.summary["returns"];
   ASSERT_EQ(returns.size(), 2u);
   EXPECT_EQ(returns[0]["agent"], "rl2");
