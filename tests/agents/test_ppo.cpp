@@ -106,7 +106,9 @@ void expect_gradients_match_autograd(bool gaussian) {
   EXPECT_NEAR(g.total, loss.item<double>(), 1e-6);
   EXPECT_TRUE(torch::allclose(g.logits.to(torch::kDouble), l.grad(), 1e-5, 1e-7));
   EXPECT_TRUE(torch::allclose(g.values.to(torch::kDouble), v.grad(), 1e-5, 1e-7));
-  if (gaussian) EXPECT_TRUE(torch::allclose(g.log_std.to(torch::kDouble), ls.grad(), 1e-5, 1e-7));
+  if (gaussian) {
+    EXPECT_TRUE(torch::allclose(g.log_std.to(torch::kDouble), ls.grad(), 1e-5, 1e-7));
+  }
 }
 
 }  // namespace

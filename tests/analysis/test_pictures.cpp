@@ -136,7 +136,9 @@ TEST(Svg, PooledBarsShareTheirSecondLabelAndErrorBarsStopAtZero) {
   EXPECT_EQ(std::count(l.begin(), l.end(), "D_o M→B"), 2);
   // No tick below zero: the axis starts at 0.
   for (const std::string& t : l)
-    if (!t.empty() && (std::isdigit(static_cast<unsigned char>(t[0])) || t[0] == '-')) EXPECT_NE(t[0], '-') << t;
+    if (!t.empty() && (std::isdigit(static_cast<unsigned char>(t[0])) || t[0] == '-')) {
+      EXPECT_NE(t[0], '-') << t;
+    }
 }
 
 TEST(Svg, MismatchedColoursAreAnError) {

@@ -67,7 +67,9 @@ Trajectory rollout(const Task& task, uint64_t seed, int episodes) {
       EXPECT_EQ(env->t(), t + 1);
       // The horizon ends the episode as the task's own end does (method §3.4): never a truncation.
       EXPECT_FALSE(r.truncated);
-      if (t + 1 == spec.horizon) EXPECT_TRUE(r.terminated);
+      if (t + 1 == spec.horizon) {
+        EXPECT_TRUE(r.terminated);
+      }
       if (r.terminated || r.truncated) break;
       EXPECT_LT(t + 1, spec.horizon);
     }
@@ -100,7 +102,9 @@ TEST_P(Conformance, SpecIsConsistent) {
   EXPECT_EQ(make_task(spec.id)->spec().id, spec.id);  // the canonical id builds the same task
   // A solver is optional (docs/adding-a-task.md), but every task of the paper's tables has one.
   const TaskVariant* variant = find_variant(*task);
-  if (variant && variant->solved_return) EXPECT_FALSE(task->make_solvers().empty());
+  if (variant && variant->solved_return) {
+    EXPECT_FALSE(task->make_solvers().empty());
+  }
 }
 
 TEST_P(Conformance, RandomRolloutsStayWithinBounds) {
