@@ -260,7 +260,8 @@ void reject_duplicate_keys(const std::string& text, const std::string& source) {
     return true;
   };
   try {
-    (void)json::parse(text, check);
+    const json parsed = json::parse(text, check);  // parsed for the duplicate-key check only
+    (void)parsed;
   } catch (const json::exception& e) {
     throw Error(source + ": invalid JSON: " + e.what());
   }

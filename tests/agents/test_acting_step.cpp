@@ -135,8 +135,9 @@ void expect_packed_update_matches_forward(const std::string& task_id, const std:
     const auto params = net->parameters();
     for (size_t k = 0; k < params.size(); ++k) {
       ASSERT_EQ(params[k].grad().defined(), grads_ref[k].defined()) << "parameter " << k;
-      if (grads_ref[k].defined())
+      if (grads_ref[k].defined()) {
         EXPECT_TRUE(torch::allclose(params[k].grad(), grads_ref[k], 1e-4, 1e-5)) << "parameter " << k;
+      }
     }
   }
 }
