@@ -351,16 +351,18 @@ const char* kComparisonHead =
 void write_learning_speed(const std::vector<RunData>& runs, const std::vector<std::string>& groups,
                           const std::vector<std::string>& kinds, std::ostream& md, json& sum) {
   if (std::none_of(runs.begin(), runs.end(), [](const RunData& r) { return !r.curve_return.empty(); })) return;
-  size_t judged = 0;  // runs of the last cell with a target (has_speed_target)
-  auto cell = [&](const std::string& g, const std::string& k, Summary& mean, Summary& updates) {
-    size_t n = 0;
-    judged = 0;
+  struct Cell {
+    size_t n = 0, judged = 0;  // runs; runs with a target (has_speed_target)
+    Summary mean, updates;
+  };
+  auto cell = [&](const std::string& g, const std::string& k) {
+    Cell c;
     for (const RunData& r : runs)
       if (r.group == g && r.kind == k) {
-        ++n, judged += has_speed_target(r);
-        mean.add(curve_mean(r)), updates.add(updates_to_fraction_of_bayes(r));
+        ++c.n, c.judged += has_speed_target(r);
+        c.mean.add(curve_mean(r)), c.updates.add(updates_to_fraction_of_bayes(r));
       }
-    return n;
+    return c;
   };
   md << "\n## Learning speed (training curves)\n\nThe mean training return over each run's logging rows (the area "
         "under its curve), and the first update at which the mean of the last "
@@ -370,22 +372,22 @@ void write_learning_speed(const std::vector<RunData>& runs, const std::vector<st
   sum["learning_speed"] = json::array();
   for (const auto& g : groups)
     for (const auto& k : kinds) {
-      Summary mean, updates;
-      const size_t n = cell(g, k, mean, updates);
-      if (n == 0) continue;
-      const std::string reached = judged ? std::to_string(updates.s.count()) + "/" + std::to_string(judged) : "–";
-      md << "| " << g << " | " << k << " | " << n << " | " << pm(mean, 3) << " | " << reached << " | "
-         << (updates.s.count() ? pm(updates, 0)
-             : judged          ? "never"
-                               : "– (no positive Bayes return)")
+      const Cell c = cell(g, k);
+      if (c.n == 0) continue;
+      const size_t reached_n = static_cast<size_t>(c.updates.s.count());
+      const std::string reached = c.judged ? std::to_string(reached_n) + "/" + std::to_string(c.judged) : "–";
+      md << "| " << g << " | " << k << " | " << c.n << " | " << pm(c.mean, 3) << " | " << reached << " | "
+         << (reached_n  ? pm(c.updates, 0)
+             : c.judged ? "never"
+                        : "– (no positive Bayes return)")
          << " |\n";
       sum["learning_speed"].push_back({{"variant", g},
                                        {"agent", k},
-                                       {"seeds", n},
-                                       {"curve_mean_return", stats_json(mean)},
-                                       {"reached", updates.s.count()},
-                                       {"judged", judged},
-                                       {"updates_to_fraction", stats_json(updates)},
+                                       {"seeds", c.n},
+                                       {"curve_mean_return", stats_json(c.mean)},
+                                       {"reached", reached_n},
+                                       {"judged", c.judged},
+                                       {"updates_to_fraction", stats_json(c.updates)},
                                        {"fraction_of_bayes", kSpeedFraction}});
     }
   const auto base = std::find(kinds.begin(), kinds.end(), "rl2");
@@ -395,12 +397,11 @@ void write_learning_speed(const std::vector<RunData>& runs, const std::vector<st
   for (const auto& g : groups)
     for (const auto& k : kinds) {
       if (k == *base) continue;
-      Summary mean_a, upd_a, mean_b, upd_b;
-      const size_t n_a = cell(g, k, mean_a, upd_a), n_b = cell(g, *base, mean_b, upd_b);
-      comparison_row(g, "training-curve mean return", k, *base, mean_a, mean_b, 1.0, rows,
+      const Cell a = cell(g, k), b = cell(g, *base);
+      comparison_row(g, "training-curve mean return", k, *base, a.mean, b.mean, 1.0, rows,
                      sum["learning_speed_compared"]);
-      if (upd_a.s.count() == static_cast<int64_t>(n_a) && upd_b.s.count() == static_cast<int64_t>(n_b))
-        comparison_row(g, "updates to reach the fraction", k, *base, upd_a, upd_b, 1.0, rows,
+      if (a.updates.s.count() == static_cast<int64_t>(a.n) && b.updates.s.count() == static_cast<int64_t>(b.n))
+        comparison_row(g, "updates to reach the fraction", k, *base, a.updates, b.updates, 1.0, rows,
                        sum["learning_speed_compared"]);
     }
   if (rows.str().empty()) return;

@@ -29,6 +29,17 @@ fs::path write_spec(const fs::path& dir, const std::string& body) {
 }
 
 const std::string kConfigs = std::string(METARL_SOURCE_DIR) + "/configs";
+
+// A sweep of RL² and predictive runs of `variant`'s configs over `seeds` (a JSON list), its
+// directory dir/out prepared, for reports over run files written by hand.
+SweepSpec kinds_by_seeds_sweep(const fs::path& dir, const std::string& name, const std::string& variant,
+                               const std::string& seeds) {
+  const SweepSpec spec = load_sweep_spec(
+      write_spec(dir, R"J({"name": ")J" + name + R"J(", "config": ")J" + kConfigs + "/" + variant +
+                          R"J(/{agent}.json", "axes": {"agent": ["rl2", "predictive"], "seed": )J" + seeds + "}}"));
+  prepare_sweep_dir(spec, dir / "out");
+  return spec;
+}
 }  // namespace
 
 TEST(Welch, IncompleteBetaAndStudentTMatchClosedForms) {
@@ -193,11 +204,8 @@ TEST(Sweep, BadSpecsNameTheFileAndKey) {
 // A sweep directory written by hand, with numbers whose aggregates are known.
 TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
   const fs::path dir = fresh_dir("report");
-  const SweepSpec spec = load_sweep_spec(write_spec(dir, R"J({"name": "syn", "config": ")J" + kConfigs +
-                                                             R"J(/tiger_s08/{agent}.json",
-      "axes": {"agent": ["rl2", "predictive"], "seed": [1, 2, 3]}})J"));
+  const SweepSpec spec = kinds_by_seeds_sweep(dir, "syn", "tiger_s08", "[1, 2, 3]");
   const fs::path sweep = dir / "out";
-  prepare_sweep_dir(spec, sweep);
   // Returns: rl2 1, 2, 3; predictive 2, 3, 4. SMS D_s M->B (bottleneck): predictive trained
   // ~0.01 against ~0.5 untrained (bold); rl2 trained ~0.2 (worse than predictive: not bold).
   for (const SweepRun& run : spec.runs) {
@@ -321,11 +329,8 @@ namespace metarl {
 // control variate replaces the sampled mean where every run has it.
 TEST(SweepReport, SolvedBySeedMeanOverFiveSeeds) {
   const fs::path dir = fresh_dir("report_rule");
-  const SweepSpec spec = load_sweep_spec(write_spec(dir, R"J({"name": "rule", "config": ")J" + kConfigs +
-                                                             R"J(/tiger_s08/{agent}.json",
-      "axes": {"agent": ["rl2", "predictive"], "seed": [1, 2, 3, 4, 5]}})J"));
+  const SweepSpec spec = kinds_by_seeds_sweep(dir, "rule", "tiger_s08", "[1, 2, 3, 4, 5]");
   const fs::path sweep = dir / "out";
-  prepare_sweep_dir(spec, sweep);
   for (const SweepRun& run : spec.runs) {
     const fs::path r = run_dir_of(sweep, run);
     fs::create_directories(r);
@@ -368,11 +373,8 @@ TEST(SweepReport, SolvedBySeedMeanOverFiveSeeds) {
 // rl2 seeds 1, 2: from row s + 2 -> 700, 800, means 8, 7; rl2 seed 3 from row 7: never, mean 4.
 TEST(SweepReport, LearningSpeedFromTrainingCurves) {
   const fs::path dir = fresh_dir("report_speed");
-  const SweepSpec spec = load_sweep_spec(write_spec(dir, R"J({"name": "speed", "config": ")J" + kConfigs +
-                                                             R"J(/oracle/{agent}.json",
-      "axes": {"agent": ["rl2", "predictive"], "seed": [1, 2, 3]}})J"));
+  const SweepSpec spec = kinds_by_seeds_sweep(dir, "speed", "oracle", "[1, 2, 3]");
   const fs::path sweep = dir / "out";
-  prepare_sweep_dir(spec, sweep);
   for (const SweepRun& run : spec.runs) {
     const fs::path r = run_dir_of(sweep, run);
     fs::create_directories(r);
