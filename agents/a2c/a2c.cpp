@@ -65,7 +65,8 @@ A2CLoss a2c_loss(const torch::Tensor& logits, const torch::Tensor& values, const
 
 A2CGradients a2c_gradients(const torch::Tensor& logits, const torch::Tensor& values, const torch::Tensor& actions,
                            const torch::Tensor& returns, const torch::Tensor& mask, int64_t steps, double value_coef,
-                           double entropy_coef, const torch::Tensor& log_std) {
+                           double entropy_coef, const torch::Tensor& log_std, double mean_over) {
+  if (mean_over < 0) throw std::invalid_argument("a2c_gradients: mean_over must be >= 0");
   if (!logits.is_contiguous() || !values.is_contiguous() || logits.scalar_type() != torch::kFloat ||
       values.scalar_type() != torch::kFloat || logits.size(0) < steps || values.size(0) < steps)
     throw std::invalid_argument("a2c_gradients: logits and values must be contiguous float with >= steps rows");
@@ -142,6 +143,13 @@ A2CGradients a2c_gradients(const torch::Tensor& logits, const torch::Tensor& val
   g.value = value;
   g.entropy = entropy;
   g.total = policy + value_coef * value - entropy_coef * entropy;
+  if (mean_over > 0) {  // the same sums over another denominator; the terms stay per valid step
+    const double f = count / mean_over;
+    g.total *= f;
+    g.logits.mul_(f);
+    g.values.mul_(f);
+    if (g.log_std.defined()) g.log_std.mul_(f);
+  }
   return g;
 }
 

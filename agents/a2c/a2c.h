@@ -45,8 +45,12 @@ struct A2CGradients {
 // Inputs as a2c_loss's, except that `logits` and `values` may have more rows than `steps`
 // (the trainer's outputs include the bootstrap row): only the first `steps` rows enter the
 // loss and the rest get zero gradient. logits/values must be contiguous float.
+// `mean_over` > 0 divides the loss's masked sum by it instead of by the number of valid
+// steps: the authors' code averages over every position of its [T, N] rollout, padding
+// after an episode's end included (a2c.loss_mean "horizon"). `total` and the gradients are
+// then that loss's; the three terms stay means over the valid steps (what the log shows).
 A2CGradients a2c_gradients(const torch::Tensor& logits, const torch::Tensor& values, const torch::Tensor& actions,
                            const torch::Tensor& returns, const torch::Tensor& mask, int64_t steps, double value_coef,
-                           double entropy_coef, const torch::Tensor& log_std = {});
+                           double entropy_coef, const torch::Tensor& log_std = {}, double mean_over = 0);
 
 }  // namespace metarl

@@ -10,13 +10,20 @@ namespace {
 class A2C : public Algorithm {
  public:
   A2C(const RunConfig& config, const TaskSpec& spec)
-      : config_(config), gamma_(spec.discount), returns_(torch::zeros({spec.horizon, config.num_envs})) {}
+      : config_(config),
+        gamma_(spec.discount),
+        mean_over_(config.loss_mean_horizon ? static_cast<double>(spec.horizon) * config.num_envs : 0.0),
+        returns_(torch::zeros({spec.horizon, config.num_envs})) {}
 
   void declare_metrics(IntervalMetrics& m) const override {
     for (const char* c : {"losses/policy", "losses/value", "losses/entropy", "losses/total", "losses/grad_norm"})
       m.declare_mean(c);
   }
-  std::string describe() const override { return "a2c: one gradient step per rollout"; }
+  std::string describe() const override {
+    return mean_over_ > 0 ? "a2c: one gradient step per rollout, the loss divided by horizon x envs (a2c.loss_mean "
+                            "horizon, the authors' averaging)"
+                          : "a2c: one gradient step per rollout";
+  }
 
   void update(const Rollout& rollout, AgentKind& kind, const UpdateContext& ctx, IntervalMetrics& m) override {
     RecurrentAgentImpl& net = *kind.net();
@@ -37,7 +44,7 @@ class A2C : public Algorithm {
     const A2CGradients loss =
         a2c_gradients(out.logits.view({K, 1, -1}), out.values.view({K, 1}), packed.gather(rollout.actions).unsqueeze(1),
                       packed.gather(returns_).unsqueeze(1), torch::ones({K, 1}), K, config_.value_coef,
-                      entropy_coef_at(config_, ctx.progress), log_std);
+                      entropy_coef_at(config_, ctx.progress), log_std, mean_over_);
     ctx.check(loss.total, "the A2C loss");
     GradientRoots roots;
     roots.add(out.logits, loss.logits.view_as(out.logits));
@@ -53,6 +60,7 @@ class A2C : public Algorithm {
  private:
   const RunConfig config_;
   const double gamma_;
+  const double mean_over_;  // 0: the valid steps; else horizon x num_envs (a2c.loss_mean)
   torch::Tensor returns_;  // [T, N], refilled every update
 };
 

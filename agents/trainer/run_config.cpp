@@ -91,6 +91,11 @@ const ConfigSchema& run_config_schema() {
                   "Bootstrap the return with V(x_T) when the env reports a truncation: an episode cut by a time "
                   "limit that is not part of the task. Every task's horizon ends its episode (method §3.4: "
                   "`terminated`, no bootstrap), so this changes nothing on the built-in tasks."},
+      choice("a2c.loss_mean", "valid_steps", {"valid_steps", "horizon"},
+             "A2C: each loss term is averaged over the batch's valid steps (`valid_steps`, method §3.4) or, as "
+             "the authors' code does, summed over them and divided by horizon x num_envs (`horizon`: their "
+             "rollout is padded to the task's horizon after an episode ends), which shrinks an update whose "
+             "episodes end early, and so how often a2c.max_grad_norm binds. A2C only."),
       integer("ppo.epochs", 4, 1, 1000, "PPO: passes over each rollout."),
       integer("ppo.minibatches", 4, 1, 1000000,
               "PPO: minibatches per epoch, each a random subset of whole episodes (envs), replayed from their start; "
@@ -154,6 +159,7 @@ json load_saved_config(const std::string& path) {
       {"agent.embed_dim", 0},
       {"agent.policy_obs", false},
       {"a2c.bootstrap_truncation", true},
+      {"a2c.loss_mean", "valid_steps"},
       {"train.algorithm", "a2c"},
       {"ppo.epochs", 4},
       {"ppo.minibatches", 4},
@@ -237,6 +243,10 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   c.max_grad_norm = g.at("max_grad_norm").get<double>();
   c.reward_scale = g.at("reward_scale").get<double>();
   c.bootstrap_truncation = g.at("bootstrap_truncation").get<bool>();
+  c.loss_mean_horizon = g.at("loss_mean").get<std::string>() == "horizon";
+  if (c.loss_mean_horizon && c.algorithm != "a2c")
+    throw Error(source + ": key 'a2c.loss_mean': \"horizon\" is A2C's (the authors' averaging); train.algorithm '" +
+                c.algorithm + "' averages over each minibatch's valid steps");
   const json& p = r.at("ppo");
   c.ppo_epochs = p.at("epochs").get<int>();
   c.ppo_minibatches = p.at("minibatches").get<int>();

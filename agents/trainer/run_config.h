@@ -41,6 +41,7 @@ struct RunConfig {
   // a2c
   double entropy_coef = 0, entropy_coef_final = 0, value_coef = 0, max_grad_norm = 0, reward_scale = 1;
   bool bootstrap_truncation = false;
+  bool loss_mean_horizon = false;  // a2c.loss_mean "horizon": terms divided by horizon x num_envs
   // ppo
   int ppo_epochs = 1, ppo_minibatches = 1;
   double ppo_clip = 0, ppo_value_clip = 0, gae_lambda = 1;

@@ -263,7 +263,7 @@ void Trainer::log_setup() {
       config_.reward_scale, effective["entropy_coef"]["effective"].get<double>(),
       effective["entropy_coef_final"]["effective"].get<double>(), effective["value_coef"]["effective"].get<double>(),
       effective["max_grad_norm"]["effective"].get<double>());
-  if (config_.algorithm != "a2c") log_->info(algorithm_->describe());
+  if (config_.algorithm != "a2c" || config_.loss_mean_horizon) log_->info(algorithm_->describe());
   if (const std::string line = kind_->describe(); !line.empty()) log_->info(line);
 }
 

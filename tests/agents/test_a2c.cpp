@@ -77,6 +77,30 @@ TEST_F(A2CHandCase, LossTermsAndGradients) {
   EXPECT_EQ(g.values[2][1].item<double>(), 0.0);
 }
 
+// a2c.loss_mean "horizon" (the authors' averaging): the masked sums over all T x N = 6
+// positions, padding included, instead of over the 5 valid steps.
+TEST_F(A2CHandCase, MeanOverTheHorizonDividesByEveryPosition) {
+  float R[6];
+  episode_returns(rewards, values, lengths, truncated, 3, 2, 0.5, true, R);
+  const torch::Tensor returns = torch::from_blob(R, {3, 2}).clone();
+  const torch::Tensor v = torch::from_blob(const_cast<float*>(values), {4, 2}).narrow(0, 0, 3).clone();
+  const torch::Tensor logits = torch::zeros({3, 2, 2});
+  const torch::Tensor actions = torch::tensor({0, 1, 1, 0, 0, 0}, torch::kInt64).view({3, 2});
+  const torch::Tensor mask = torch::tensor({1.F, 1.F, 1.F, 1.F, 1.F, 0.F}).view({3, 2});
+  const A2CGradients g = a2c_gradients(logits, v, actions, returns, mask, 3, 0.5, 0.1, {}, 6.0);
+  const double log2 = std::log(2.0);
+  const double policy_sum = log2 * (2.5 + 3 + 2.5 + 0.3 - 1.4), value_sum = 0.5 * (6.25 + 9 + 6.25 + 0.09 + 1.96);
+  EXPECT_NEAR(g.total, (policy_sum + 0.5 * value_sum - 0.1 * log2 * 5) / 6, 1e-5);
+  // The terms as logged stay means over the valid steps.
+  EXPECT_NEAR(g.policy, policy_sum / 5, 1e-5);
+  EXPECT_NEAR(g.value, value_sum / 5, 1e-5);
+  EXPECT_NEAR(g.entropy, log2, 1e-6);
+  EXPECT_NEAR(g.values[0][0].item<double>(), -0.5 * 2.5 / 6, 1e-6);
+  EXPECT_NEAR(g.logits[0][0][1].item<double>(), 0.5 * 2.5 / 6, 1e-6);
+  EXPECT_EQ(g.values[2][1].item<double>(), 0.0);
+  EXPECT_THROW(a2c_gradients(logits, v, actions, returns, mask, 3, 0.5, 0.1, {}, -1.0), std::invalid_argument);
+}
+
 }  // namespace metarl
 
 namespace metarl {

@@ -102,6 +102,37 @@ TEST(Training, EffectiveCoefficientsAreWrittenBesideTheConfig) {
   fs::remove_all(run);
 }
 
+// a2c.loss_mean "horizon" divides the loss by T x N instead of by the K valid steps, so the
+// first update's (unclipped) gradient is the default's times K / (T N) = mean episode length / T:
+// the same weights and the same first rollout, only the denominator differs.
+TEST(Training, LossMeanOverTheHorizonScalesTheGradientByTheValidFraction) {
+  std::map<std::string, std::map<std::string, double>> first_row;
+  for (const char* mean : {"valid_steps", "horizon"}) {
+    json user = json::parse(R"({"task": "tiger_s08", "agent": {"hidden_size": 16},
+                                "train": {"updates": 1, "num_envs": 8, "log_interval": 1, "checkpoint_interval": 0},
+                                "a2c": {"max_grad_norm": 0}})");
+    user["a2c"]["loss_mean"] = mean;
+    const fs::path run = fresh_dir(std::string("loss_mean_") + mean);
+    train(RunConfig::from_json(user, "test"), run);
+    std::ifstream in(run / "metrics.csv");
+    std::string header, row;
+    std::getline(in, header);
+    std::getline(in, row);
+    std::stringstream hs(header), rs(row);
+    for (std::string c, v; std::getline(hs, c, ',') && std::getline(rs, v, ',');) first_row[mean][c] = std::stod(v);
+    fs::remove_all(run);
+  }
+  const double length = first_row["valid_steps"]["charts/episode_length"];
+  ASSERT_EQ(length, first_row["horizon"]["charts/episode_length"]);
+  ASSERT_LT(length, 20.0);  // some episodes ended by opening a door: the two means differ
+  EXPECT_NEAR(first_row["horizon"]["losses/grad_norm"] / first_row["valid_steps"]["losses/grad_norm"], length / 20.0,
+              1e-4);
+  // PPO averages over its minibatches: the authors' averaging is A2C's only.
+  EXPECT_THROW(RunConfig::from_json(json::parse(R"({"train": {"algorithm": "ppo"}, "a2c": {"loss_mean": "horizon"}})"),
+                                    "test"),
+               Error);
+}
+
 TEST(Training, RefusesToOverwriteARun) {
   const fs::path a = fresh_dir("overwrite");
   RunConfig cfg = small_config(1);
