@@ -58,7 +58,7 @@ add_test(NAME cli.solverless COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_c
 add_test(NAME scripts.time_to_solve COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_time_to_solve.sh
                                                 ${PROJECT_SOURCE_DIR} $<TARGET_FILE:metarl>)
 add_test(NAME cli.version COMMAND $<TARGET_FILE:metarl> --version)
-set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^metarl [0-9]+\\.[0-9]+\\.[0-9]+ \\(commit ([0-9a-f]+|unknown)\\)")
+set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^metarl [0-9]+\\.[0-9]+\\.[0-9]+ \\(commit ([0-9a-f]+(-dirty)?|unknown)\\)")
 add_test(NAME docs.config_table COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_config_docs.sh
                                            $<TARGET_FILE:metarl> ${PROJECT_SOURCE_DIR})
 
