@@ -61,6 +61,9 @@ add_test(NAME cli.version COMMAND $<TARGET_FILE:metarl> --version)
 set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^metarl [0-9]+\\.[0-9]+\\.[0-9]+ \\(commit ([0-9a-f]+(-dirty)?|unknown)\\)")
 add_test(NAME docs.config_table COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_config_docs.sh
                                            $<TARGET_FILE:metarl> ${PROJECT_SOURCE_DIR})
+# scripts/claims.py (the paper's claims from sweep reports) on synthetic reports with known verdicts.
+add_test(NAME scripts.claims COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_claims.py
+                                     ${PROJECT_SOURCE_DIR}/scripts/claims.py)
 
 # The fuzz targets (fuzz/) replayed over their committed corpora: every input libFuzzer kept,
 # including any that once found a bug, must still end in a result or a metarl::Error.

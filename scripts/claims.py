@@ -1,0 +1,237 @@
+#!/usr/bin/env python3
+"""The paper's claims C1-C8 (issue [3/6]) decided from committed sweep reports.
+
+Usage: python3 scripts/claims.py [SWEEPS_DIR]      (default docs/sweeps; prints Markdown)
+
+Each claim names the sweeps (and, where a sweep's cells are override sets, the cell) whose
+report.json backs it; a report that does not exist yet makes its evidence "pending". The rules:
+- a kind *solves* a variant when its seed mean (the control variate where every run has it)
+  reaches the threshold over >= 5 seeds (method §1.8); with fewer seeds a pass is provisional;
+- a comparison *holds* when Welch's two-sided p < 0.05 with the difference in the claimed direction.
+Verdicts: reproduced (holds everywhere the claim speaks of), partly (somewhere), not reproduced
+(nowhere), pending (no report yet); "so far" where some of its places have no report yet.
+Verdicts from fewer than 5 seeds carry "(provisional)".
+"""
+import json
+import os
+import sys
+
+ALPHA = 0.05
+KINDS = ("rl2", "predictive")
+C1_TASKS = ("bandit", "dynbandit_sym", "dynbandit_asym_reward", "dynbandit_asym_transition", "tiger_s07",
+            "tiger_s08", "cart")
+# C1's sources: (sweeps whose runs pool into one row, {variant: cell} where a sweep's cells are
+# override sets, not the variant's name). Fast defaults first ([1/6]'s table and the runs of
+# its new defaults), then the paper's budget.
+C1_SOURCES = [(["fidelity_table"], {}), (["dynbandit_rl2_table"], {}), (["bandit_rl2_entropy_longer"], {}),
+              (["cart_vae_anneal"], {"cart": "lr0.001 lr_final0"}),
+              (["fidelity_paper_budget", "fidelity_paper_budget_cart2"], {}),
+              (["fidelity_paper_budget_dynbandit"], {}), (["paper_tiger_s08"], {}), (["paper_bandit"], {})]
+RANK = {None: 0, False: 1, "provisional": 2, True: 3}  # the strongest evidence a cell has
+SMS_SWEEPS = ("paper_tiger_s08", "paper_tiger_d07", "paper_bandit", "paper_oracle")
+
+
+def load_reports(root):
+    reports = {}
+    for name in sorted(os.listdir(root)) if os.path.isdir(root) else []:
+        path = os.path.join(root, name, "report.json")
+        if os.path.isfile(path):
+            with open(path) as f:
+                reports[name] = json.load(f)
+    return reports
+
+
+def fmt(x, digits=2):
+    return "–" if x is None else f"{x:.{digits}f}"
+
+
+def mean_sem(stats):
+    n = stats.get("n", 0) if stats else 0
+    if not n:
+        return None, None, 0
+    std = stats.get("std") or 0.0
+    return stats["mean"], std / n ** 0.5, n
+
+
+def seed_mean_row(report, variant, kind):
+    """The returns row's seed mean (control variate where every run has it), sem, n, threshold, budget."""
+    return pooled_row([report], variant, kind)
+
+
+def pooled_row(reports, variant, kind):
+    """seed_mean_row over the runs of several reports (one cell split over sweeps)."""
+    values, threshold, budgets = [], None, []
+    for report in reports:
+        for r in report.get("returns", []):
+            if r["variant"] == variant and r["agent"] == kind:
+                values += (r["return_cv"] if r.get("return_cv") else r["return"])["values"]
+                threshold = r.get("threshold")
+                b = r.get("budget") or {}
+                budgets.append(f"{b.get('updates')} × {b.get('hidden_size')}")
+    if not values:
+        return None
+    n = len(values)
+    mean = sum(values) / n
+    sem = (sum((v - mean) ** 2 for v in values) / (n - 1) / n) ** 0.5 if n > 1 else None
+    return {"mean": mean, "sem": sem, "n": n, "threshold": threshold, "budget": ", ".join(sorted(set(budgets)))}
+
+
+def solves(row):
+    """True / False with n >= 5, 'provisional' / False below; None without a threshold."""
+    if row is None or row["threshold"] is None or row["mean"] is None:
+        return None
+    passed = row["mean"] >= row["threshold"]
+    return ("provisional" if row["n"] < 5 else True) if passed else False
+
+
+def compared(report, section, measure, a, b, variant=None, task=None):
+    for r in report.get(section, []):
+        if variant is not None and r["variant"] != variant:
+            continue
+        if section == "kinds_compared":
+            if r["agent"] == a and r["against"] == b and r.get("task") == task:
+                return r
+        elif r["measure"] == measure and r["a"] == a and r["b"] == b:
+            return r
+    return None
+
+
+def holds(row, sign):
+    return row is not None and row.get("p") is not None and row["p"] < ALPHA and sign * row["difference"] > 0
+
+
+def verdict(results, provisional):
+    """results: one bool per place the claim speaks of (None: no data there)."""
+    known = [r for r in results if r is not None]
+    if not known:
+        return "pending"
+    so_far = "" if len(known) == len(results) else " so far"
+    if all(known):
+        v = "reproduced" + so_far
+    elif any(known):
+        v = "partly"
+    else:
+        v = "not reproduced" + so_far
+    return v + (" (provisional)" if provisional else "")
+
+
+def p_text(row):
+    return "–" if row is None else f"{row['difference']:+.4g}, p {fmt(row.get('p'), 4)} (n {row['n'][0]}/{row['n'][1]})"
+
+
+def claim_c1(reports):
+    lines, results, provisional = [], [], False
+    for v in C1_TASKS:
+        for k in KINDS:
+            best, where = None, []
+            for sweeps, cells in C1_SOURCES:
+                row = pooled_row([reports[w] for w in sweeps if w in reports], cells.get(v, v), k)
+                if row is None:
+                    continue
+                s = solves(row)
+                where.append(f"{'+'.join(sweeps)} {fmt(row['mean'])} ± {fmt(row['sem'])} (n {row['n']}, "
+                             f"{row['budget']})" + (" **solved**" if s is True else
+                                                     " solved, provisional" if s == "provisional" else ""))
+                best = max(best, s, key=RANK.get)
+            results.append(None if best is None else bool(best))
+            provisional |= best == "provisional"
+            lines.append(f"{v} {k}: " + ("; ".join(where) if where else "pending"))
+    return verdict(results, provisional), lines
+
+
+def claim_c2(reports):
+    lines, results, provisional = [], [], False
+    for v, sweep in (("oracle", "paper_oracle"), ("tiger_d07", "paper_tiger_d07")):
+        rep = reports.get(sweep)
+        pred = seed_mean_row(rep, v, "predictive") if rep else None
+        rl2 = seed_mean_row(rep, v, "rl2") if rep else None
+        sp, sr = solves(pred), solves(rl2)
+        ok = None if sp is None or sr is None else bool(sp) and not sr
+        provisional |= ok is not None and min(pred["n"], rl2["n"]) < 5
+        results.append(ok)
+        gap = compared(rep, "kinds_compared", None, "predictive", "rl2", v) if rep else None
+        lines.append(f"{v} ({sweep}): predictive {fmt(pred and pred['mean'])} (solves: {sp}), rl2 "
+                     f"{fmt(rl2 and rl2['mean'])} (solves: {sr}); predictive − rl2 {p_text(gap)}")
+    return verdict(results, provisional), lines
+
+
+def sms_claim(reports, sweeps, pairs, sign):
+    """pairs: (a, b) cells of sms_compared whose D_s B→M difference a − b must have `sign`."""
+    lines, results, provisional = [], [], False
+    for sweep in sweeps:
+        rep = reports.get(sweep)
+        for a, b in pairs:
+            row = compared(rep, "sms_compared", "D_s B→M", a, b) if rep else None
+            results.append(None if row is None else holds(row, sign))
+            provisional |= row is not None and min(row["n"]) < 5
+            lines.append(f"{sweep}: {a} − {b} {p_text(row) if rep else 'pending'}")
+    return verdict(results, provisional), lines
+
+
+def claim_c5(reports):
+    rep = reports.get("paper_tiger_d07")
+    task = "tiger(accuracy=0.8,horizon=40,stay_prob=0.9)"
+    row = compared(rep, "kinds_compared", None, "predictive", "rl2", "tiger_d07", task) if rep else None
+    rets = {r["agent"]: mean_sem(r["return"]) for r in (rep or {}).get("other_tasks", []) if r["task"] == task}
+    line = "; ".join(f"{k} {fmt(m)} ± {fmt(s)} (n {n})" for k, (m, s, n) in rets.items()) or "pending"
+    v = verdict([None if row is None else holds(row, +1)], row is not None and min(row["n"]) < 5)
+    return v, [f"zero-shot at accuracy 0.8: {line}; predictive − rl2 {p_text(row)}"]
+
+
+def claim_c6(reports):
+    rep = reports.get("paper_oracle_transfer")
+    rows = [r for r in (rep or {}).get("learning_speed_compared", []) if r["a"].startswith("predictive")]
+    speed = next((r for r in rows if r["measure"] == "updates to reach the fraction"), None)
+    curve = next((r for r in rows if r["measure"] == "training-curve mean return"), None)
+    row, sign = (speed, -1) if speed else (curve, +1)
+    v = verdict([None if row is None else holds(row, sign)], row is not None and min(row["n"]) < 5)
+    return v, [f"{r['measure']}: {r['a']} − {r['b']} {p_text(r)}" for r in rows] or ["pending"]
+
+
+def claim_c7(reports):
+    v, lines = sms_claim(reports, ["paper_bandit"], [("no_kl bottleneck", "predictive bottleneck")], +1)
+    rep = reports.get("paper_bandit")
+    row = compared(rep, "sms_compared", "D_s B→M", "joint_rl bottleneck", "predictive bottleneck") if rep else None
+    # "joint_rl does not improve it": no significant decrease against the predictive agent.
+    improves = None if row is None else holds(row, -1)
+    lines.append(f"paper_bandit: joint_rl bottleneck − predictive bottleneck {p_text(row) if rep else 'pending'}")
+    if improves is None or v == "pending":
+        return ("pending" if row is None and v == "pending" else v + ", joint_rl pending"), lines
+    return (v if not improves else v + "; but joint_rl does improve it"), lines
+
+
+def claim_c8(reports):
+    rep = reports.get("paper_sensitivity")
+    if rep is None:
+        return "pending", ["pending"]
+    lines = []
+    for r in rep.get("sms", []):
+        if r["measure"] == "D_s" and r["direction"] == "bayes_to_meta" and r["layer"] == "bottleneck":
+            m, s, n = mean_sem(r["trained"])
+            lines.append(f"{r['variant']} {r['agent']}: D_s B→M {fmt(m, 4)} ± {fmt(s, 4)} (n {n})")
+    return "see the rows (the belief dimension decides which sizes count)", lines
+
+
+def main():
+    root = sys.argv[1] if len(sys.argv) > 1 else "docs/sweeps"
+    reports = load_reports(root)
+    claims = [
+        ("C1", "both agents reach the Bayes-optimal return on C1's tasks", claim_c1(reports)),
+        ("C2", "only the predictive agent solves the oracle bandit and tiger_d07", claim_c2(reports)),
+        ("C3", "predictive bottleneck D_s(B→M) below RL²'s on every task",
+         sms_claim(reports, SMS_SWEEPS, [("predictive bottleneck", "rl2 bottleneck")], -1)),
+        ("C4", "both kinds' recurrent layers fail D_s(B→M)",
+         sms_claim(reports, SMS_SWEEPS,
+                   [("rl2 recurrent", "rl2 bottleneck"), ("predictive recurrent", "predictive bottleneck")], +1)),
+        ("C5", "zero-shot tiger_d07 → accuracy 0.8: predictive ahead", claim_c5(reports)),
+        ("C6", "oracle transfer: the predictive agent adapts faster", claim_c6(reports)),
+        ("C7", "no_kl worsens the bottleneck's alignment; joint_rl does not improve it", claim_c7(reports)),
+        ("C8", "the bottleneck stays aligned above the belief dimension", claim_c8(reports)),
+    ]
+    print("| id | claim | verdict | evidence |\n|---|---|---|---|")
+    for cid, text, (v, lines) in claims:
+        print(f"| {cid} | {text} | **{v}** | " + "<br>".join(lines) + " |")
+
+
+if __name__ == "__main__":
+    main()

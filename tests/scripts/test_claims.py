@@ -1,0 +1,99 @@
+#!/usr/bin/env python3
+"""scripts/claims.py on synthetic sweep reports whose verdicts are known.
+Usage: test_claims.py PATH/TO/claims.py"""
+import importlib.util
+import json
+import os
+import sys
+import tempfile
+import unittest
+
+spec = importlib.util.spec_from_file_location("claims", sys.argv.pop(1))
+claims = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(claims)
+
+
+def returns_row(variant, agent, values, threshold):
+    n = len(values)
+    mean = sum(values) / n
+    std = (sum((v - mean) ** 2 for v in values) / (n - 1)) ** 0.5 if n > 1 else None
+    return {"variant": variant, "agent": agent, "threshold": threshold, "return_cv": None,
+            "return": {"mean": mean, "n": n, "std": std, "values": values},
+            "budget": {"updates": 300000, "hidden_size": 256}}
+
+
+def sms_row(a, b, difference, p, n=5):
+    return {"variant": "v", "measure": "D_s B→M", "a": a, "b": b, "difference": difference, "p": p, "n": [n, n]}
+
+
+def kinds_row(variant, difference, p, task=None, n=5):
+    return {"variant": variant, "agent": "predictive", "against": "rl2", "task": task, "difference": difference,
+            "p": p, "n": [n, n]}
+
+
+class Claims(unittest.TestCase):
+    def test_no_reports_leave_every_claim_pending(self):
+        reports = {}
+        for decide in (claims.claim_c1, claims.claim_c2, claims.claim_c5, claims.claim_c6, claims.claim_c7):
+            self.assertTrue(decide(reports)[0].startswith("pending"), decide)
+
+    def test_c3_holds_where_measured_and_counts_the_places(self):
+        pair = [("predictive bottleneck", "rl2 bottleneck")]
+        s08 = {"sms_compared": [sms_row(*pair[0], -0.05, 0.01)]}
+        self.assertEqual(claims.sms_claim({"paper_tiger_s08": s08}, claims.SMS_SWEEPS, pair, -1)[0],
+                         "reproduced so far")
+        wrong_way = {"sms_compared": [sms_row(*pair[0], +0.05, 0.01)]}  # significant, but RL² lower
+        not_sig = {"sms_compared": [sms_row(*pair[0], -0.05, 0.20)]}
+        all_four = {"paper_tiger_s08": s08, "paper_tiger_d07": s08, "paper_bandit": wrong_way, "paper_oracle": not_sig}
+        self.assertEqual(claims.sms_claim(all_four, claims.SMS_SWEEPS, pair, -1)[0], "partly")
+        none_hold = {k: wrong_way for k in claims.SMS_SWEEPS}
+        self.assertEqual(claims.sms_claim(none_hold, claims.SMS_SWEEPS, pair, -1)[0], "not reproduced")
+        three_seeds = {k: {"sms_compared": [sms_row(*pair[0], -0.05, 0.01, n=3)]} for k in claims.SMS_SWEEPS}
+        self.assertEqual(claims.sms_claim(three_seeds, claims.SMS_SWEEPS, pair, -1)[0], "reproduced (provisional)")
+
+    def test_c1_pools_a_cell_split_over_two_sweeps_into_five_seeds(self):
+        a = {"returns": [returns_row("cart", "predictive", [-4.5, -4.55], -4.6)]}
+        b = {"returns": [returns_row("cart", "predictive", [-4.5, -4.52, -4.58], -4.6)]}
+        row = claims.pooled_row([a, b], "cart", "predictive")
+        self.assertEqual(row["n"], 5)
+        self.assertTrue(claims.solves(row) is True)
+        self.assertEqual(claims.solves(claims.pooled_row([a], "cart", "predictive")), "provisional")
+        self.assertFalse(claims.solves(claims.pooled_row([{"returns": [returns_row("cart", "rl2", [-5.0] * 5, -4.6)]}],
+                                                         "cart", "rl2")))
+
+    def test_c2_needs_the_predictive_agent_to_solve_and_rl2_not(self):
+        def sweep(variant, pred, rl2, threshold):
+            return {"returns": [returns_row(variant, "predictive", [pred] * 5, threshold),
+                                returns_row(variant, "rl2", [rl2] * 5, threshold)],
+                    "kinds_compared": [kinds_row(variant, pred - rl2, 0.001)]}
+        paper = {"paper_oracle": sweep("oracle", 25.0, 14.0, 24.5), "paper_tiger_d07": sweep("tiger_d07", -21, -25, -21.5)}
+        self.assertEqual(claims.claim_c2(paper)[0], "reproduced")
+        paper["paper_tiger_d07"] = sweep("tiger_d07", -21, -21, -21.5)  # RL² solves it too
+        self.assertEqual(claims.claim_c2(paper)[0], "partly")
+
+    def test_c5_reads_the_zero_shot_comparison_and_its_direction(self):
+        task = "tiger(accuracy=0.8,horizon=40,stay_prob=0.9)"
+        rep = {"kinds_compared": [kinds_row("tiger_d07", -3.0, 0.01, task, n=3)], "other_tasks": []}
+        self.assertEqual(claims.claim_c5({"paper_tiger_d07": rep})[0], "not reproduced (provisional)")
+        rep["kinds_compared"] = [kinds_row("tiger_d07", +9.6, 0.001, task)]
+        self.assertEqual(claims.claim_c5({"paper_tiger_d07": rep})[0], "reproduced")
+
+    def test_c7_joint_rl_must_not_improve_the_alignment(self):
+        rows = [sms_row("no_kl bottleneck", "predictive bottleneck", +0.2, 0.01),
+                sms_row("joint_rl bottleneck", "predictive bottleneck", -0.01, 0.6)]
+        self.assertEqual(claims.claim_c7({"paper_bandit": {"sms_compared": rows}})[0], "reproduced")
+        rows[1] = sms_row("joint_rl bottleneck", "predictive bottleneck", -0.2, 0.01)
+        self.assertIn("joint_rl does improve it", claims.claim_c7({"paper_bandit": {"sms_compared": rows}})[0])
+
+    def test_the_table_is_printed_from_a_directory_of_reports(self):
+        with tempfile.TemporaryDirectory() as root:
+            os.makedirs(os.path.join(root, "paper_tiger_s08"))
+            with open(os.path.join(root, "paper_tiger_s08", "report.json"), "w") as f:
+                json.dump({"returns": [returns_row("tiger_s08", "rl2", [3.4] * 5, 2.9)]}, f)
+            reports = claims.load_reports(root)
+            self.assertEqual(list(reports), ["paper_tiger_s08"])
+            self.assertIn("tiger_s08 rl2: paper_tiger_s08 3.40", "\n".join(claims.claim_c1(reports)[1]))
+
+
+if __name__ == "__main__":
+    unittest.main()
