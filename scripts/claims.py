@@ -13,7 +13,9 @@ Verdicts: reproduced (holds everywhere the claim speaks of), partly (somewhere),
 Verdicts from fewer than 5 seeds carry "(provisional)".
 """
 import json
+import math
 import os
+import re
 import sys
 
 ALPHA = 0.05
@@ -200,16 +202,77 @@ def claim_c7(reports):
     return (v if not improves else v + "; but joint_rl does improve it"), lines
 
 
+def betainc(a, b, x):
+    """The regularized incomplete beta function I_x(a, b) (continued fraction, Lentz)."""
+    if x <= 0 or x >= 1:
+        return 0.0 if x <= 0 else 1.0
+    if x > (a + 1) / (a + b + 2):
+        return 1.0 - betainc(b, a, 1.0 - x)
+    front = math.exp(math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b) + a * math.log(x) + b * math.log(1 - x)) / a
+    tiny, f, c, d = 1e-300, 1.0, 1.0, 0.0
+    for i in range(400):
+        m = i // 2
+        if i == 0:
+            num = 1.0
+        elif i % 2 == 0:
+            num = m * (b - m) * x / ((a + 2 * m - 1) * (a + 2 * m))
+        else:
+            num = -(a + m) * (a + b + m) * x / ((a + 2 * m) * (a + 2 * m + 1))
+        d = 1.0 + num * d
+        d = 1.0 / (d if abs(d) > tiny else tiny)
+        c = 1.0 + num / c
+        c = c if abs(c) > tiny else tiny
+        f *= c * d
+        if abs(1.0 - c * d) < 1e-12:
+            break
+    return front * (f - 1.0)
+
+
+def welch(a, b):
+    """Welch's two-sided t-test of the means of samples a and b: (difference a − b, p)."""
+    na, nb = len(a), len(b)
+    ma, mb = sum(a) / na, sum(b) / nb
+    va = sum((x - ma) ** 2 for x in a) / (na - 1)
+    vb = sum((x - mb) ** 2 for x in b) / (nb - 1)
+    se2 = va / na + vb / nb
+    if se2 == 0:
+        return ma - mb, (1.0 if ma == mb else 0.0)
+    t = (ma - mb) / math.sqrt(se2)
+    df = se2 ** 2 / ((va / na) ** 2 / (na - 1) + (vb / nb) ** 2 / (nb - 1))
+    return ma - mb, betainc(df / 2, 0.5, df / (df + t * t))
+
+
+# method §5.4 and the paper's appendix: the oracle bandit's belief dimension counts as 2, and
+# the predictive bottleneck of 2L units holds a latent of L; sizes above it should all align.
+C8_BELIEF_DIMENSION = 2
+
+
 def claim_c8(reports):
     rep = reports.get("paper_sensitivity")
     if rep is None:
         return "pending", ["pending"]
-    lines = []
+    by_size = {}
     for r in rep.get("sms", []):
-        if r["measure"] == "D_s" and r["direction"] == "bayes_to_meta" and r["layer"] == "bottleneck":
-            m, s, n = mean_sem(r["trained"])
-            lines.append(f"{r['variant']} {r['agent']}: D_s B→M {fmt(m, 4)} ± {fmt(s, 4)} (n {n})")
-    return "see the rows (the belief dimension decides which sizes count)", lines
+        size = re.search(r"(\d+)$", r["variant"])
+        if size and r["measure"] == "D_s" and r["direction"] == "bayes_to_meta" and r["layer"] == "bottleneck":
+            by_size.setdefault(int(size.group(1)), {})[r["agent"]] = r["trained"]["values"]
+    lines = []
+    for size in sorted(by_size):
+        cells = "; ".join(f"{k} {fmt(sum(v) / len(v), 4)} (n {len(v)})" for k, v in sorted(by_size[size].items()))
+        lines.append(f"bottleneck {size} (L {size // 2}): D_s B→M {cells}")
+    above = {size // 2: v["predictive"] for size, v in by_size.items()
+             if "predictive" in v and size // 2 > C8_BELIEF_DIMENSION and len(v["predictive"]) > 1}
+    if len(above) < 2:
+        return "pending", lines
+    best = min(above, key=lambda L: sum(above[L]) / len(above[L]))
+    results = []
+    for L in sorted(above):
+        if L == best:
+            continue
+        diff, p = welch(above[L], above[best])
+        results.append(not (p < ALPHA and diff > 0))
+        lines.append(f"predictive L {L} − L {best} (the lowest above {C8_BELIEF_DIMENSION}): {diff:+.4g}, p {p:.4f}")
+    return verdict(results, min(len(v) for v in above.values()) < 5), lines
 
 
 def main():

@@ -85,6 +85,27 @@ class Claims(unittest.TestCase):
         rows[1] = sms_row("joint_rl bottleneck", "predictive bottleneck", -0.2, 0.01)
         self.assertIn("joint_rl does improve it", claims.claim_c7({"paper_bandit": {"sms_compared": rows}})[0])
 
+    def test_welch_matches_the_reports_own_test(self):
+        # The two-sided p of t with df degrees of freedom is I_{df/(df+t^2)}(df/2, 1/2); a row of
+        # paper_tiger_s08's report (the C++ Welch): t 2.3534, df 2.6476 -> p 0.111560.
+        t, df = 2.353360345107853, 2.64760392696529
+        self.assertAlmostEqual(claims.betainc(df / 2, 0.5, df / (df + t * t)), 0.11155953558781664, places=9)
+        self.assertAlmostEqual(claims.betainc(5.0, 0.5, 10 / (10 + 4.0)), 0.0733880, places=6)  # t 2, df 10
+        self.assertAlmostEqual(claims.welch([1.0, 2.0, 3.0], [1.0, 2.0, 3.0])[1], 1.0)
+        diff, p = claims.welch([10.0, 10.1, 9.9, 10.05], [1.0, 1.1, 0.9, 1.05])
+        self.assertAlmostEqual(diff, 9.0)
+        self.assertLess(p, 1e-6)
+
+    def test_c8_asks_every_size_above_the_belief_dimension_to_align(self):
+        def sms(size, values):
+            return {"variant": f"bottleneck{size}", "agent": "predictive", "measure": "D_s",
+                    "direction": "bayes_to_meta", "layer": "bottleneck", "trained": {"values": values}}
+        aligned = [sms(2, [0.9, 0.8, 0.85]), sms(8, [0.10, 0.12, 0.11]), sms(16, [0.11, 0.10, 0.12]),
+                   sms(32, [0.12, 0.11, 0.10])]
+        self.assertEqual(claims.claim_c8({"paper_sensitivity": {"sms": aligned}})[0], "reproduced (provisional)")
+        aligned[-1] = sms(32, [0.50, 0.52, 0.51])  # the largest size loses the alignment
+        self.assertEqual(claims.claim_c8({"paper_sensitivity": {"sms": aligned}})[0], "partly (provisional)")
+
     def test_the_table_is_printed_from_a_directory_of_reports(self):
         with tempfile.TemporaryDirectory() as root:
             os.makedirs(os.path.join(root, "paper_tiger_s08"))
