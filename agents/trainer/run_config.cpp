@@ -31,10 +31,10 @@ ConfigField choice(std::string path, std::string def, std::vector<std::string> c
 ConfigField string_field(std::string path, std::string def, std::string help) {
   return choice(std::move(path), std::move(def), {}, std::move(help));
 }
-}  // namespace
 
-const ConfigSchema& run_config_schema() {
-  static const ConfigSchema schema({
+// The run (seed, threads, task) and the network.
+std::vector<ConfigField> run_and_agent_fields() {
+  return {
       integer("seed", 1, 0, 9.0e15, "Run seed; every random stream is hashed from it (method.md, conventions)."),
       integer("threads", 1, 1, 256, "LibTorch intra-op threads (at::set_num_threads), set once at start-up."),
       ConfigField{"task", FieldType::Task, "tiger_s08",
@@ -61,6 +61,12 @@ const ConfigSchema& run_config_schema() {
                   "Predictive kinds: the policy MLP reads the current observation o_t beside b_t (the authors' "
                   "`policy_mlp_use_observations`). Off in the paper's model, whose claim that b_t suffices depends "
                   "on it; with it on, SMS's readout of a bottleneck state also gets that step's o_t."},
+  };
+}
+
+// The training loop and its algorithms (train.*, a2c.*, ppo.*).
+std::vector<ConfigField> training_fields() {
+  return {
       integer("train.updates", 3000, 1, 1.0e12, "Updates; each is one full episode in every env."),
       choice("train.algorithm", "a2c", {"a2c", "ppo"},
              "`a2c` (the paper's, method §3.4: one gradient step per rollout on n-step returns) or `ppo` (clipped "
@@ -107,6 +113,12 @@ const ConfigSchema& run_config_schema() {
       num("ppo.gae_lambda", 0.95, 0, 1, "PPO: lambda of the advantages GAE(lambda); 1 gives R_t - V(x_t)."),
       ConfigField{"ppo.normalize_advantages", FieldType::Bool, true,
                   "PPO: advantages normalized to mean 0 and standard deviation 1 within each minibatch."},
+  };
+}
+
+// The predictive kinds' VAE, evaluation and the SMS analysis.
+std::vector<ConfigField> vae_eval_analysis_fields() {
+  return {
       num("vae.lr", 1e-3, 0, 1, "Predictive kinds: Adam learning rate of the VAE (encoder and decoders; paper: 7e-5).",
           true),
       num("vae.lr_final", -1, -1, 1,
@@ -146,7 +158,18 @@ const ConfigSchema& run_config_schema() {
               "`metarl analyse`: mapping MLPs fitted at once, a thread each (results do not depend on it)."),
       integer("analysis.picture_points", 3000, 1, 1000000,
               "`metarl analyse`: points drawn per state-space picture (test steps, evenly subsampled)."),
-  });
+  };
+}
+
+}  // namespace
+
+const ConfigSchema& run_config_schema() {
+  static const ConfigSchema schema = [] {
+    std::vector<ConfigField> fields = run_and_agent_fields();
+    for (auto&& group : {training_fields(), vae_eval_analysis_fields()})
+      fields.insert(fields.end(), group.begin(), group.end());
+    return ConfigSchema(std::move(fields));
+  }();
   return schema;
 }
 
