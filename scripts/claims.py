@@ -55,13 +55,9 @@ def mean_sem(stats):
     return stats["mean"], std / n ** 0.5, n
 
 
-def seed_mean_row(report, variant, kind):
-    """The returns row's seed mean (control variate where every run has it), sem, n, threshold, budget."""
-    return pooled_row([report], variant, kind)
-
-
 def pooled_row(reports, variant, kind):
-    """seed_mean_row over the runs of several reports (one cell split over sweeps)."""
+    """A returns row's seed mean (the control variate where it has it), sem, n, threshold and budget,
+    pooled over several reports (a cell split over sweeps)."""
     values, threshold, budgets = [], None, []
     for report in reports:
         for r in report.get("returns", []):
@@ -145,8 +141,8 @@ def claim_c2(reports):
     lines, results, provisional = [], [], False
     for v, sweep in (("oracle", "paper_oracle"), ("tiger_d07", "paper_tiger_d07")):
         rep = reports.get(sweep)
-        pred = seed_mean_row(rep, v, "predictive") if rep else None
-        rl2 = seed_mean_row(rep, v, "rl2") if rep else None
+        pred = pooled_row([rep], v, "predictive") if rep else None
+        rl2 = pooled_row([rep], v, "rl2") if rep else None
         sp, sr = solves(pred), solves(rl2)
         ok = None if sp is None or sr is None else bool(sp) and not sr
         provisional |= ok is not None and min(pred["n"], rl2["n"]) < 5

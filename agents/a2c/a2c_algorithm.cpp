@@ -61,7 +61,7 @@ class A2C : public Algorithm {
   const RunConfig config_;
   const double gamma_;
   const double mean_over_;  // 0: the valid steps; else horizon x num_envs (a2c.loss_mean)
-  torch::Tensor returns_;  // [T, N], refilled every update
+  torch::Tensor returns_;   // [T, N], refilled every update
 };
 
 }  // namespace

@@ -128,9 +128,9 @@ TEST(Training, LossMeanOverTheHorizonScalesTheGradientByTheValidFraction) {
   EXPECT_NEAR(first_row["horizon"]["losses/grad_norm"] / first_row["valid_steps"]["losses/grad_norm"], length / 20.0,
               1e-4);
   // PPO averages over its minibatches: the authors' averaging is A2C's only.
-  EXPECT_THROW(RunConfig::from_json(json::parse(R"({"train": {"algorithm": "ppo"}, "a2c": {"loss_mean": "horizon"}})"),
-                                    "test"),
-               Error);
+  EXPECT_THROW(
+      RunConfig::from_json(json::parse(R"({"train": {"algorithm": "ppo"}, "a2c": {"loss_mean": "horizon"}})"), "test"),
+      Error);
 }
 
 TEST(Training, RefusesToOverwriteARun) {
