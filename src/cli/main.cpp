@@ -17,6 +17,7 @@
 #include "plot/run_plots.h"
 #include "report/bayes_report.h"
 #include "sms/analyse.h"
+#include "sweep/archive.h"
 #include "sweep/report.h"
 #include "sweep/sweep.h"
 #include "sweep_run.h"
@@ -319,11 +320,15 @@ class SweepCommand {
     cmd_->add_flag("--dry-run", sweep_dry_run, "Slurm backend: print the batch script, submit nothing");
     cmd_->add_flag("--wait", sweep_wait, "Slurm backend: return when the job array has finished (sbatch --wait)");
     cmd_->add_flag("--status", sweep_status, "Print each run's status and do nothing else");
+    cmd_->add_option("--restore", sweep_restore,
+                     "First copy in the finished runs kept in ARCHIVE by `metarl report --archive-runs` "
+                     "(results only, no checkpoints): they count as done");
   }
   bool chosen() const { return cmd_->parsed(); }
   int run() const {
     metarl::SweepSpec spec = metarl::load_sweep_spec(sweep_spec);
     const fs::path dir = sweep_out.empty() ? fs::path("runs") / "sweeps" / spec.name : fs::path(sweep_out);
+    if (!sweep_restore.empty()) restore(spec, dir);
     metarl::bind_sweep_dir(spec, dir);
     const fs::path self = fs::read_symlink("/proc/self/exe");
     std::vector<int> todo;
@@ -372,7 +377,17 @@ class SweepCommand {
 
  private:
   CLI::App* cmd_ = nullptr;
-  std::string sweep_spec, sweep_backend = "local", sweep_out;
+  // The archive's runs copied into the sweep directory (under its lock) before anything runs.
+  void restore(const metarl::SweepSpec& unbound, const fs::path& dir) const {
+    if (sweep_dry_run) throw metarl::Error("sweep: --restore writes the sweep directory; --dry-run writes nothing");
+    metarl::SweepSpec spec = unbound;
+    metarl::bind_sweep_dir(spec, dir);
+    const metarl::RunLock lock(dir, "sweep --restore");
+    metarl::prepare_sweep_dir(spec, dir);
+    metarl::restore_runs(unbound, dir, sweep_restore);
+  }
+
+  std::string sweep_spec, sweep_backend = "local", sweep_out, sweep_restore;
   int sweep_jobs = 1;
   bool sweep_dry_run = false, sweep_wait = false, sweep_status = false;
 };
@@ -403,15 +418,24 @@ class ReportCommand {
     cmd_->add_option("--sweep", report_sweeps, "Sweep directory (repeatable: several sweeps in one report)")
         ->required();
     cmd_->add_option("--out", report_out, "Where the tables and figures go (default SWEEP/report for one sweep)");
+    cmd_->add_flag("--archive-runs", report_archive,
+                   "Also keep each evaluated run's results (JSON and CSV, no checkpoints) in OUT/runs/: OUT is "
+                   "then a sweep directory to report from again, and `metarl sweep --restore OUT` resumes the "
+                   "sweep elsewhere without training them again (one --sweep only)");
   }
   bool chosen() const { return cmd_->parsed(); }
   int run() const {
     if (report_out.empty() && report_sweeps.size() > 1)
       throw metarl::Error("report: give --out DIR for a report over several sweeps");
     const fs::path out = report_out.empty() ? fs::path(report_sweeps[0]) / "report" : fs::path(report_out);
+    if (report_archive && report_sweeps.size() > 1)
+      throw metarl::Error("report: --archive-runs keeps the runs of one sweep; give one --sweep");
     const metarl::SweepReport r =
         metarl::write_sweep_report(std::vector<fs::path>(report_sweeps.begin(), report_sweeps.end()), out);
     std::cout << r.markdown;
+    if (report_archive)
+      spdlog::info("kept the results of {} run(s) in {}", metarl::write_run_archive(report_sweeps[0], out),
+                   (out / "runs").string());
     spdlog::info("wrote {} (report.md, report.json{}, {} figures)", out.string(),
                  r.latex.empty() ? "" : ", sms_tables.tex", r.figures.size());
     return 0;
@@ -421,6 +445,7 @@ class ReportCommand {
   CLI::App* cmd_ = nullptr;
   std::vector<std::string> report_sweeps;
   std::string report_out;
+  bool report_archive = false;
 };
 
 // `metarl plot`: learning curves of runs, without a sweep.

@@ -31,6 +31,11 @@ bool holds_a_checkpoint(const fs::path& run_dir) {
 int run_stages(const SweepSpec& spec, const fs::path& sweep_dir, int index, const fs::path& dir, std::string* stage) {
   const SweepRun& run = spec.runs[static_cast<size_t>(index)];
   const RunConfig cfg = RunConfig::from_json(run.config, (sweep_dir / "sweep.json").string() + ", run " + run.name);
+  if (fs::exists(dir / kRestoredFile) && run_status(spec, sweep_dir, run) != RunStatus::Done)
+    throw Error("run " + run.name +
+                " was restored from an archive without its checkpoints, and its evaluation or "
+                "analysis is missing: it cannot be made from results alone; remove " +
+                dir.string() + " to train the run again");
   if (!fs::exists(dir / "checkpoints" / "final.pt")) {
     TrainOptions options;
     options.build = build_identity();

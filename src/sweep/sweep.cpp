@@ -416,7 +416,7 @@ const char* status_name(RunStatus s) {
 namespace {
 RunStatus status_from_files(const SweepSpec& spec, const fs::path& dir) {
   if (!fs::exists(dir / "config.json")) return RunStatus::Pending;
-  if (!fs::exists(dir / "checkpoints" / "final.pt")) return RunStatus::Partial;
+  if (!fs::exists(dir / "checkpoints" / "final.pt") && !fs::exists(dir / kRestoredFile)) return RunStatus::Partial;
   if (!fs::exists(dir / "eval.json")) return RunStatus::Trained;
   for (const auto& [label, task] : spec.eval_tasks)
     if (!fs::exists(dir / eval_file_name("final", task))) return RunStatus::Trained;

@@ -64,6 +64,10 @@ const char* status_name(RunStatus s);
 // refused checkpoint, a full disk): {"stage", "error", "exit_status", "time"}. Running the
 // sweep again retries the run (and removes the file first).
 constexpr const char* kFailedFile = "failed.json";
+// Written into a run directory restored from an archive (sweep/archive.h): {"from": archive}.
+// Such a run holds its results and no checkpoint: it counts as trained, and nothing can be
+// evaluated or analysed in it again.
+constexpr const char* kRestoredFile = "restored.json";
 // From the files: Done when trained, evaluated (every evaluation) and analysed if asked;
 // Failed when its last attempt failed and it is not done.
 RunStatus run_status(const SweepSpec& spec, const std::filesystem::path& sweep_dir, const SweepRun& run);

@@ -40,6 +40,24 @@ assert all(x["return"]["n"] == 2 for x in r["returns"])
 assert len(r["sms"]) == 2 * 2 * 2 * 4  # variants x kinds x layers x dissimilarities
 PY
 
+# The results kept beside a report (no checkpoints): the report made from them is the same,
+# and the sweep restored from them into another directory trains and evaluates nothing again.
+"$bin" report --sweep "$tmp/small" --out "$tmp/kept" --archive-runs >/dev/null 2>"$tmp/kept.err" || {
+  cat "$tmp/kept.err"; exit 1; }
+grep -q "kept the results of 8 run(s)" "$tmp/kept.err" || { cat "$tmp/kept.err"; exit 1; }
+[ -f "$tmp/kept/runs/bandit-rl2-seed1/analysis/sms.json" ] || { echo "sms.json not kept"; exit 1; }
+[ ! -e "$tmp/kept/runs/bandit-rl2-seed1/checkpoints" ] || { echo "checkpoints were kept"; exit 1; }
+"$bin" report --sweep "$tmp/kept" --out "$tmp/kept_report" >/dev/null 2>&1
+cmp "$tmp/small/report/report.json" "$tmp/kept_report/report.json" || { echo "the archive reports otherwise"; exit 1; }
+"$bin" sweep --spec "$spec" --out "$tmp/moved" --restore "$tmp/kept" --jobs 2 >"$tmp/moved.out" 2>&1 || {
+  cat "$tmp/moved.out"; exit 1; }
+grep -q "restored 8 finished run(s)" "$tmp/moved.out" || { cat "$tmp/moved.out"; exit 1; }
+grep -q "0 finished, 8 already done" "$tmp/moved.out" || { cat "$tmp/moved.out"; exit 1; }
+if "$bin" report --sweep "$tmp/small" --sweep "$tmp/moved" --out "$tmp/two" --archive-runs >"$tmp/two.out" 2>&1; then
+  echo "--archive-runs took two sweeps"; exit 1
+fi
+grep -q "give one --sweep" "$tmp/two.out" || { cat "$tmp/two.out"; exit 1; }
+
 # Ctrl-C in the middle of a sweep: workers checkpoint, the sweep exits 130; again: resumes.
 cat >"$tmp/long.json" <<JSON
 {"name": "long", "config": "$src/configs/tiger_s08/rl2.json", "axes": {"seed": [1, 2]},

@@ -1,12 +1,14 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
 #include "metarl/core/error.h"
 #include "metarl/core/files.h"
 #include "report/welch.h"
+#include "sweep/archive.h"
 #include "sweep/report.h"
 #include "sweep/sweep.h"
 
@@ -480,6 +482,82 @@ TEST(SweepReport, FailedRunsAreMarkedFailed) {
   EXPECT_EQ(rep.summary["failed"][0]["run"], "seed2");
   EXPECT_TRUE(rep.summary["missing"].empty());
   EXPECT_NE(rep.markdown.find("- `seed2` (train): training diverged at update 7"), std::string::npos) << rep.markdown;
+  fs::remove_all(dir);
+}
+}  // namespace metarl
+
+namespace metarl {
+// The archive keeps each finished run's results (not its checkpoints or failure records); a
+// report made from the archive equals the sweep's; restored into a new sweep directory its
+// runs are done, the others still to run; a changed config or a run trained there already is
+// refused.
+TEST(SweepArchive, KeepsResultsReportsAlikeAndRestoresFinishedRuns) {
+  const fs::path dir = fresh_dir("archive");
+  const SweepSpec spec = kinds_by_seeds_sweep(dir, "arc", "tiger_s08", "[1, 2, 3]");
+  const fs::path sweep = dir / "out";
+  const auto run_named = [&](const std::string& name) {
+    return *std::find_if(spec.runs.begin(), spec.runs.end(), [&](const SweepRun& r) { return r.name == name; });
+  };
+  const SweepRun first = run_named("rl2-seed1"), unevaluated = run_named("rl2-seed3");
+  for (const SweepRun& run : spec.runs) {
+    const fs::path r = run_dir_of(sweep, run);
+    const int seed = run.axes["seed"];
+    write_file_atomic(r / "config.json", json({{"agent", {{"kind", run.axes["agent"]}}}, {"seed", seed}}).dump());
+    write_file_atomic(r / "checkpoints" / "final.pt", "weights");
+    if (seed == 3) continue;  // trained, not evaluated yet
+    write_file_atomic(r / "eval.json", json({{"task", "tiger_s08"},
+                                             {"return_mean", seed},
+                                             {"bayes_return", 5.0},
+                                             {"random_return", 0.0},
+                                             {"normalized_score", seed / 5.0},
+                                             {"solved", false},
+                                             {"solved_threshold", 3.0}})
+                                           .dump());
+    write_file_atomic(r / "metrics.csv", "update,env_steps,wall_s,charts/episode_return\n10,100,1.5,0.5\n");
+    write_file_atomic(r / "analysis" / "sms.json", "{}");
+    write_file_atomic(r / "train.log", "log");
+  }
+  const fs::path archive = dir / "kept";
+  EXPECT_EQ(write_run_archive(sweep, archive), 4);
+  const fs::path kept_run = run_dir_of(archive, first);
+  for (const char* f : {"config.json", "eval.json", "metrics.csv", "analysis/sms.json"})
+    EXPECT_TRUE(fs::exists(kept_run / f)) << f;
+  EXPECT_FALSE(fs::exists(kept_run / "checkpoints"));
+  EXPECT_FALSE(fs::exists(kept_run / "train.log"));
+  EXPECT_FALSE(fs::exists(run_dir_of(archive, unevaluated)));
+  // As text: the empty SMS tables' p values are NaN, which is unequal to itself as a json.
+  const std::string reported = write_sweep_report({sweep}, dir / "r1").summary.dump();
+  EXPECT_EQ(write_sweep_report({archive}, dir / "r2").summary.dump(), reported);
+
+  const fs::path again = dir / "again";
+  prepare_sweep_dir(spec, again);
+  EXPECT_EQ(restore_runs(spec, again, archive), 4);
+  EXPECT_EQ(run_status(spec, again, first), RunStatus::Done);
+  EXPECT_TRUE(fs::exists(run_dir_of(again, first) / kRestoredFile));
+  EXPECT_EQ(run_status(spec, again, unevaluated), RunStatus::Pending);
+  EXPECT_EQ(restore_runs(spec, again, archive), 0);  // done already
+  EXPECT_EQ(write_sweep_report({again}, dir / "r3").summary.dump(), reported);
+
+  // Another config for the same run names: refused, naming the run.
+  const SweepSpec other = load_sweep_spec(
+      write_spec(dir, R"J({"name": "arc", "config": ")J" + kConfigs +
+                          R"J(/tiger_s08/{agent}.json", "axes": {"agent": ["rl2", "predictive"], "seed": [1, 2, 3]},
+                    "set": {"train.updates": 7}})J"));
+  prepare_sweep_dir(other, dir / "third");
+  try {
+    restore_runs(other, dir / "third", archive);
+    ADD_FAILURE() << "a changed config was restored";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("run rl2-seed1 was trained with another config"), std::string::npos)
+        << e.what();
+  }
+  // A run directory with a training of its own is never overwritten.
+  const fs::path fourth = dir / "fourth";
+  prepare_sweep_dir(spec, fourth);
+  write_file_atomic(run_dir_of(fourth, first) / "config.json", "{}");
+  EXPECT_THROW(restore_runs(spec, fourth, archive), Error);
+  EXPECT_EQ(read_file(run_dir_of(fourth, first) / "config.json"), "{}");
+  EXPECT_THROW(restore_runs(spec, fourth, dir / "r1"), Error);  // not an archive
   fs::remove_all(dir);
 }
 }  // namespace metarl
