@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <map>
 #include <vector>
 
@@ -16,7 +17,8 @@ namespace {
 constexpr const char* kManifest = "archive.json";
 
 // A run's results: its JSON and CSV files and those of its analysis/ (not its checkpoints,
-// logs, figures, lock or failure record), as paths relative to the run directory.
+// logs, figures, lock, failure or restore record), as paths relative to the run directory,
+// eval.json last: it is what marks a run as kept, so a copy cut short is not one.
 std::vector<fs::path> result_files(const fs::path& run_dir) {
   std::vector<fs::path> files;
   for (const fs::path& sub : {fs::path(), fs::path("analysis")}) {
@@ -24,10 +26,13 @@ std::vector<fs::path> result_files(const fs::path& run_dir) {
     for (const auto& e : fs::directory_iterator(run_dir / sub)) {
       const std::string name = e.path().filename().string(), ext = e.path().extension().string();
       if (!e.is_regular_file() || (ext != ".json" && ext != ".csv")) continue;
-      if (name == kFailedFile || name == RunLock::kHolderFile || name.find(".tmp.") != std::string::npos) continue;
+      if (name == kFailedFile || name == kRestoredFile || name == RunLock::kHolderFile ||
+          name.find(".tmp.") != std::string::npos)
+        continue;
       files.push_back(sub / name);
     }
   }
+  std::stable_partition(files.begin(), files.end(), [](const fs::path& f) { return f != "eval.json"; });
   return files;
 }
 

@@ -537,6 +537,10 @@ TEST(SweepArchive, KeepsResultsReportsAlikeAndRestoresFinishedRuns) {
   EXPECT_EQ(run_status(spec, again, unevaluated), RunStatus::Pending);
   EXPECT_EQ(restore_runs(spec, again, archive), 0);  // done already
   EXPECT_EQ(write_sweep_report({again}, dir / "r3").summary.dump(), reported);
+  // Kept again from the restored sweep: the same results, without the restore record.
+  EXPECT_EQ(write_run_archive(again, dir / "kept2"), 4);
+  EXPECT_TRUE(fs::exists(run_dir_of(dir / "kept2", first) / "eval.json"));
+  EXPECT_FALSE(fs::exists(run_dir_of(dir / "kept2", first) / kRestoredFile));
 
   // Another config for the same run names: refused, naming the run.
   const SweepSpec other = load_sweep_spec(
