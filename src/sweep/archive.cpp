@@ -9,6 +9,7 @@
 #include "metarl/core/error.h"
 #include "metarl/core/files.h"
 #include "metarl/core/run_lock.h"
+#include "trainer/evaluation.h"
 
 namespace metarl {
 namespace fs = std::filesystem;
@@ -38,6 +39,14 @@ std::vector<fs::path> result_files(const fs::path& run_dir) {
 
 void copy_results(const fs::path& from, const fs::path& to) {
   for (const fs::path& f : result_files(from)) write_file_atomic(to / f, read_file(from / f, "run result"));
+}
+
+// Whether an archived run holds every result the sweep asks of a finished run.
+bool holds_all_results(const SweepSpec& spec, const fs::path& dir) {
+  if (!fs::exists(dir / "eval.json")) return false;
+  for (const auto& [label, task] : spec.eval_tasks)
+    if (!fs::exists(dir / eval_file_name("final", task))) return false;
+  return !spec.analyse || fs::exists(dir / "analysis" / "sms.json");
 }
 
 bool same_directory(const fs::path& a, const fs::path& b) {
@@ -87,7 +96,7 @@ int restore_runs(const SweepSpec& spec, const fs::path& sweep_dir, const fs::pat
   for (size_t i = 0; i < spec.runs.size(); ++i) {
     const SweepRun& run = here.runs[i];
     const fs::path from = run_dir_of(archive_dir, run), to = run_dir_of(sweep_dir, run);
-    if (!archived.count(run.name) || !fs::exists(from / "eval.json")) continue;
+    if (!archived.count(run.name) || !holds_all_results(here, from)) continue;
     if (run_status(here, sweep_dir, run) == RunStatus::Done) continue;
     if (archived[run.name] != at_archive.runs[i].config)
       throw Error("sweep --restore " + archive_dir.string() + ": run " + run.name +

@@ -16,8 +16,9 @@ namespace metarl {
 // sweep directory the configs were bound to}). Returns how many runs it holds.
 int write_run_archive(const std::filesystem::path& sweep_dir, const std::filesystem::path& archive_dir);
 
-// Copies into `sweep_dir` (prepared for `spec`) every finished run of the archive that is not
-// done there yet, marked with kRestoredFile. `spec` is as loaded from its file, before
+// Copies into `sweep_dir` (prepared for `spec`) every run of the archive that holds all the
+// results the spec asks for (its evaluations, its analysis if `analyse`) and is not done there
+// yet, marked with kRestoredFile. `spec` is as loaded from its file, before
 // bind_sweep_dir: each archived run's config must equal the spec's bound to the archive's own
 // sweep directory, else the restore is refused, naming the run. A run directory that already
 // holds a training of its own is refused too (nothing is overwritten). Returns how many runs

@@ -562,6 +562,15 @@ TEST(SweepArchive, KeepsResultsReportsAlikeAndRestoresFinishedRuns) {
   EXPECT_THROW(restore_runs(spec, fourth, archive), Error);
   EXPECT_EQ(read_file(run_dir_of(fourth, first) / "config.json"), "{}");
   EXPECT_THROW(restore_runs(spec, fourth, dir / "r1"), Error);  // not an archive
+  // A sweep that also analyses takes only the kept runs that hold their analysis.
+  const SweepSpec analysed = load_sweep_spec(
+      write_spec(dir, R"J({"name": "arc", "config": ")J" + kConfigs +
+                          R"J(/tiger_s08/{agent}.json", "axes": {"agent": ["rl2", "predictive"], "seed": [1, 2, 3]},
+                    "analyse": true})J"));
+  fs::remove(run_dir_of(archive, first) / "analysis" / "sms.json");
+  prepare_sweep_dir(analysed, dir / "fifth");
+  EXPECT_EQ(restore_runs(analysed, dir / "fifth", archive), 3);
+  EXPECT_EQ(run_status(analysed, dir / "fifth", first), RunStatus::Pending);
   fs::remove_all(dir);
 }
 }  // namespace metarl
