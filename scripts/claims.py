@@ -28,7 +28,8 @@ C1_TASKS = ("bandit", "dynbandit_sym", "dynbandit_asym_reward", "dynbandit_asym_
 C1_SOURCES = [(["fidelity_table"], {}), (["dynbandit_rl2_table"], {}), (["bandit_rl2_entropy_longer"], {}),
               (["cart_vae_anneal"], {"cart": "lr0.001 lr_final0"}),
               (["fidelity_paper_budget", "fidelity_paper_budget_cart2"], {}),
-              (["fidelity_paper_budget_dynbandit"], {}), (["paper_tiger_s08"], {}), (["paper_bandit"], {})]
+              (["fidelity_paper_budget_dynbandit", "fidelity_paper_budget_dynbandit_transition"], {}),
+              (["paper_tiger_s08"], {}), (["paper_bandit"], {})]
 RANK = {None: 0, False: 1, "provisional": 2, True: 3}  # the strongest evidence a cell has
 SMS_SWEEPS = ("paper_tiger_s08", "paper_tiger_d07", "paper_bandit", "paper_oracle")
 
