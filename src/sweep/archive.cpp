@@ -8,8 +8,6 @@
 
 #include "metarl/core/error.h"
 #include "metarl/core/files.h"
-#include "metarl/core/run_lock.h"
-#include "trainer/evaluation.h"
 
 namespace metarl {
 namespace fs = std::filesystem;
@@ -18,8 +16,9 @@ namespace {
 constexpr const char* kManifest = "archive.json";
 
 // A run's results: its JSON and CSV files and those of its analysis/ (not its checkpoints,
-// logs, figures, lock, failure or restore record), as paths relative to the run directory,
-// eval.json last: it is what marks a run as kept, so a copy cut short is not one.
+// logs, figures, failure or restore record; the lock's file and temporaries have other
+// endings), as paths relative to the run directory, eval.json last: it is what marks a run
+// as kept, so a copy cut short is not one.
 std::vector<fs::path> result_files(const fs::path& run_dir) {
   std::vector<fs::path> files;
   for (const fs::path& sub : {fs::path(), fs::path("analysis")}) {
@@ -27,9 +26,7 @@ std::vector<fs::path> result_files(const fs::path& run_dir) {
     for (const auto& e : fs::directory_iterator(run_dir / sub)) {
       const std::string name = e.path().filename().string(), ext = e.path().extension().string();
       if (!e.is_regular_file() || (ext != ".json" && ext != ".csv")) continue;
-      if (name == kFailedFile || name == kRestoredFile || name == RunLock::kHolderFile ||
-          name.find(".tmp.") != std::string::npos)
-        continue;
+      if (name == kFailedFile || name == kRestoredFile) continue;
       files.push_back(sub / name);
     }
   }
@@ -39,14 +36,6 @@ std::vector<fs::path> result_files(const fs::path& run_dir) {
 
 void copy_results(const fs::path& from, const fs::path& to) {
   for (const fs::path& f : result_files(from)) write_file_atomic(to / f, read_file(from / f, "run result"));
-}
-
-// Whether an archived run holds every result the sweep asks of a finished run.
-bool holds_all_results(const SweepSpec& spec, const fs::path& dir) {
-  if (!fs::exists(dir / "eval.json")) return false;
-  for (const auto& [label, task] : spec.eval_tasks)
-    if (!fs::exists(dir / eval_file_name("final", task))) return false;
-  return !spec.analyse || fs::exists(dir / "analysis" / "sms.json");
 }
 
 bool same_directory(const fs::path& a, const fs::path& b) {

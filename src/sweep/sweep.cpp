@@ -417,13 +417,16 @@ namespace {
 RunStatus status_from_files(const SweepSpec& spec, const fs::path& dir) {
   if (!fs::exists(dir / "config.json")) return RunStatus::Pending;
   if (!fs::exists(dir / "checkpoints" / "final.pt") && !fs::exists(dir / kRestoredFile)) return RunStatus::Partial;
-  if (!fs::exists(dir / "eval.json")) return RunStatus::Trained;
-  for (const auto& [label, task] : spec.eval_tasks)
-    if (!fs::exists(dir / eval_file_name("final", task))) return RunStatus::Trained;
-  if (spec.analyse && !fs::exists(dir / "analysis" / "sms.json")) return RunStatus::Trained;
-  return RunStatus::Done;
+  return holds_all_results(spec, dir) ? RunStatus::Done : RunStatus::Trained;
 }
 }  // namespace
+
+bool holds_all_results(const SweepSpec& spec, const fs::path& run_dir) {
+  if (!fs::exists(run_dir / "eval.json")) return false;
+  for (const auto& [label, task] : spec.eval_tasks)
+    if (!fs::exists(run_dir / eval_file_name("final", task))) return false;
+  return !spec.analyse || fs::exists(run_dir / "analysis" / "sms.json");
+}
 
 RunStatus run_status(const SweepSpec& spec, const fs::path& sweep_dir, const SweepRun& run) {
   const fs::path dir = run_dir_of(sweep_dir, run);

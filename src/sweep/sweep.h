@@ -68,6 +68,9 @@ constexpr const char* kFailedFile = "failed.json";
 // Such a run holds its results and no checkpoint: it counts as trained, and nothing can be
 // evaluated or analysed in it again.
 constexpr const char* kRestoredFile = "restored.json";
+// Whether a run directory holds every result the sweep asks of a finished run: eval.json,
+// each extra evaluation, and the analysis if the sweep analyses.
+bool holds_all_results(const SweepSpec& spec, const std::filesystem::path& run_dir);
 // From the files: Done when trained, evaluated (every evaluation) and analysed if asked;
 // Failed when its last attempt failed and it is not done.
 RunStatus run_status(const SweepSpec& spec, const std::filesystem::path& sweep_dir, const SweepRun& run);
