@@ -49,7 +49,7 @@ struct RunData {
   json eval;
   std::map<std::string, json> extra_evals;  // eval task label -> eval json
   json sms;                                 // null if not analysed
-  std::vector<double> curve_updates, curve_steps, curve_return;
+  std::vector<double> curve_updates, curve_steps, curve_return, curve_wall;
   double train_seconds = kNaN;
   json budget;                      // {"updates", "hidden_size"} from its config.json (null entries if absent)
   std::vector<std::string> builds;  // the builds that trained it (provenance.json), in order
@@ -158,8 +158,8 @@ void read_curve(const fs::path& csv, RunData& r) {
   if (t.index("update") >= 0) r.curve_updates = t.column("update");
   r.curve_steps = t.column("env_steps");
   r.curve_return = t.column("charts/episode_return");
-  const std::vector<double> wall = t.column("wall_s");
-  if (!wall.empty()) r.train_seconds = wall.back();
+  r.curve_wall = t.column("wall_s");
+  if (!r.curve_wall.empty()) r.train_seconds = r.curve_wall.back();
 }
 
 std::vector<std::string> kinds_in(const std::vector<RunData>& runs) {
@@ -288,17 +288,31 @@ void write_builds(const std::vector<RunData>& runs, std::ostream& md, json& sum)
 
 // Learning speed, the oracle transfer's question (method §5.2b: which kind adapts faster), from a
 // run's training curve: the mean training return over its logging rows (the area under the curve
-// per row; comparable between runs of one budget and log interval) and the first update at which
+// per row; comparable between runs of one budget and log interval); the first update at which
 // the mean of the last kSpeedWindow rows reaches kSpeedFraction of the run's Bayes return (NaN
-// when it never does, or when the task has no positive Bayes return to take a fraction of).
+// when it never does, or when the task has no positive Bayes return to take a fraction of); and
+// the time to solve (method §1.8): the first update, and the wall time there, at which that mean
+// reaches the variant's solved threshold (the sampled training return, like the threshold).
 constexpr size_t kSpeedWindow = 5;
 constexpr double kSpeedFraction = 0.9;
+constexpr size_t kNever = std::numeric_limits<size_t>::max();
 
 double curve_mean(const RunData& r) {
   if (r.curve_return.empty()) return kNaN;
   RunningStats s;
   for (double v : r.curve_return) s.add(v);
   return s.mean();
+}
+
+// The first logging row at which the mean of the last kSpeedWindow rows reaches `target`.
+size_t first_row_reaching(const RunData& r, double target) {
+  double window_sum = 0;
+  for (size_t i = 0; i < r.curve_return.size(); ++i) {
+    window_sum += r.curve_return[i];
+    if (i >= kSpeedWindow) window_sum -= r.curve_return[i - kSpeedWindow];
+    if (i + 1 >= kSpeedWindow && window_sum / kSpeedWindow >= target) return i;
+  }
+  return kNever;
 }
 
 // Whether a run has what the updates-to-a-fraction measure needs: a positive Bayes return
@@ -310,14 +324,21 @@ bool has_speed_target(const RunData& r) {
 
 double updates_to_fraction_of_bayes(const RunData& r) {
   if (!has_speed_target(r)) return kNaN;
-  const double target = kSpeedFraction * r.eval.at("bayes_return").get<double>();
-  double window_sum = 0;
-  for (size_t i = 0; i < r.curve_return.size(); ++i) {
-    window_sum += r.curve_return[i];
-    if (i >= kSpeedWindow) window_sum -= r.curve_return[i - kSpeedWindow];
-    if (i + 1 >= kSpeedWindow && window_sum / kSpeedWindow >= target) return r.curve_updates[i];
-  }
-  return kNaN;
+  const size_t i = first_row_reaching(r, kSpeedFraction * r.eval.at("bayes_return").get<double>());
+  return i == kNever ? kNaN : r.curve_updates[i];
+}
+
+// Whether the time to solve can be judged: a threshold in eval.json, the update and wall columns.
+bool has_solve_target(const RunData& r) {
+  return r.eval.contains("solved_threshold") && r.eval["solved_threshold"].is_number() &&
+         r.curve_updates.size() == r.curve_return.size() && r.curve_wall.size() == r.curve_return.size();
+}
+
+// {updates, wall seconds} at the time to solve; NaNs when the run never got there.
+std::pair<double, double> time_to_solve(const RunData& r) {
+  if (!has_solve_target(r)) return {kNaN, kNaN};
+  const size_t i = first_row_reaching(r, r.eval["solved_threshold"].get<double>());
+  return i == kNever ? std::pair{kNaN, kNaN} : std::pair{r.curve_updates[i], r.curve_wall[i]};
 }
 
 // One Welch row of a comparison table: `measure` of cell a (named a_name) against cell b; the
@@ -346,49 +367,71 @@ const char* kComparisonHead =
     "| variant | measure | cells | seeds | difference of the means | t | df | p |\n"
     "|---|---|---|---|---|---|---|---|\n";
 
+// How many runs of a cell reached a target, of those that could be judged ("–" when none could).
+std::string reached_text(size_t reached, size_t judged) {
+  return judged ? std::to_string(reached) + "/" + std::to_string(judged) : "–";
+}
+
+// One cell of the learning-speed table: the runs of one variant and kind.
+struct SpeedCell {
+  size_t n = 0, judged = 0, judged_solve = 0;  // runs; runs with a 90% target; runs with a threshold
+  Summary mean, updates, solve_updates, solve_seconds;
+  SpeedCell(const std::vector<RunData>& runs, const std::string& g, const std::string& k) {
+    for (const RunData& r : runs)
+      if (r.group == g && r.kind == k) {
+        ++n, judged += has_speed_target(r), judged_solve += has_solve_target(r);
+        mean.add(curve_mean(r)), updates.add(updates_to_fraction_of_bayes(r));
+        const auto [u, s] = time_to_solve(r);
+        solve_updates.add(u), solve_seconds.add(s);
+      }
+  }
+  size_t reached() const { return static_cast<size_t>(updates.s.count()); }
+  size_t solved() const { return static_cast<size_t>(solve_updates.s.count()); }
+};
+
+void write_speed_row(const std::string& g, const std::string& k, const SpeedCell& c, std::ostream& md, json& out) {
+  md << "| " << g << " | " << k << " | " << c.n << " | " << pm(c.mean, 3) << " | "
+     << reached_text(c.reached(), c.judged) << " | "
+     << (c.reached() ? pm(c.updates, 0)
+         : c.judged  ? "never"
+                     : "– (no positive Bayes return)")
+     << " | " << reached_text(c.solved(), c.judged_solve) << " | "
+     << (c.solved()       ? pm(c.solve_updates, 0)
+         : c.judged_solve ? "never"
+                          : "–")
+     << " | " << (c.solved() ? pm(c.solve_seconds, 1) : "–") << " |\n";
+  out.push_back({{"variant", g},
+                 {"agent", k},
+                 {"seeds", c.n},
+                 {"curve_mean_return", stats_json(c.mean)},
+                 {"reached", c.reached()},
+                 {"judged", c.judged},
+                 {"updates_to_fraction", stats_json(c.updates)},
+                 {"fraction_of_bayes", kSpeedFraction},
+                 {"solved", c.solved()},
+                 {"judged_solve", c.judged_solve},
+                 {"updates_to_solve", stats_json(c.solve_updates)},
+                 {"seconds_to_solve", stats_json(c.solve_seconds)}});
+}
+
 // The learning-speed table (per variant and kind) and each kind against RL² on both measures;
 // the updates are compared only where every run of both kinds reached the fraction.
 void write_learning_speed(const std::vector<RunData>& runs, const std::vector<std::string>& groups,
                           const std::vector<std::string>& kinds, std::ostream& md, json& sum) {
   if (std::none_of(runs.begin(), runs.end(), [](const RunData& r) { return !r.curve_return.empty(); })) return;
-  struct Cell {
-    size_t n = 0, judged = 0;  // runs; runs with a target (has_speed_target)
-    Summary mean, updates;
-  };
-  auto cell = [&](const std::string& g, const std::string& k) {
-    Cell c;
-    for (const RunData& r : runs)
-      if (r.group == g && r.kind == k) {
-        ++c.n, c.judged += has_speed_target(r);
-        c.mean.add(curve_mean(r)), c.updates.add(updates_to_fraction_of_bayes(r));
-      }
-    return c;
-  };
   md << "\n## Learning speed (training curves)\n\nThe mean training return over each run's logging rows (the area "
-        "under its curve), and the first update at which the mean of the last "
-     << kSpeedWindow << " rows reaches " << kSpeedFraction * 100 << "% of the Bayes-optimal return.\n\n"
+        "under its curve); the first update at which the mean of the last "
+     << kSpeedWindow << " rows reaches " << kSpeedFraction * 100
+     << "% of the Bayes-optimal return; and the time to solve (method §1.8): the first update, and the training "
+        "wall time there, at which that mean reaches the variant's solved threshold.\n\n"
      << "| variant | agent | seeds | training-curve mean return | reached " << kSpeedFraction * 100
-     << "% of Bayes | updates to reach it |\n|---|---|---|---|---|---|\n";
+     << "% of Bayes | updates to reach it | reached the threshold | updates to solve | train s to solve "
+        "|\n|---|---|---|---|---|---|---|---|---|\n";
   sum["learning_speed"] = json::array();
   for (const auto& g : groups)
     for (const auto& k : kinds) {
-      const Cell c = cell(g, k);
-      if (c.n == 0) continue;
-      const size_t reached_n = static_cast<size_t>(c.updates.s.count());
-      const std::string reached = c.judged ? std::to_string(reached_n) + "/" + std::to_string(c.judged) : "–";
-      md << "| " << g << " | " << k << " | " << c.n << " | " << pm(c.mean, 3) << " | " << reached << " | "
-         << (reached_n  ? pm(c.updates, 0)
-             : c.judged ? "never"
-                        : "– (no positive Bayes return)")
-         << " |\n";
-      sum["learning_speed"].push_back({{"variant", g},
-                                       {"agent", k},
-                                       {"seeds", c.n},
-                                       {"curve_mean_return", stats_json(c.mean)},
-                                       {"reached", reached_n},
-                                       {"judged", c.judged},
-                                       {"updates_to_fraction", stats_json(c.updates)},
-                                       {"fraction_of_bayes", kSpeedFraction}});
+      const SpeedCell c(runs, g, k);
+      if (c.n) write_speed_row(g, k, c, md, sum["learning_speed"]);
     }
   const auto base = std::find(kinds.begin(), kinds.end(), "rl2");
   if (base == kinds.end()) return;
@@ -397,10 +440,10 @@ void write_learning_speed(const std::vector<RunData>& runs, const std::vector<st
   for (const auto& g : groups)
     for (const auto& k : kinds) {
       if (k == *base) continue;
-      const Cell a = cell(g, k), b = cell(g, *base);
+      const SpeedCell a(runs, g, k), b(runs, g, *base);
       comparison_row(g, "training-curve mean return", k, *base, a.mean, b.mean, 1.0, rows,
                      sum["learning_speed_compared"]);
-      if (a.updates.s.count() == static_cast<int64_t>(a.n) && b.updates.s.count() == static_cast<int64_t>(b.n))
+      if (a.reached() == a.n && b.reached() == b.n)
         comparison_row(g, "updates to reach the fraction", k, *base, a.updates, b.updates, 1.0, rows,
                        sum["learning_speed_compared"]);
     }

@@ -373,6 +373,8 @@ TEST(SweepReport, SolvedBySeedMeanOverFiveSeeds) {
 // 10, so 90% is 9 and a window of 5 rows of 0 or 10 reaches it only when all 5 are 10).
 // predictive seed s: 10 from row s on -> reached at update 100 (s + 4), curve mean 11 - s;
 // rl2 seeds 1, 2: from row s + 2 -> 700, 800, means 8, 7; rl2 seed 3 from row 7: never, mean 4.
+// The time to solve against the threshold 5 (3 of the 5 rows at 10; wall 2 s a row): predictive
+// at row 5 on every seed (the first full window); rl2 at rows 5, 6 and 9.
 TEST(SweepReport, LearningSpeedFromTrainingCurves) {
   const fs::path dir = fresh_dir("report_speed");
   const SweepSpec spec = kinds_by_seeds_sweep(dir, "speed", "oracle", "[1, 2, 3]");
@@ -388,12 +390,13 @@ TEST(SweepReport, LearningSpeedFromTrainingCurves) {
                                              {"return_mean", 1.0},
                                              {"bayes_return", 10.0},
                                              {"random_return", 0.0},
-                                             {"normalized_score", 0.1}})
+                                             {"normalized_score", 0.1},
+                                             {"solved_threshold", 5.0}})
                                            .dump());
     std::string csv = "update,env_steps,wall_s,charts/episode_return\n";
     for (int row = 1; row <= 10; ++row)
-      csv += std::to_string(100 * row) + "," + std::to_string(1000 * row) + ",1," + (row >= first_high ? "10" : "0") +
-             "\n";
+      csv += std::to_string(100 * row) + "," + std::to_string(1000 * row) + "," + std::to_string(2 * row) + "," +
+             (row >= first_high ? "10" : "0") + "\n";
     write_file_atomic(r / "metrics.csv", csv);
   }
   const SweepReport rep = write_sweep_report({sweep}, sweep / "report");
@@ -406,6 +409,11 @@ TEST(SweepReport, LearningSpeedFromTrainingCurves) {
   EXPECT_EQ(speed[1]["reached"], 3);
   EXPECT_NEAR(speed[1]["updates_to_fraction"]["mean"].get<double>(), 600.0, 1e-9);
   EXPECT_NEAR(speed[1]["curve_mean_return"]["mean"].get<double>(), 9.0, 1e-9);
+  EXPECT_EQ(speed[0]["solved"], 3);
+  EXPECT_EQ(speed[0]["updates_to_solve"]["values"], json({500.0, 600.0, 900.0}));
+  EXPECT_EQ(speed[0]["seconds_to_solve"]["values"], json({10.0, 12.0, 18.0}));
+  EXPECT_EQ(speed[1]["updates_to_solve"]["values"], json({500.0, 500.0, 500.0}));
+  EXPECT_NE(rep.markdown.find("| 2/3 | 750 ± 71 | 3/3 | 667 ± 208 | 13.3 ± 4.2 |"), std::string::npos) << rep.markdown;
   // rl2 seed 3 never reached 90%: only the curve means are compared.
   const json& cmp = rep.summary["learning_speed_compared"];
   ASSERT_EQ(cmp.size(), 1u);
@@ -421,7 +429,8 @@ TEST(SweepReport, LearningSpeedFromTrainingCurves) {
   }
   const SweepReport negative = write_sweep_report({sweep}, sweep / "report");
   EXPECT_EQ(negative.summary["learning_speed"][0]["judged"], 0);
-  EXPECT_NE(negative.markdown.find("| – | – (no positive Bayes return) |"), std::string::npos) << negative.markdown;
+  EXPECT_NE(negative.markdown.find("| – | – (no positive Bayes return) | 3/3 |"), std::string::npos)
+      << negative.markdown;
   ASSERT_EQ(negative.summary["learning_speed_compared"].size(), 1u);  // the curve means only
   fs::remove_all(dir);
 }
