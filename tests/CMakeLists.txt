@@ -64,6 +64,9 @@ add_test(NAME docs.config_table COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/tes
 # scripts/claims.py (the paper's claims from sweep reports) on synthetic reports with known verdicts.
 add_test(NAME scripts.claims COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_claims.py
                                      ${PROJECT_SOURCE_DIR}/scripts/claims.py)
+# scripts/ppo_table.py (issue [5/6]'s table from a report of both sweeps) on a synthetic report.
+add_test(NAME scripts.ppo_table COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_ppo_table.py
+                                        ${PROJECT_SOURCE_DIR}/scripts/ppo_table.py)
 
 # The fuzz targets (fuzz/) replayed over their committed corpora: every input libFuzzer kept,
 # including any that once found a bug, must still end in a result or a metarl::Error.
