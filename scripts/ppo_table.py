@@ -13,12 +13,14 @@ rows first reaches it; "–" where no run did), the training seconds a run and t
 """
 import json
 import os
+import re
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from claims import welch  # noqa: E402  (one Welch test for every script)
 
 PPO_SUFFIX = " (ppo)"
+SWEEP_SUFFIX = re.compile(r" \[[^\]]*\]$")  # a report of several sweeps names each cell's: "rl2 [ppo_table_a2c]"
 
 
 def expected_values(row):
@@ -42,11 +44,12 @@ def mean_text(stats, digits):
 
 
 def cells(report):
-    """{(variant, kind): {"returns": row, "speed": row}} over the report's rows."""
+    """{(variant, kind): {"returns": row, "speed": row}} over the report's rows, the kinds without
+    the sweep names a report of several sweeps adds."""
     out = {}
     for section, key in (("returns", "returns"), ("learning_speed", "speed")):
         for r in report.get(section, []):
-            out.setdefault((r["variant"], r["agent"]), {})[key] = r
+            out.setdefault((r["variant"], SWEEP_SUFFIX.sub("", r["agent"])), {})[key] = r
     return out
 
 

@@ -31,14 +31,16 @@ def speed_row(variant, agent, updates, seconds, judged=3):
 class PpoTable(unittest.TestCase):
     def test_pairs_each_kind_with_its_ppo_cell(self):
         report = {
-            "returns": [returns_row("tiger_s08", "rl2", [3.0, 3.2, 3.4], solved=2),
-                        returns_row("tiger_s08", "rl2 (ppo)", [3.3, 3.3, 3.3], solved=3, seconds=(40.0, 50.0, 60.0)),
+            # a report of two sweeps names each cell's sweep
+            "returns": [returns_row("tiger_s08", "rl2 [a2c_sweep]", [3.0, 3.2, 3.4], solved=2),
+                        returns_row("tiger_s08", "rl2 (ppo) [ppo_sweep]", [3.3, 3.3, 3.3], solved=3,
+                                    seconds=(40.0, 50.0, 60.0)),
                         # the control variate replaces the sampled mean where the cell has it
                         returns_row("bandit", "predictive", [1.0, 1.0, 1.0], cv=[25.30, 25.31, 25.32]),
                         returns_row("bandit", "predictive (ppo)", [1.0, 1.0, 1.0], cv=[25.34, 25.35, 25.36]),
                         returns_row("oracle", "rl2", [13.0, 14.0, 15.0])],  # no PPO cell: no row
-            "learning_speed": [speed_row("tiger_s08", "rl2", [1000.0, 3000.0], [1.0, 3.0]),
-                               speed_row("tiger_s08", "rl2 (ppo)", [500.0, 700.0, 900.0], [5.0, 7.0, 9.0]),
+            "learning_speed": [speed_row("tiger_s08", "rl2 [a2c_sweep]", [1000.0, 3000.0], [1.0, 3.0]),
+                               speed_row("tiger_s08", "rl2 (ppo) [ppo_sweep]", [500.0, 700.0, 900.0], [5.0, 7.0, 9.0]),
                                speed_row("bandit", "predictive", [], [])],
         }
         lines = ppo_table.table(report).splitlines()
