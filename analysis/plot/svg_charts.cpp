@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 #include "metarl/core/error.h"
 #include "plot/svg_text.h"
@@ -45,18 +46,55 @@ void frame(std::ostringstream& s, const std::string& title, const std::string& x
     << ") rotate(-90)\" text-anchor=\"middle\">" << escape(y_label) << "</text>\n";
 }
 
-// Long names (run directories) keep their two ends, so the legend stays inside the image.
-std::string legend_name(const std::string& name) {
-  constexpr size_t kMax = 22;
-  if (name.size() <= kMax) return name;
-  return name.substr(0, 10) + "…" + name.substr(name.size() - 10);
+// A legend name wrapped between words into at most kLegendLines lines of about kLegendChars (the
+// legend's width), so "predictive (ppo) [ppo_table] (3 seeds)" stays apart from "predictive
+// [ppo_table_a2c] (3 seeds)"; a line still too long (a run directory) keeps its two ends.
+constexpr size_t kLegendChars = 22, kLegendLines = 3;
+
+std::string keep_ends(const std::string& text) {
+  if (text.size() <= kLegendChars) return text;
+  return text.substr(0, 10) + "…" + text.substr(text.size() - 10);
 }
 
-void legend_entry(std::ostringstream& s, size_t row, const std::string& colour, const std::string& name, bool dashed) {
+// The words of a name, a bracketed group ("(3 seeds)") counting as one.
+std::vector<std::string> legend_words(const std::string& name) {
+  std::vector<std::string> out;
+  std::istringstream in(name);
+  int depth = 0;
+  for (std::string w; in >> w;) {
+    if (depth > 0)
+      out.back() += " " + w;
+    else
+      out.push_back(w);
+    for (char ch : w) depth = std::max(0, depth + (ch == '(' || ch == '[') - (ch == ')' || ch == ']'));
+  }
+  return out;
+}
+
+std::vector<std::string> legend_lines(const std::string& name) {
+  std::vector<std::string> lines;
+  for (const std::string& w : legend_words(name)) {
+    if (!lines.empty() && (lines.back().size() + 1 + w.size() <= kLegendChars || lines.size() == kLegendLines))
+      lines.back() += " " + w;
+    else
+      lines.push_back(w);
+  }
+  if (lines.empty()) lines.push_back(name);
+  for (std::string& l : lines) l = keep_ends(l);
+  return lines;
+}
+
+// One legend entry from row `row` on (rows of 18 px); returns the rows it took.
+size_t legend_entry(std::ostringstream& s, size_t row, const std::string& colour, const std::string& name,
+                    bool dashed) {
   const double y = kTop + 12 + 18 * static_cast<double>(row), x = kWidth - kRight + 12;
   s << "<line x1=\"" << fmt(x) << "\" y1=\"" << fmt(y) << "\" x2=\"" << fmt(x + 22) << "\" y2=\"" << fmt(y)
-    << "\" stroke=\"" << colour << "\" stroke-width=\"2.5\"" << (dashed ? " stroke-dasharray=\"5,3\"" : "")
-    << "/>\n<text x=\"" << fmt(x + 28) << "\" y=\"" << fmt(y + 4) << "\">" << escape(legend_name(name)) << "</text>\n";
+    << "\" stroke=\"" << colour << "\" stroke-width=\"2.5\"" << (dashed ? " stroke-dasharray=\"5,3\"" : "") << "/>\n";
+  const std::vector<std::string> lines = legend_lines(name);
+  for (size_t i = 0; i < lines.size(); ++i)
+    s << "<text x=\"" << fmt(x + 28) << "\" y=\"" << fmt(y + 4 + 18 * static_cast<double>(i)) << "\">"
+      << escape(lines[i]) << "</text>\n";
+  return lines.size();
 }
 template <class Scale>
 void y_ticks(std::ostringstream& s, const svg::Ticks& ty, const Scale& sy) {
@@ -134,14 +172,14 @@ std::string render_svg(const LineChart& c) {
     s << "<polyline fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"2\" points=\"";
     for (size_t i = 0; i < ser.x.size(); ++i) s << fmt(sx(ser.x[i])) << "," << fmt(sy(ser.mean[i])) << " ";
     s << "\"/>\n";
-    legend_entry(s, row++, colour, ser.name, false);
+    row += legend_entry(s, row, colour, ser.name, false);
   }
   for (size_t k = 0; k < c.references.size(); ++k) {
     const std::string colour = k == 0 ? "#000000" : "#888888";
     s << "<line x1=\"" << fmt(kLeft) << "\" y1=\"" << fmt(sy(c.references[k].y)) << "\" x2=\"" << fmt(kLeft + pw)
       << "\" y2=\"" << fmt(sy(c.references[k].y)) << "\" stroke=\"" << colour
       << "\" stroke-width=\"1.5\" stroke-dasharray=\"5,3\"/>\n";
-    legend_entry(s, row++, colour, c.references[k].name, true);
+    row += legend_entry(s, row, colour, c.references[k].name, true);
   }
   s << "</svg>\n";
   return s.str();
@@ -189,7 +227,7 @@ std::string render_svg(const BarChart& c) {
           << "\" y2=\"" << fmt(sy(v + e)) << "\" stroke=\"#000\" stroke-width=\"1.2\"/>\n";
     }
   }
-  for (size_t k = 0; k < S; ++k) legend_entry(s, k, series_colour(k), c.series[k], false);
+  for (size_t k = 0, row = 0; k < S; ++k) row += legend_entry(s, row, series_colour(k), c.series[k], false);
   s << "</svg>\n";
   return s.str();
 }

@@ -122,6 +122,21 @@ TEST(Svg, TicksAreRoundNumbers) {
     EXPECT_EQ(l.find("e+"), std::string::npos) << "a tick in exponent notation: " << l;
 }
 
+// Long legend names wrap at spaces (one row per line), so two cells that share their first word
+// stay apart; a single word too long for a line keeps its two ends.
+TEST(Svg, LongLegendNamesWrapInsteadOfLosingTheirMiddle) {
+  LineChart chart;
+  chart.series.push_back({"predictive (ppo) [ppo_table] (3 seeds)", {0, 1}, {0, 1}, {}, {}});
+  chart.series.push_back({"predictive [ppo_table_a2c] (3 seeds)", {0, 1}, {1, 0}, {}, {}});
+  chart.series.push_back({"tiger_s08-predictive-seed1-a-long-run", {0, 1}, {1, 1}, {}, {}});
+  chart.references.push_back({"Bayes-optimal", 1.0});
+  const std::vector<std::string> l = labels(render_svg(chart));
+  const std::vector<std::string> want = {"predictive (ppo)", "[ppo_table] (3 seeds)", "predictive",   "[ppo_table_a2c]",
+                                         "(3 seeds)",        "tiger_s08-…a-long-run", "Bayes-optimal"};
+  ASSERT_GE(l.size(), want.size());
+  EXPECT_EQ(std::vector<std::string>(l.end() - static_cast<long>(want.size()), l.end()), want);
+}
+
 TEST(Svg, PooledBarsShareTheirSecondLabelAndErrorBarsStopAtZero) {
   BarChart chart;
   chart.groups = {"D_o M→B\nbottleneck", "D_s M→B\nbottleneck", "D_o M→B\nrecurrent", "D_s M→B\nrecurrent"};
