@@ -367,10 +367,10 @@ class SweepCommand {
       const metarl::RunLock lock(dir, "sweep --jobs " + std::to_string(sweep_jobs));
       metarl::prepare_sweep_dir(spec, dir);
       const metarl::PoolResult r = metarl::run_local(spec, dir, sweep_jobs, self);
-      std::printf("sweep %s: %d finished, %d already done, %d failed, %d stopped; %s\n", spec.name.c_str(), r.finished,
-                  r.skipped, r.failed, r.interrupted, dir.string().c_str());
-      if (r.interrupted > 0) return 128 + metarl::received_stop_signal();
-      if (r.failed > 0) return 1;
+      std::printf("sweep %s: %d finished, %d already done, %d failed, %d stopped, %d not started; %s\n",
+                  spec.name.c_str(), r.finished, r.skipped, r.failed, r.interrupted, r.not_started,
+                  dir.string().c_str());
+      return metarl::pool_exit_status(r);
     }
     return 0;
   }

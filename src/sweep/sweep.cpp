@@ -517,7 +517,16 @@ PoolResult run_local(const SweepSpec& spec, const fs::path& sweep_dir, int jobs,
                     (sweep_dir / "logs" / (run.name + ".log")).string());
     }
   }
+  if (stop_requested().load()) {
+    result.stop_signal = received_stop_signal();
+    result.not_started = static_cast<int>(todo.size() - next);
+  }
   return result;
+}
+
+int pool_exit_status(const PoolResult& r) {
+  if (r.stop_signal != 0 && r.interrupted + r.not_started > 0) return 128 + r.stop_signal;
+  return r.failed > 0 ? 1 : 0;
 }
 
 std::string slurm_script(const SweepSpec& spec, const fs::path& sweep_dir, const fs::path& metarl_binary,

@@ -77,10 +77,16 @@ RunStatus run_status(const SweepSpec& spec, const std::filesystem::path& sweep_d
 
 // The local backend: `jobs` worker processes, each `<self> sweep-run --sweep DIR --index I`,
 // its output appended to logs/<run>.log. SIGINT/SIGTERM stop it: the workers checkpoint and
-// exit, and the sweep returns. Returns how many runs failed (0: all done).
+// exit, and the sweep returns what became of its runs.
 struct PoolResult {
   int finished = 0, skipped = 0, failed = 0, interrupted = 0;
+  int not_started = 0;  // runs a stop kept from starting
+  int stop_signal = 0;  // the signal that stopped the pool, 0 if none did
 };
+// The sweep's exit status: 128 + the stop signal whenever a stop left runs unfinished (in
+// progress or never started: a script must not take such a sweep for complete), else 1 if a
+// run failed, else 0.
+int pool_exit_status(const PoolResult& r);
 PoolResult run_local(const SweepSpec& spec, const std::filesystem::path& sweep_dir, int jobs,
                      const std::filesystem::path& metarl_binary);
 

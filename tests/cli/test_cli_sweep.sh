@@ -58,28 +58,30 @@ if "$bin" report --sweep "$tmp/small" --sweep "$tmp/moved" --out "$tmp/two" --ar
 fi
 grep -q "give one --sweep" "$tmp/two.out" || { cat "$tmp/two.out"; exit 1; }
 
-# Ctrl-C in the middle of a sweep: workers checkpoint, the sweep exits 130; again: resumes.
+# Ctrl-C in the middle of a sweep with one worker: the run in progress checkpoints, the other
+# is never started, the sweep says so and exits 130; again: resumes and finishes both.
 cat >"$tmp/long.json" <<JSON
 {"name": "long", "config": "$src/configs/tiger_s08/rl2.json", "axes": {"seed": [1, 2]},
  "set": {"train.updates": 12000, "train.log_interval": 100, "agent.hidden_size": 16, "train.checkpoint_interval": 0},
  "eval": {"episodes": 200}}
 JSON
-"$bin" sweep --spec "$tmp/long.json" --out "$tmp/long" --jobs 2 >"$tmp/long.out" 2>&1 &
+"$bin" sweep --spec "$tmp/long.json" --out "$tmp/long" --jobs 1 >"$tmp/long.out" 2>&1 &
 pid=$!
 for _ in $(seq 1 600); do
-  [ -f "$tmp/long/runs/seed2/metrics.csv" ] && [ "$(wc -l <"$tmp/long/runs/seed2/metrics.csv")" -gt 2 ] && break
+  [ -f "$tmp/long/runs/seed1/metrics.csv" ] && [ "$(wc -l <"$tmp/long/runs/seed1/metrics.csv")" -gt 2 ] && break
   sleep 0.05
 done
 # A second pool on the same sweep directory is refused while the first runs.
 if "$bin" sweep --spec "$tmp/long.json" --out "$tmp/long" --jobs 1 >"$tmp/second.out" 2>&1; then
   echo "a second sweep ran beside the first"; exit 1
 fi
-grep -q "is in use by pid $pid (metarl sweep --jobs 2" "$tmp/second.out" || { cat "$tmp/second.out"; exit 1; }
+grep -q "is in use by pid $pid (metarl sweep --jobs 1" "$tmp/second.out" || { cat "$tmp/second.out"; exit 1; }
 kill -INT "$pid"
 status=0
 wait "$pid" || status=$?
 [ "$status" -eq 130 ] || { echo "sweep exit status $status after SIGINT, expected 130"; cat "$tmp/long.out"; exit 1; }
-grep -q "stopped" "$tmp/long.out" || { cat "$tmp/long.out"; exit 1; }
+grep -q "0 finished, 0 already done, 0 failed, 1 stopped, 1 not started" "$tmp/long.out" || { cat "$tmp/long.out"; exit 1; }
+[ ! -e "$tmp/long/runs/seed2/metrics.csv" ] || { echo "seed2 started after the stop"; exit 1; }
 ls "$tmp"/long/runs/*/checkpoints/resume.pt >/dev/null 2>&1 || { echo "no run was checkpointed"; exit 1; }
 "$bin" sweep --spec "$tmp/long.json" --out "$tmp/long" --jobs 2 >"$tmp/long2.out" 2>&1 || { cat "$tmp/long2.out"; exit 1; }
 grep -q "resumed from" "$tmp"/long/runs/*/train.log || { echo "no run resumed"; exit 1; }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <fstream>
 
 #include "metarl/core/error.h"
@@ -149,6 +150,32 @@ TEST(Sweep, NamedOverrideSetsAreOneAxis) {
   const std::string bad_name = message(R"J({"change": {"a b": {}}})J");
   EXPECT_NE(bad_name.find("set name 'a b'"), std::string::npos) << bad_name;
   fs::remove_all(dir);
+}
+
+// A stop that leaves runs never started is no finished sweep, even with no run in progress
+// (the signal arrived between runs): a script reading the exit status must see the stop.
+TEST(Sweep, ExitStatusReportsAStopThatLeftRunsUnfinished) {
+  PoolResult between_runs;
+  between_runs.finished = 2;
+  between_runs.not_started = 34;
+  between_runs.stop_signal = SIGINT;
+  EXPECT_EQ(pool_exit_status(between_runs), 130);
+
+  PoolResult during_a_run;
+  during_a_run.interrupted = 1;
+  during_a_run.stop_signal = SIGTERM;
+  EXPECT_EQ(pool_exit_status(during_a_run), 143);
+
+  PoolResult after_the_last = between_runs;  // every run was done when the signal came
+  after_the_last.not_started = 0;
+  EXPECT_EQ(pool_exit_status(after_the_last), 0);
+  after_the_last.failed = 1;
+  EXPECT_EQ(pool_exit_status(after_the_last), 1);
+
+  PoolResult no_stop;
+  EXPECT_EQ(pool_exit_status(no_stop), 0);
+  no_stop.failed = 2;
+  EXPECT_EQ(pool_exit_status(no_stop), 1);
 }
 
 TEST(Sweep, ChangedSpecIsRefusedForAnExistingSweepDirectory) {
