@@ -177,14 +177,30 @@ def claim_c5(reports):
     return v, [f"zero-shot at accuracy 0.8: {line}; predictive − rl2 {p_text(row)}"]
 
 
+def speed_values(report, agent, key):
+    """The per-run values of a learning_speed row (key: updates_to_fraction or curve_mean_return)."""
+    row = next((r for r in (report or {}).get("learning_speed", []) if r["agent"] == agent), None)
+    return [] if row is None else row[key]["values"]
+
+
 def claim_c6(reports):
+    """Decided on paper_oracle_transfer alone (predictive against RL², both pretrained); the
+    control paper_oracle_scratch says per kind whether the pretraining helped at all."""
     rep = reports.get("paper_oracle_transfer")
     rows = [r for r in (rep or {}).get("learning_speed_compared", []) if r["a"].startswith("predictive")]
     speed = next((r for r in rows if r["measure"] == "updates to reach the fraction"), None)
     curve = next((r for r in rows if r["measure"] == "training-curve mean return"), None)
     row, sign = (speed, -1) if speed else (curve, +1)
     v = verdict([None if row is None else holds(row, sign)], row is not None and min(row["n"]) < 5)
-    return v, [f"{r['measure']}: {r['a']} − {r['b']} {p_text(r)}" for r in rows] or ["pending"]
+    lines = [f"{r['measure']}: {r['a']} − {r['b']} {p_text(r)}" for r in rows] or ["pending"]
+    scratch = reports.get("paper_oracle_scratch")
+    for kind in KINDS if rep and scratch else ():
+        for key, measure in (("updates_to_fraction", "updates to 90% of Bayes"), ("curve_mean_return", "curve mean")):
+            a, b = speed_values(rep, kind, key), speed_values(scratch, kind, key)
+            if len(a) > 1 and len(b) > 1:
+                diff, p = welch(a, b)
+                lines.append(f"{kind} pretrained − from scratch, {measure}: {diff:+.4g}, p {p:.4f} (n {len(a)}/{len(b)})")
+    return v, lines
 
 
 def claim_c7(reports):

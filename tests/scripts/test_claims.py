@@ -78,6 +78,25 @@ class Claims(unittest.TestCase):
         rep["kinds_compared"] = [kinds_row("tiger_d07", +9.6, 0.001, task)]
         self.assertEqual(claims.claim_c5({"paper_tiger_d07": rep})[0], "reproduced")
 
+    def test_c6_compares_the_pretrained_kinds_and_each_against_its_scratch_control(self):
+        def speed(agent, updates, curve):
+            return {"agent": agent, "updates_to_fraction": {"values": updates},
+                    "curve_mean_return": {"values": curve}}
+        faster = {"a": "predictive", "b": "rl2", "measure": "updates to reach the fraction",
+                  "difference": -50000.0, "p": 0.01, "n": [3, 3]}
+        transfer = {"learning_speed_compared": [faster],
+                    "learning_speed": [speed("predictive", [20000.0, 25000.0, 22000.0], [20.0, 21.0, 20.5]),
+                                       speed("rl2", [70000.0, 75000.0, 72000.0], [15.0, 16.0, 15.5])]}
+        scratch = {"learning_speed": [speed("predictive", [90000.0, 95000.0, 92000.0], [12.0, 12.5, 12.2]),
+                                      speed("rl2", [71000.0, 74000.0, 73000.0], [15.1, 15.9, 15.6])]}
+        v, lines = claims.claim_c6({"paper_oracle_transfer": transfer, "paper_oracle_scratch": scratch})
+        self.assertEqual(v, "reproduced (provisional)")
+        text = "\n".join(lines)
+        self.assertIn("predictive pretrained − from scratch, updates to 90% of Bayes: -7e+04", text)
+        self.assertIn("rl2 pretrained − from scratch, updates to 90% of Bayes: -333.3", text)
+        faster["difference"] = +50000.0  # the predictive agent slower
+        self.assertEqual(claims.claim_c6({"paper_oracle_transfer": transfer})[0], "not reproduced (provisional)")
+
     def test_c7_joint_rl_must_not_improve_the_alignment(self):
         rows = [sms_row("no_kl bottleneck", "predictive bottleneck", +0.2, 0.01),
                 sms_row("joint_rl bottleneck", "predictive bottleneck", -0.01, 0.6)]
