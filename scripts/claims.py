@@ -255,37 +255,52 @@ def welch(a, b):
     return ma - mb, betainc(df / 2, 0.5, df / (df + t * t))
 
 
-# method §5.4 and the paper's appendix: the oracle bandit's belief dimension counts as 2, and
-# the predictive bottleneck of 2L units holds a latent of L; sizes above it should all align.
+# method §5.4 and the paper's appendix ("Sensitivity analysis"): the oracle bandit's belief
+# dimension counts as 2 and the predictive bottleneck of 2L units holds a latent of L. The
+# paper's figure: at L <= 2 all four dissimilarities are high, above 2 all are "similarly low".
 C8_BELIEF_DIMENSION = 2
+C8_DIRECTIONS = (("bayes_to_meta", "B→M"), ("meta_to_bayes", "M→B"))
+
+
+def bottleneck_ds(report):
+    """{(agent, L): {direction: the trained runs' D_s values}} of the bottleneck layer."""
+    cells = {}
+    for r in report.get("sms", []):
+        size = re.search(r"(\d+)$", r["variant"])
+        if size and r["measure"] == "D_s" and r["layer"] == "bottleneck":
+            cells.setdefault((r["agent"], int(size.group(1)) // 2), {})[r["direction"]] = r["trained"]["values"]
+    return cells
 
 
 def claim_c8(reports):
+    """Per D_s direction and latent L above the belief dimension: the predictive bottleneck's D_s
+    significantly below that of the too-small bottlenecks (L <= 2, pooled), as in the figure."""
     rep = reports.get("paper_sensitivity")
     if rep is None:
         return "pending", ["pending"]
-    by_size = {}
-    for r in rep.get("sms", []):
-        size = re.search(r"(\d+)$", r["variant"])
-        if size and r["measure"] == "D_s" and r["direction"] == "bayes_to_meta" and r["layer"] == "bottleneck":
-            by_size.setdefault(int(size.group(1)), {})[r["agent"]] = r["trained"]["values"]
+    cells = bottleneck_ds(rep)
     lines = []
-    for size in sorted(by_size):
-        cells = "; ".join(f"{k} {fmt(sum(v) / len(v), 4)} (n {len(v)})" for k, v in sorted(by_size[size].items()))
-        lines.append(f"bottleneck {size} (L {size // 2}): D_s B→M {cells}")
-    above = {size // 2: v["predictive"] for size, v in by_size.items()
-             if "predictive" in v and size // 2 > C8_BELIEF_DIMENSION and len(v["predictive"]) > 1}
-    if len(above) < 2:
+    for agent, L in sorted(cells, key=lambda c: (c[1], c[0])):
+        text = ", ".join(f"{name} {fmt(sum(v) / len(v), 3)}" for d, name in C8_DIRECTIONS
+                         for v in [cells[(agent, L)].get(d, [])] if v)
+        lines.append(f"L {L} (bottleneck {2 * L}) {agent}: D_s {text} (n {len(next(iter(cells[(agent, L)].values())))})")
+    pred = {L: v for (agent, L), v in cells.items() if agent == "predictive"}
+    small = [L for L in pred if L <= C8_BELIEF_DIMENSION]
+    large = sorted(L for L in pred if L > C8_BELIEF_DIMENSION)
+    if not small or not large:
         return "pending", lines
-    best = min(above, key=lambda L: sum(above[L]) / len(above[L]))
-    results = []
-    for L in sorted(above):
-        if L == best:
-            continue
-        diff, p = welch(above[L], above[best])
-        results.append(not (p < ALPHA and diff > 0))
-        lines.append(f"predictive L {L} − L {best} (the lowest above {C8_BELIEF_DIMENSION}): {diff:+.4g}, p {p:.4f}")
-    return verdict(results, min(len(v) for v in above.values()) < 5), lines
+    results, n_min = [], min(len(v) for cells_L in pred.values() for v in cells_L.values())
+    for d, name in C8_DIRECTIONS:
+        low = [x for L in small for x in pred[L].get(d, [])]
+        for L in large:
+            values = pred[L].get(d, [])
+            if len(values) < 2 or len(low) < 2:
+                results.append(None)
+                continue
+            diff, p = welch(values, low)
+            results.append(p < ALPHA and diff < 0)
+            lines.append(f"predictive D_s {name}, L {L} − L ≤ {C8_BELIEF_DIMENSION}: {diff:+.4g}, p {p:.4f}")
+    return verdict(results, n_min < 5), lines
 
 
 def main():

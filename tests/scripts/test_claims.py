@@ -115,15 +115,27 @@ class Claims(unittest.TestCase):
         self.assertAlmostEqual(diff, 9.0)
         self.assertLess(p, 1e-6)
 
-    def test_c8_asks_every_size_above_the_belief_dimension_to_align(self):
-        def sms(size, values):
+    def test_c8_asks_every_latent_above_the_belief_dimension_to_beat_the_too_small_ones(self):
+        def sms(size, direction, values):
             return {"variant": f"bottleneck{size}", "agent": "predictive", "measure": "D_s",
-                    "direction": "bayes_to_meta", "layer": "bottleneck", "trained": {"values": values}}
-        aligned = [sms(2, [0.9, 0.8, 0.85]), sms(8, [0.10, 0.12, 0.11]), sms(16, [0.11, 0.10, 0.12]),
-                   sms(32, [0.12, 0.11, 0.10])]
-        self.assertEqual(claims.claim_c8({"paper_sensitivity": {"sms": aligned}})[0], "reproduced (provisional)")
-        aligned[-1] = sms(32, [0.50, 0.52, 0.51])  # the largest size loses the alignment
-        self.assertEqual(claims.claim_c8({"paper_sensitivity": {"sms": aligned}})[0], "partly (provisional)")
+                    "direction": direction, "layer": "bottleneck", "trained": {"values": values}}
+        def sweep(large_m2b):
+            rows = []
+            for size in (2, 4):  # L 1, 2: too small, high in both directions
+                rows += [sms(size, "bayes_to_meta", [0.60, 0.62, 0.61]), sms(size, "meta_to_bayes", [0.90, 0.85, 0.88])]
+            for size, m2b in zip((8, 16, 32), large_m2b):  # L 4, 8, 16
+                rows += [sms(size, "bayes_to_meta", [0.10, 0.12, 0.11]), sms(size, "meta_to_bayes", m2b)]
+            return {"paper_sensitivity": {"sms": rows}}
+        low = [0.05, 0.06, 0.04]
+        self.assertEqual(claims.claim_c8(sweep([low, low, low]))[0], "reproduced (provisional)")
+        # the largest latent as poorly aligned as the too-small ones, in one direction
+        self.assertEqual(claims.claim_c8(sweep([low, low, [0.90, 0.86, 0.87]]))[0], "partly (provisional)")
+        # no contrast at all: every size at the same level (the B→M of a task whose Bayes states
+        # determine the history is ~0 everywhere)
+        flat = sweep([[0.88, 0.87, 0.89]] * 3)
+        for r in flat["paper_sensitivity"]["sms"]:
+            r["trained"]["values"] = [0.0, 1e-5, 2e-5] if r["direction"] == "bayes_to_meta" else [0.88, 0.87, 0.89]
+        self.assertEqual(claims.claim_c8(flat)[0], "not reproduced (provisional)")
 
     def test_the_table_is_printed_from_a_directory_of_reports(self):
         with tempfile.TemporaryDirectory() as root:
