@@ -156,6 +156,10 @@ std::vector<ConfigField> vae_eval_analysis_fields() {
               "`metarl analyse`: seed of the reference tasks and the mapping MLPs; -1 uses the run's seed."),
       integer("analysis.workers", 2, 1, 256,
               "`metarl analyse`: mapping MLPs fitted at once, a thread each (results do not depend on it)."),
+      choice("analysis.bayes_state", "belief_and_steps_to_go", {"belief_and_steps_to_go", "belief"},
+             "`metarl analyse`: the Bayes machine's state that is mapped: its belief with the steps-to-go as a "
+             "fraction of the horizon (method §2), or the belief alone (the authors' code; the Bayes policy still "
+             "reads the steps-to-go from the reference)."),
       integer("analysis.picture_points", 3000, 1, 1000000,
               "`metarl analyse`: points drawn per state-space picture (test steps, evenly subsampled)."),
   };
@@ -190,6 +194,7 @@ json load_saved_config(const std::string& path) {
       {"ppo.value_clip", 0.0},
       {"ppo.gae_lambda", 0.95},
       {"ppo.normalize_advantages", true},
+      {"analysis.bayes_state", "belief_and_steps_to_go"},
   };
   for (const auto& [key, before] : added) {
     const size_t dot = key.find('.');

@@ -29,6 +29,7 @@ namespace {
 struct AnalysisSettings {
   int train_episodes = 300, test_episodes = 200, picture_points = 3000, workers = 2;
   uint64_t seed = 1;
+  bool bayes_steps_to_go = true;  // analysis.bayes_state: the Bayes machine's state holds them
   SimulationSettings simulation;
   json as_json;  // the resolved analysis section, the seed resolved
 };
@@ -40,6 +41,7 @@ AnalysisSettings read_settings(const RunConfig& config) {
   s.test_episodes = a.at("test_episodes").get<int>();
   s.picture_points = a.at("picture_points").get<int>();
   s.workers = a.at("workers").get<int>();
+  s.bayes_steps_to_go = a.at("bayes_state").get<std::string>() == "belief_and_steps_to_go";
   const int64_t seed = a.at("seed").get<int64_t>();
   s.seed = seed < 0 ? config.seed : static_cast<uint64_t>(seed);
   MapperSettings& m = s.simulation.mapper;
@@ -281,7 +283,8 @@ json run_analysis(const AnalyseRequest& req) {
   sms["agent"] = config.agent_kind;
   sms["bayes_solver"] = solver->name();
   sms["settings"] = settings.as_json;
-  sms["bayes_state"] = "belief (" + std::to_string(train.belief_dim()) + " entries), then steps-to-go / horizon";
+  sms["bayes_state"] = "belief (" + std::to_string(train.belief_dim()) + " entries)" +
+                       (settings.bayes_steps_to_go ? ", then steps-to-go / horizon" : " alone");
   sms["box_action_tolerance"] = kBoxActionTolerance;
   sms["samples"] = {{"train_episodes", train.episodes()},
                     {"train_steps", train.steps()},
@@ -291,10 +294,10 @@ json run_analysis(const AnalyseRequest& req) {
   if (!sms.contains("checkpoint_info")) sms["checkpoint_info"] = json::object();
   if (!sms.contains("pictures")) sms["pictures"] = json::object();
 
-  const MachineView bayes = bayes_machine_view(*solver, train, test);
+  const MachineView bayes = bayes_machine_view(*solver, train, test, settings.bayes_steps_to_go);
   const fs::path bayes_picture =
-      write_picture(out_dir, "state_space_bayes.svg", "Bayes-optimal belief (" + spec.id + ")", bayes.test_states, test,
-                    nullptr, test.bayes_actions, settings.picture_points);
+      write_picture(out_dir, "state_space_bayes.svg", "Bayes-optimal belief (" + spec.id + ")",
+                    test.bayes_states.cast<float>(), test, nullptr, test.bayes_actions, settings.picture_points);
   sms["pictures"]["bayes"] = fs::relative(bayes_picture, req.run_dir).string();
 
   const AnalysisContext context{req, config, spec, settings, train, test, bayes, out_dir};

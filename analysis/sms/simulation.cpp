@@ -22,10 +22,20 @@ void check_rows(const MachineView& m, const ReferenceSet& train, const Reference
 }
 }  // namespace
 
-MachineView bayes_machine_view(const BayesSolver& solver, const ReferenceSet& train, const ReferenceSet& test) {
-  return {"bayes", train.bayes_states.cast<float>(), test.bayes_states.cast<float>(),
-          [&solver, &test](const Eigen::MatrixXf& states) { return bayes_readout(solver, states, test); },
-          train.belief_dim()};
+MachineView bayes_machine_view(const BayesSolver& solver, const ReferenceSet& train, const ReferenceSet& test,
+                               bool with_steps_to_go) {
+  if (with_steps_to_go)
+    return {"bayes", train.bayes_states.cast<float>(), test.bayes_states.cast<float>(),
+            [&solver, &test](const Eigen::MatrixXf& states) { return bayes_readout(solver, states, test); },
+            train.belief_dim()};
+  const int belief = train.belief_dim();
+  return {"bayes", train.bayes_states.leftCols(belief).cast<float>(), test.bayes_states.leftCols(belief).cast<float>(),
+          [&solver, &test, belief](const Eigen::MatrixXf& states) {
+            Eigen::MatrixXf full = test.bayes_states.cast<float>();  // the steps-to-go column, observed
+            full.leftCols(belief) = states;
+            return bayes_readout(solver, full, test);
+          },
+          0};
 }
 
 DirectionResult simulate(const MachineView& from, const MachineView& to, const ReferenceSet& train,

@@ -25,8 +25,11 @@ struct MachineView {
 };
 
 // The Bayes-optimal agent as a machine: its recorded states, read out by its own policy (with
-// the projection onto valid beliefs); keeps references to `solver` and `test`.
-MachineView bayes_machine_view(const BayesSolver& solver, const ReferenceSet& train, const ReferenceSet& test);
+// the projection onto valid beliefs); keeps references to `solver` and `test`. With
+// `with_steps_to_go` false its state is the belief alone (the authors' code): a map onto it
+// leaves out the steps-to-go, and its readout takes them from the reference row.
+MachineView bayes_machine_view(const BayesSolver& solver, const ReferenceSet& train, const ReferenceSet& test,
+                               bool with_steps_to_go = true);
 
 struct SimulationSettings {
   MapperSettings mapper;

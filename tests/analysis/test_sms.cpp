@@ -221,6 +221,33 @@ TEST(Simulation, BayesMachineSimulatesItself) {
   }
 }
 
+// analysis.bayes_state: a clock (the steps-to-go and nothing else) is simulated from the
+// Bayes state that holds the steps-to-go, and not from the belief alone (the authors' Bayes
+// state), whose machine still reads itself out exactly (its readout takes the steps-to-go
+// from the reference).
+TEST(Simulation, ABayesStateWithoutTheStepsToGoCannotSimulateAClock) {
+  const Reference& r = reference("tiger_d07");
+  const MachineView with = bayes_view(r), without = bayes_machine_view(*r.solver, r.train, r.test, false);
+  ASSERT_EQ(without.test_states.cols(), r.test.belief_dim());
+  EXPECT_EQ(without.test_readout(without.test_states).index, r.test.bayes_actions.index);
+  auto clock = [](const ReferenceSet& ref) {
+    Eigen::MatrixXf m(ref.steps(), 1);
+    for (int i = 0; i < ref.steps(); ++i) m(i, 0) = static_cast<float>(ref.steps_to_go[i]);
+    return m;
+  };
+  const MachineView machine{"clock", clock(r.train), clock(r.test), [&r](const Eigen::MatrixXf& s) {
+                              return MachineActions{std::vector<int>(s.rows(), r.test.bayes_actions.index[0]), {}};
+                            }};
+  const double from_with = simulate(with, machine, r.train, r.test, settings()).state.normalized;
+  const double from_without = simulate(without, machine, r.train, r.test, settings()).state.normalized;
+  std::printf("Bayes -> clock D_s: with the steps-to-go %.4f, belief alone %.4f\n", from_with, from_without);
+  EXPECT_LT(from_with, 0.02);
+  EXPECT_GT(from_without, 0.5);
+  const DirectionResult self = simulate(without, without, r.train, r.test, settings());
+  EXPECT_LT(self.state.normalized, 0.01);
+  EXPECT_LT(self.output.D_o, 0.005 * reward_range(r.task->spec()));
+}
+
 TEST(AgentStates, TeacherForcingAndReadoutsAgreeWithTheAgentsOwnForward) {
   const Reference& r = reference("tiger_s08");
   // The last: a predictive policy that reads o_t beside b_t, whose readout gets each step's o_t.
