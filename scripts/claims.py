@@ -303,21 +303,42 @@ def claim_c8(reports):
     return verdict(results, n_min < 5), lines
 
 
+# A sweep re-analysed with the authors' Bayes state (analysis.bayes_state=belief: the belief
+# without the steps-to-go) is reported beside it as docs/sweeps/<name>_sms_belief.
+BELIEF_SUFFIX = "_sms_belief"
+
+
+def belief_reports(reports):
+    return {name[: -len(BELIEF_SUFFIX)]: r for name, r in reports.items() if name.endswith(BELIEF_SUFFIX)}
+
+
+def sms_claims(reports, state):
+    """C3, C4, C7 and C8, decided on the SMS of `reports`; `state` names its Bayes state."""
+    return [
+        ("C3", f"predictive bottleneck D_s(B→M) below RL²'s on every task ({state})",
+         sms_claim(reports, SMS_SWEEPS, [("predictive bottleneck", "rl2 bottleneck")], -1)),
+        ("C4", f"both kinds' recurrent layers fail D_s(B→M) ({state})",
+         sms_claim(reports, SMS_SWEEPS,
+                   [("rl2 recurrent", "rl2 bottleneck"), ("predictive recurrent", "predictive bottleneck")], +1)),
+        ("C7", f"no_kl worsens the bottleneck's alignment; joint_rl does not improve it ({state})", claim_c7(reports)),
+        ("C8", f"the bottleneck stays aligned above the belief dimension ({state})", claim_c8(reports)),
+    ]
+
+
 def main():
     root = sys.argv[1] if len(sys.argv) > 1 else "docs/sweeps"
     reports = load_reports(root)
+    by_id = {cid: row for cid, *row in sms_claims(reports, "Bayes state: belief and steps-to-go, method §2")}
+    authors = sms_claims(belief_reports(reports), "Bayes state: the belief alone, the authors' code")
     claims = [
         ("C1", "both agents reach the Bayes-optimal return on C1's tasks", claim_c1(reports)),
         ("C2", "only the predictive agent solves the oracle bandit and tiger_d07", claim_c2(reports)),
-        ("C3", "predictive bottleneck D_s(B→M) below RL²'s on every task",
-         sms_claim(reports, SMS_SWEEPS, [("predictive bottleneck", "rl2 bottleneck")], -1)),
-        ("C4", "both kinds' recurrent layers fail D_s(B→M)",
-         sms_claim(reports, SMS_SWEEPS,
-                   [("rl2 recurrent", "rl2 bottleneck"), ("predictive recurrent", "predictive bottleneck")], +1)),
+        ("C3", *by_id["C3"]), ("C3′", *authors[0][1:]),
+        ("C4", *by_id["C4"]), ("C4′", *authors[1][1:]),
         ("C5", "zero-shot tiger_d07 → accuracy 0.8: predictive ahead", claim_c5(reports)),
         ("C6", "oracle transfer: the predictive agent adapts faster", claim_c6(reports)),
-        ("C7", "no_kl worsens the bottleneck's alignment; joint_rl does not improve it", claim_c7(reports)),
-        ("C8", "the bottleneck stays aligned above the belief dimension", claim_c8(reports)),
+        ("C7", *by_id["C7"]), ("C7′", *authors[2][1:]),
+        ("C8", *by_id["C8"]), ("C8′", *authors[3][1:]),
     ]
     print("| id | claim | verdict | evidence |\n|---|---|---|---|")
     for cid, text, (v, lines) in claims:

@@ -137,6 +137,15 @@ class Claims(unittest.TestCase):
             r["trained"]["values"] = [0.0, 1e-5, 2e-5] if r["direction"] == "bayes_to_meta" else [0.88, 0.87, 0.89]
         self.assertEqual(claims.claim_c8(flat)[0], "not reproduced (provisional)")
 
+    def test_the_authors_bayes_state_is_read_from_the_sms_belief_reports(self):
+        spec_state = {"sms_compared": [sms_row("predictive bottleneck", "rl2 bottleneck", +0.07, 0.001)]}
+        authors = {"sms_compared": [sms_row("predictive bottleneck", "rl2 bottleneck", -0.27, 0.01)]}
+        reports = {"paper_tiger_d07": spec_state, "paper_tiger_d07_sms_belief": authors}
+        by_state = {state: dict((cid, row[1][0]) for cid, *row in claims.sms_claims(r, state))
+                    for state, r in (("spec", reports), ("authors", claims.belief_reports(reports)))}
+        self.assertEqual(by_state["spec"]["C3"], "not reproduced so far")
+        self.assertEqual(by_state["authors"]["C3"], "reproduced so far")
+
     def test_the_table_is_printed_from_a_directory_of_reports(self):
         with tempfile.TemporaryDirectory() as root:
             os.makedirs(os.path.join(root, "paper_tiger_s08"))
