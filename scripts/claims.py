@@ -178,9 +178,12 @@ def claim_c5(reports):
 
 
 def speed_values(report, agent, key):
-    """The per-run values of a learning_speed row (key: updates_to_fraction or curve_mean_return)."""
+    """The per-run values of a learning_speed row (key: updates_to_fraction or curve_mean_return);
+    the updates only where every run reached the fraction, as the report compares them."""
     row = next((r for r in (report or {}).get("learning_speed", []) if r["agent"] == agent), None)
-    return [] if row is None else row[key]["values"]
+    if row is None or len(row[key]["values"]) < row["seeds"]:
+        return []
+    return row[key]["values"]
 
 
 def claim_c6(reports):

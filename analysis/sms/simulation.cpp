@@ -24,18 +24,14 @@ void check_rows(const MachineView& m, const ReferenceSet& train, const Reference
 
 MachineView bayes_machine_view(const BayesSolver& solver, const ReferenceSet& train, const ReferenceSet& test,
                                bool with_steps_to_go) {
-  if (with_steps_to_go)
-    return {"bayes", train.bayes_states.cast<float>(), test.bayes_states.cast<float>(),
-            [&solver, &test](const Eigen::MatrixXf& states) { return bayes_readout(solver, states, test); },
-            train.belief_dim()};
-  const int belief = train.belief_dim();
-  return {"bayes", train.bayes_states.leftCols(belief).cast<float>(), test.bayes_states.leftCols(belief).cast<float>(),
-          [&solver, &test, belief](const Eigen::MatrixXf& states) {
-            Eigen::MatrixXf full = test.bayes_states.cast<float>();  // the steps-to-go column, observed
-            full.leftCols(belief) = states;
+  const int cols = with_steps_to_go ? static_cast<int>(train.bayes_states.cols()) : train.belief_dim();
+  return {"bayes", train.bayes_states.leftCols(cols).cast<float>(), test.bayes_states.leftCols(cols).cast<float>(),
+          [&solver, &test, cols](const Eigen::MatrixXf& states) {
+            Eigen::MatrixXf full = test.bayes_states.cast<float>();  // columns not mapped: observed
+            full.leftCols(cols) = states;
             return bayes_readout(solver, full, test);
           },
-          0};
+          with_steps_to_go ? train.belief_dim() : 0};
 }
 
 DirectionResult simulate(const MachineView& from, const MachineView& to, const ReferenceSet& train,

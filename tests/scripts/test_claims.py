@@ -80,7 +80,7 @@ class Claims(unittest.TestCase):
 
     def test_c6_compares_the_pretrained_kinds_and_each_against_its_scratch_control(self):
         def speed(agent, updates, curve):
-            return {"agent": agent, "updates_to_fraction": {"values": updates},
+            return {"agent": agent, "seeds": 3, "updates_to_fraction": {"values": updates},
                     "curve_mean_return": {"values": curve}}
         faster = {"a": "predictive", "b": "rl2", "measure": "updates to reach the fraction",
                   "difference": -50000.0, "p": 0.01, "n": [3, 3]}
