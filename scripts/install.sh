@@ -9,6 +9,7 @@ if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 
 PACKAGES=(
   build-essential cmake ninja-build git
+  xz-utils  # scripts/park_runs.sh compresses the runs it carries to another machine
   libtorch-dev libeigen3-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   googletest libgtest-dev libbenchmark-dev
   libopenblas0-pthread libblas-dev  # libblas-dev: the link-time libblas.so (OpenBLAS serves it at run time)

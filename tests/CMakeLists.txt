@@ -41,6 +41,8 @@ add_test(NAME cli.resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_r
                                       ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_sweep.sh $<TARGET_FILE:metarl>
                                      ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.park_runs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_park_runs.sh $<TARGET_FILE:metarl>
+                                         ${PROJECT_SOURCE_DIR})
 # A real single-node Slurm cluster (needs root for slurmd and munged; skipped otherwise).
 add_test(NAME cli.slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_slurm.sh $<TARGET_FILE:metarl>
                                      ${PROJECT_SOURCE_DIR})

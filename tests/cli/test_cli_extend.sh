@@ -17,15 +17,7 @@ for kind in rl2 predictive; do
   "$bin" train --config "$src/configs/tiger_s08/$kind.json" --out "$tmp/$kind-40" --set train.updates=40 "${const[@]}" \
     >/dev/null 2>&1
   "$bin" train --resume "$tmp/$kind-40" --set train.updates=60 >"$tmp/extend.out" 2>&1 || { cat "$tmp/extend.out"; exit 1; }
-  python3 - "$tmp/$kind-60/metrics.csv" "$tmp/$kind-40/metrics.csv" <<'PY'
-import csv, sys
-a, b = (list(csv.DictReader(open(f))) for f in sys.argv[1:])
-assert len(a) == len(b) == 6, (len(a), len(b))
-for ra, rb in zip(a, b):
-    for k in ra:
-        if k not in ("wall_s", "charts/sps"):
-            assert ra[k] == rb[k], (k, ra[k], rb[k])
-PY
+  python3 "$src/tests/cli/same_metrics.py" "$tmp/$kind-60/metrics.csv" "$tmp/$kind-40/metrics.csv" 6
   grep -q '"updates": 60' "$tmp/$kind-40/config.json" || { echo "config.json must record the new length"; exit 1; }
   for f in update_20 update_40 final; do
     [ -f "$tmp/$kind-40/checkpoints/$f.pt" ] || { echo "$kind: missing $f.pt after the extension"; exit 1; }

@@ -44,16 +44,7 @@ stop_and_check INT 130 "$(( $(wc -l <"$tmp/parts/metrics.csv") + 2 ))"
 [ -f "$tmp/parts/checkpoints/final.pt" ] || { echo "the resumed run did not finish"; exit 1; }
 [ "$(grep -c "resumed from" "$tmp/parts/train.log")" -eq 2 ] || { echo "train.log lacks two resumes"; exit 1; }
 
-python3 - "$tmp/whole/metrics.csv" "$tmp/parts/metrics.csv" <<'PY'
-import csv, sys
-def rows(path):
-    with open(path) as f:
-        return [{k: v for k, v in r.items() if k not in ("wall_s", "charts/sps")} for r in csv.DictReader(f)]
-a, b = rows(sys.argv[1]), rows(sys.argv[2])
-assert len(a) == 80 and len(a) == len(b), (len(a), len(b))
-for ra, rb in zip(a, b):
-    assert ra == rb, (ra, rb)
-PY
+python3 "$src/tests/cli/same_metrics.py" "$tmp/whole/metrics.csv" "$tmp/parts/metrics.csv" 80
 
 # provenance.json: the start and both resumes, each naming this binary (its --version).
 python3 - "$tmp/parts/provenance.json" "$("$bin" --version)" <<'PY'
