@@ -35,9 +35,8 @@ park() {
   local status
   status=$("$bin" sweep --spec "$spec" --out "$sweep" --status)
   mkdir -p "$out"
-  local parked=0 line state run dir point files
-  while read -r line; do
-    state=$(awk '{print $2}' <<<"$line") run=$(awk '{print $3}' <<<"$line")
+  local parked=0 state run dir point files
+  while read -r _ state run; do
     [ -n "$run" ] || continue
     if [ "$state" = done ]; then
       [ -e "$out/$run.tar.xz" ] && { rm -f "$out/$run.tar.xz"; echo "removed $run.tar.xz: the run is done"; }
