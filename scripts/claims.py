@@ -9,7 +9,7 @@ report.json backs it; a report that does not exist yet makes its evidence "pendi
   reaches the threshold over >= 5 seeds (method §1.8); with fewer seeds a pass is provisional;
 - a comparison *holds* when Welch's two-sided p < 0.05 with the difference in the claimed direction.
 Verdicts: reproduced (holds everywhere the claim speaks of), partly (somewhere), not reproduced
-(nowhere), pending (no report yet); "so far" where some of its places have no report yet.
+(nowhere), pending (no report yet, or no p: a cell with one seed); "so far" where some of its places have no report yet.
 Verdicts from fewer than 5 seeds carry "(provisional)".
 """
 import json
@@ -96,7 +96,11 @@ def compared(report, section, measure, a, b, variant=None, task=None):
 
 
 def holds(row, sign):
-    return row is not None and row.get("p") is not None and row["p"] < ALPHA and sign * row["difference"] > 0
+    """Whether a compared row shows a significant difference of `sign`; None where it cannot tell
+    (no row, or no p: a cell with a single seed)."""
+    if row is None or row.get("p") is None:
+        return None
+    return row["p"] < ALPHA and sign * row["difference"] > 0
 
 
 def verdict(results, provisional):
@@ -161,8 +165,8 @@ def sms_claim(reports, sweeps, pairs, sign):
         rep = reports.get(sweep)
         for a, b in pairs:
             row = compared(rep, "sms_compared", "D_s B→M", a, b) if rep else None
-            results.append(None if row is None else holds(row, sign))
-            provisional |= row is not None and min(row["n"]) < 5
+            results.append(holds(row, sign))
+            provisional |= results[-1] is not None and min(row["n"]) < 5
             lines.append(f"{sweep}: {a} − {b} {p_text(row) if rep else 'pending'}")
     return verdict(results, provisional), lines
 
@@ -173,7 +177,7 @@ def claim_c5(reports):
     row = compared(rep, "kinds_compared", None, "predictive", "rl2", "tiger_d07", task) if rep else None
     rets = {r["agent"]: mean_sem(r["return"]) for r in (rep or {}).get("other_tasks", []) if r["task"] == task}
     line = "; ".join(f"{k} {fmt(m)} ± {fmt(s)} (n {n})" for k, (m, s, n) in rets.items()) or "pending"
-    v = verdict([None if row is None else holds(row, +1)], row is not None and min(row["n"]) < 5)
+    v = verdict([holds(row, +1)], row is not None and min(row["n"]) < 5)
     return v, [f"zero-shot at accuracy 0.8: {line}; predictive − rl2 {p_text(row)}"]
 
 
@@ -194,7 +198,7 @@ def claim_c6(reports):
     speed = next((r for r in rows if r["measure"] == "updates to reach the fraction"), None)
     curve = next((r for r in rows if r["measure"] == "training-curve mean return"), None)
     row, sign = (speed, -1) if speed else (curve, +1)
-    v = verdict([None if row is None else holds(row, sign)], row is not None and min(row["n"]) < 5)
+    v = verdict([holds(row, sign)], row is not None and min(row["n"]) < 5)
     lines = [f"{r['measure']}: {r['a']} − {r['b']} {p_text(r)}" for r in rows] or ["pending"]
     scratch = reports.get("paper_oracle_scratch")
     for kind in KINDS if rep and scratch else ():
@@ -211,10 +215,12 @@ def claim_c7(reports):
     rep = reports.get("paper_bandit")
     row = compared(rep, "sms_compared", "D_s B→M", "joint_rl bottleneck", "predictive bottleneck") if rep else None
     # "joint_rl does not improve it": no significant decrease against the predictive agent.
-    improves = None if row is None else holds(row, -1)
+    improves = holds(row, -1)
     lines.append(f"paper_bandit: joint_rl bottleneck − predictive bottleneck {p_text(row) if rep else 'pending'}")
-    if improves is None or v == "pending":
-        return ("pending" if row is None and v == "pending" else v + ", joint_rl pending"), lines
+    if v == "pending":
+        return "pending", lines
+    if improves is None:
+        return v + ", joint_rl pending", lines
     return (v if not improves else v + "; but joint_rl does improve it"), lines
 
 

@@ -104,6 +104,15 @@ class Claims(unittest.TestCase):
         rows[1] = sms_row("joint_rl bottleneck", "predictive bottleneck", -0.2, 0.01)
         self.assertIn("joint_rl does improve it", claims.claim_c7({"paper_bandit": {"sms_compared": rows}})[0])
 
+    def test_c7_a_single_seed_cannot_decide_it(self):
+        # One no_kl seed: the report has its difference but no p; that is no evidence either way.
+        rows = [sms_row("no_kl bottleneck", "predictive bottleneck", +19.5, None)]
+        self.assertEqual(claims.claim_c7({"paper_bandit": {"sms_compared": rows}})[0], "pending")
+        rows[0] = sms_row("no_kl bottleneck", "predictive bottleneck", +19.5, 0.01, n=3)
+        rows.append(sms_row("joint_rl bottleneck", "predictive bottleneck", +1.0, None))
+        self.assertEqual(claims.claim_c7({"paper_bandit": {"sms_compared": rows}})[0],
+                         "reproduced (provisional), joint_rl pending")
+
     def test_welch_matches_the_reports_own_test(self):
         # The two-sided p of t with df degrees of freedom is I_{df/(df+t^2)}(df/2, 1/2); a row of
         # paper_tiger_s08's report (the C++ Welch): t 2.3534, df 2.6476 -> p 0.111560.
