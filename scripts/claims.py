@@ -9,7 +9,8 @@ report.json backs it; a report that does not exist yet makes its evidence "pendi
   reaches the threshold over >= 5 seeds (method §1.8); with fewer seeds a pass is provisional;
 - a comparison *holds* when Welch's two-sided p < 0.05 with the difference in the claimed direction.
 Verdicts: reproduced (holds everywhere the claim speaks of), partly (somewhere), not reproduced
-(nowhere), pending (no report yet, or no p: a cell with one seed); "so far" where some of its places have no report yet.
+(nowhere), pending (no report yet, or no p: a cell with one seed); "so far" where some of its
+places have no report yet.
 Verdicts from fewer than 5 seeds carry "(provisional)".
 """
 import json
@@ -103,6 +104,11 @@ def holds(row, sign):
     return row["p"] < ALPHA and sign * row["difference"] > 0
 
 
+def few_seeds(row):
+    """A comparison that was tested (it has a p) with fewer than 5 seeds in a cell: provisional."""
+    return row is not None and row.get("p") is not None and min(row["n"]) < 5
+
+
 def verdict(results, provisional):
     """results: one bool per place the claim speaks of (None: no data there)."""
     known = [r for r in results if r is not None]
@@ -166,7 +172,7 @@ def sms_claim(reports, sweeps, pairs, sign):
         for a, b in pairs:
             row = compared(rep, "sms_compared", "D_s B→M", a, b) if rep else None
             results.append(holds(row, sign))
-            provisional |= results[-1] is not None and min(row["n"]) < 5
+            provisional |= few_seeds(row)
             lines.append(f"{sweep}: {a} − {b} {p_text(row) if rep else 'pending'}")
     return verdict(results, provisional), lines
 
@@ -177,7 +183,7 @@ def claim_c5(reports):
     row = compared(rep, "kinds_compared", None, "predictive", "rl2", "tiger_d07", task) if rep else None
     rets = {r["agent"]: mean_sem(r["return"]) for r in (rep or {}).get("other_tasks", []) if r["task"] == task}
     line = "; ".join(f"{k} {fmt(m)} ± {fmt(s)} (n {n})" for k, (m, s, n) in rets.items()) or "pending"
-    v = verdict([holds(row, +1)], row is not None and min(row["n"]) < 5)
+    v = verdict([holds(row, +1)], few_seeds(row))
     return v, [f"zero-shot at accuracy 0.8: {line}; predictive − rl2 {p_text(row)}"]
 
 
@@ -198,7 +204,7 @@ def claim_c6(reports):
     speed = next((r for r in rows if r["measure"] == "updates to reach the fraction"), None)
     curve = next((r for r in rows if r["measure"] == "training-curve mean return"), None)
     row, sign = (speed, -1) if speed else (curve, +1)
-    v = verdict([holds(row, sign)], row is not None and min(row["n"]) < 5)
+    v = verdict([holds(row, sign)], few_seeds(row))
     lines = [f"{r['measure']}: {r['a']} − {r['b']} {p_text(r)}" for r in rows] or ["pending"]
     scratch = reports.get("paper_oracle_scratch")
     for kind in KINDS if rep and scratch else ():
