@@ -12,6 +12,8 @@ Verdicts: reproduced (holds everywhere the claim speaks of), partly (somewhere),
 (nowhere), pending (no report yet, or no p: a cell with one seed); "so far" where some of its
 places have no report yet.
 Verdicts from fewer than 5 seeds carry "(provisional)".
+An SMS comparison that involves a layer holding no belief (VACUOUS_M2B) decides nothing: that
+place is counted as vacuous, not as evidence.
 """
 import json
 import math
@@ -33,6 +35,12 @@ C1_SOURCES = [(["fidelity_table"], {}), (["dynbandit_rl2_table"], {}), (["bandit
               (["paper_tiger_s08"], {}), (["paper_bandit"], {})]
 RANK = {None: 0, False: 1, "provisional": 2, True: 3}  # the strongest evidence a cell has
 SMS_SWEEPS = ("paper_tiger_s08", "paper_tiger_d07", "paper_bandit", "paper_oracle")
+# A layer from which no map recovers even a tenth of the Bayes state's variance (its trained
+# D_s(M→B) at least 0.9; 1 is the mean's) holds no belief, e.g. a collapsed latent. Every Bayes
+# state simulates such a near-constant state, so its D_s(B→M) is low however little it learned,
+# and a B→M comparison involving it says nothing about alignment.
+VACUOUS_M2B = 0.9
+VACUOUS = "vacuous"
 
 
 def load_reports(root):
@@ -110,18 +118,21 @@ def few_seeds(row):
 
 
 def verdict(results, provisional):
-    """results: one bool per place the claim speaks of (None: no data there)."""
-    known = [r for r in results if r is not None]
+    """results: one bool per place the claim speaks of (None: no data there; VACUOUS: a place
+    whose comparison cannot decide the claim)."""
+    known = [r for r in results if r is not None and r is not VACUOUS]
+    vacuous = sum(r is VACUOUS for r in results)
+    note = f"; {vacuous} place{'s' if vacuous > 1 else ''} vacuous" if vacuous else ""
     if not known:
-        return "pending"
-    so_far = "" if len(known) == len(results) else " so far"
+        return ("undecided" if vacuous and None not in results else "pending") + note
+    so_far = "" if None not in results else " so far"
     if all(known):
         v = "reproduced" + so_far
     elif any(known):
         v = "partly"
     else:
         v = "not reproduced" + so_far
-    return v + (" (provisional)" if provisional else "")
+    return v + (" (provisional)" if provisional else "") + note
 
 
 def p_text(row):
@@ -164,6 +175,19 @@ def claim_c2(reports):
     return verdict(results, provisional), lines
 
 
+def beliefless(report, variant, cells):
+    """The cells ("<agent> <layer>") among `cells` of `variant` whose mean trained D_s(M→B)
+    reaches VACUOUS_M2B, each with that mean."""
+    found = []
+    for r in report.get("sms", []):
+        cell = f"{r['agent']} {r['layer']}"
+        values = r["trained"]["values"]
+        if (r["variant"] == variant and r["measure"] == "D_s" and r["direction"] == "meta_to_bayes"
+                and cell in cells and values and sum(values) / len(values) >= VACUOUS_M2B):
+            found.append((cell, sum(values) / len(values)))
+    return found
+
+
 def sms_claim(reports, sweeps, pairs, sign):
     """pairs: (a, b) cells of sms_compared whose D_s B→M difference a − b must have `sign`."""
     lines, results, provisional = [], [], False
@@ -171,9 +195,15 @@ def sms_claim(reports, sweeps, pairs, sign):
         rep = reports.get(sweep)
         for a, b in pairs:
             row = compared(rep, "sms_compared", "D_s B→M", a, b) if rep else None
-            results.append(holds(row, sign))
-            provisional |= few_seeds(row)
-            lines.append(f"{sweep}: {a} − {b} {p_text(row) if rep else 'pending'}")
+            empty = beliefless(rep, row["variant"], (a, b)) if row else []
+            line = f"{sweep}: {a} − {b} {p_text(row) if rep else 'pending'}"
+            if empty:
+                results.append(VACUOUS)
+                line += " — vacuous: " + ", ".join(f"{c} holds no belief (D_s M→B {m:.2f})" for c, m in empty)
+            else:
+                results.append(holds(row, sign))
+                provisional |= few_seeds(row)
+            lines.append(line)
     return verdict(results, provisional), lines
 
 

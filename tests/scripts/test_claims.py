@@ -51,6 +51,26 @@ class Claims(unittest.TestCase):
         three_seeds = {k: {"sms_compared": [sms_row(*pair[0], -0.05, 0.01, n=3)]} for k in claims.SMS_SWEEPS}
         self.assertEqual(claims.sms_claim(three_seeds, claims.SMS_SWEEPS, pair, -1)[0], "reproduced (provisional)")
 
+    def test_a_layer_that_holds_no_belief_makes_its_place_vacuous(self):
+        # A collapsed latent: B→M far below RL²'s (any Bayes state simulates a near-constant
+        # state), but nothing maps it back to the belief (M→B 0.95): no evidence for alignment.
+        pair = [("predictive bottleneck", "rl2 bottleneck")]
+        def sweep(predictive_m2b):
+            m2b = [{"variant": "v", "agent": agent, "layer": "bottleneck", "measure": "D_s",
+                    "direction": "meta_to_bayes", "trained": {"values": values}}
+                   for agent, values in (("predictive", predictive_m2b), ("rl2", [0.01, 0.02, 0.01]))]
+            return {"sms_compared": [sms_row(*pair[0], -0.4, 0.001)], "sms": m2b}
+        collapsed, aligned = sweep([0.95, 0.97, 0.93]), sweep([0.05, 0.04, 0.06])
+        v, lines = claims.sms_claim({"paper_oracle": collapsed}, ["paper_oracle"], pair, -1)
+        self.assertEqual(v, "undecided; 1 place vacuous")
+        self.assertIn("predictive bottleneck holds no belief (D_s M→B 0.95)", lines[0])
+        self.assertEqual(claims.sms_claim({"paper_oracle": aligned}, ["paper_oracle"], pair, -1)[0], "reproduced")
+        both = {"paper_oracle": collapsed, "paper_bandit": aligned}
+        self.assertEqual(claims.sms_claim(both, ["paper_bandit", "paper_oracle"], pair, -1)[0],
+                         "reproduced; 1 place vacuous")
+        self.assertEqual(claims.sms_claim(both, ["paper_bandit", "paper_oracle", "paper_tiger_s08"], pair, -1)[0],
+                         "reproduced so far; 1 place vacuous")
+
     def test_c1_pools_a_cell_split_over_two_sweeps_into_five_seeds(self):
         a = {"returns": [returns_row("cart", "predictive", [-4.5, -4.55], -4.6)]}
         b = {"returns": [returns_row("cart", "predictive", [-4.5, -4.52, -4.58], -4.6)]}
