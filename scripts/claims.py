@@ -13,7 +13,7 @@ Verdicts: reproduced (holds everywhere the claim speaks of), partly (somewhere),
 places have no report yet.
 Verdicts from fewer than 5 seeds carry "(provisional)".
 An SMS comparison that involves a layer holding no belief (VACUOUS_M2B) decides nothing: that
-place is counted as vacuous, not as evidence.
+place is counted as vacuous, not as evidence ("undecided" where every place is).
 """
 import json
 import math
@@ -180,11 +180,13 @@ def beliefless(report, variant, cells):
     reaches VACUOUS_M2B, each with that mean."""
     found = []
     for r in report.get("sms", []):
-        cell = f"{r['agent']} {r['layer']}"
-        values = r["trained"]["values"]
-        if (r["variant"] == variant and r["measure"] == "D_s" and r["direction"] == "meta_to_bayes"
-                and cell in cells and values and sum(values) / len(values) >= VACUOUS_M2B):
-            found.append((cell, sum(values) / len(values)))
+        cell, values = f"{r['agent']} {r['layer']}", r["trained"]["values"]
+        if (r["variant"] != variant or r["measure"] != "D_s" or r["direction"] != "meta_to_bayes"
+                or cell not in cells or not values):
+            continue
+        mean = sum(values) / len(values)
+        if mean >= VACUOUS_M2B:
+            found.append((cell, mean))
     return found
 
 
