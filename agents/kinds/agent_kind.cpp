@@ -26,7 +26,8 @@ bool AgentKind::weights_finite() const { return torch::isfinite(policy_flat_.ten
 double AgentKind::step_policy(const FiniteCheck& check) {
   const double norm = torch::nn::utils::clip_grad_norm_(policy_params_, clip_threshold(config_.max_grad_norm));
   check(norm, "the policy gradient's norm");
-  optimizer_.step();
+  // train.behaviour "uniform": the policy did not act, so its gradient is off-policy; it stays untrained.
+  if (!config_.uniform_behaviour) optimizer_.step();
   return norm;
 }
 

@@ -56,8 +56,13 @@ ActingStep::ActingStep(ActingWeights weights) : w_(std::move(weights)) {
   for (const EmbeddingWeights& e : w_.embedding) w_embedding_.push_back({e.w, {}, -1});
 }
 
-const ActingStep::Matrix& ActingStep::operator()(const Matrix& x, Matrix& h) {
+const ActingStep::Matrix& ActingStep::operator()(const Matrix& raw, Matrix& h) {
   const int64_t H = hidden_size();
+  if (w_.reward_onehot.enabled()) {
+    encoded_.resize(raw.rows(), w_.reward_onehot.output_dim(static_cast<int>(raw.cols())));
+    w_.reward_onehot.encode_rows(raw.data(), raw.rows(), raw.cols(), encoded_.data(), encoded_.cols());
+  }
+  const Matrix& x = w_.reward_onehot.enabled() ? encoded_ : raw;
   if (w_.embedding.empty()) {
     affine(x, w_ih_, w_.b_ih, input_gates_);
   } else {
@@ -86,7 +91,7 @@ const ActingStep::Matrix& ActingStep::operator()(const Matrix& x, Matrix& h) {
   if (w_.bottleneck_tanh) bottleneck_ = bottleneck_.array().tanh().matrix();
   if (w_.policy_obs_dim > 0) {
     policy_in_.resize(x.rows(), bottleneck_.cols() + w_.policy_obs_dim);
-    policy_in_ << bottleneck_, x.leftCols(w_.policy_obs_dim);
+    policy_in_ << bottleneck_, raw.leftCols(w_.policy_obs_dim);
     affine(policy_in_, w_hidden_, w_.b_hidden, mlp_);
   } else {
     affine(bottleneck_, w_hidden_, w_.b_hidden, mlp_);

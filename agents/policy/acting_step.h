@@ -8,6 +8,8 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "policy/reward_onehot.h"
+
 namespace metarl {
 
 // One input stream's embedding (InputEmbedding): relu(x[offset, offset + width) W^T + b).
@@ -21,6 +23,7 @@ struct EmbeddingWeights {
 // (tanh RNN) or 3 (GRU, gates r, z, n). The tensors alias the network's parameters, so they
 // follow optimizer steps and loads.
 struct ActingWeights {
+  RewardOneHot reward_onehot;               // agent.reward_input "onehot": applied to x_t first
   std::vector<EmbeddingWeights> embedding;  // empty: the RNN reads x_t as is
   bool gru = false;
   torch::Tensor w_ih, w_hh, b_ih, b_hh;
@@ -58,7 +61,7 @@ class ActingStep {
   ActingWeights w_;
   Transposed w_ih_, w_hh_, w_bottleneck_, w_hidden_, w_actor_;
   std::vector<Transposed> w_embedding_;
-  Matrix embedded_, input_gates_, hidden_gates_, bottleneck_, policy_in_, mlp_, out_;  // scratch, reused
+  Matrix encoded_, embedded_, input_gates_, hidden_gates_, bottleneck_, policy_in_, mlp_, out_;  // scratch, reused
 };
 
 }  // namespace metarl

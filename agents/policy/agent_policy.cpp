@@ -21,6 +21,17 @@ void sample_gaussian(const float* means, const float* log_std, int dim, bool gre
     action[d] = greedy ? means[d] : means[d] + std::exp(log_std[d]) * static_cast<float>(rng.normal());
 }
 
+void AgentPolicy::act_uniform(const ActionSpace& space, ActionBatch& batch) {
+  for (const int i : active_) {
+    if (space.discrete) {
+      batch.index[i] = static_cast<int>(rng_.below(static_cast<uint64_t>(space.n)));
+    } else {
+      float* a = batch.row(i, space.dim());
+      for (int d = 0; d < space.dim(); ++d) a[d] = static_cast<float>(rng_.uniform(space.low[d], space.high[d]));
+    }
+  }
+}
+
 void AgentPolicy::begin(const VecEnv& vec) {
   // The weights are read afresh each episode batch: they change with every update and load.
   step_ = std::make_unique<ActingStep>(net_->acting_weights());
@@ -44,6 +55,10 @@ void AgentPolicy::act(const VecEnv& vec, bool greedy, ActionBatch& batch) {
   }
   const ActingStep::Matrix& out = (*step_)(x_active_, h_active_);
   for (int64_t r = 0; r < m; ++r) h_.row(active_[r]) = h_active_.row(r);
+  if (uniform_) {
+    act_uniform(vec.spec().action, batch);
+    return;
+  }
 
   if (net_->continuous()) {
     const int dim = net_->num_actions();

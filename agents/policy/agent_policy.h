@@ -26,11 +26,16 @@ class AgentPolicy final : public BatchPolicy {
   void begin(const VecEnv& vec) override;
   void act(const VecEnv& vec, bool greedy, ActionBatch& actions) override;
   Rng& rng() { return rng_; }
+  // Acts uniformly at random (over the actions, or in the action box) instead of by the
+  // network's outputs; the network still steps, so states() stays the agent's.
+  void set_uniform(bool uniform) { uniform_ = uniform; }
   // Every env's recurrent state after the last act() [envs, H], row-major (the trainer keeps
   // the live rows: the update's backward runs from them instead of replaying the forward).
   const ActingStep::Matrix& states() const { return h_; }
 
  private:
+  void act_uniform(const ActionSpace& space, ActionBatch& batch);
+
   RecurrentAgent net_;
   std::string name_;
   Rng rng_;
@@ -39,6 +44,7 @@ class AgentPolicy final : public BatchPolicy {
   ActingStep::Matrix x_active_, h_active_;  // the active envs' rows
   std::vector<int> active_;
   std::vector<float> probs_;
+  bool uniform_ = false;
 };
 
 }  // namespace metarl

@@ -4,12 +4,13 @@
 
 namespace metarl {
 
-InputEmbeddingImpl::InputEmbeddingImpl(int obs_dim, int action_width, int embed_dim) : embed_dim_(embed_dim) {
+InputEmbeddingImpl::InputEmbeddingImpl(int obs_dim, int action_width, int embed_dim, int reward_width)
+    : embed_dim_(embed_dim) {
   if (embed_dim < 1) throw Error("input embedding: width must be at least 1");
   const struct {
     const char* name;
     int width;
-  } streams[] = {{"observation", obs_dim}, {"action", action_width}, {"reward", 1}};
+  } streams[] = {{"observation", obs_dim}, {"action", action_width}, {"reward", reward_width}};
   int offset = 0;
   for (const auto& s : streams) {
     if (s.width > 0) {
@@ -27,6 +28,11 @@ torch::Tensor InputEmbeddingImpl::forward(const torch::Tensor& inputs) {
   for (size_t k = 0; k < layers_.size(); ++k)
     parts.push_back(torch::relu(layers_[k]->forward(inputs.narrow(-1, offsets_[k], widths_[k]))));
   return torch::cat(parts, -1);
+}
+
+torch::Tensor recurrent_input(const RewardOneHot& onehot, InputEmbedding& embedding, const torch::Tensor& inputs) {
+  const torch::Tensor x = onehot.enabled() ? onehot.encode(inputs) : inputs;
+  return embedding ? embedding->forward(x) : x;
 }
 
 std::vector<EmbeddingWeights> InputEmbeddingImpl::acting_weights() const {

@@ -9,13 +9,15 @@
 #include <vector>
 
 #include "policy/acting_step.h"
+#include "policy/reward_onehot.h"
 
 namespace metarl {
 
 class InputEmbeddingImpl : public torch::nn::Module {
  public:
-  // Layout of x_t: obs_dim observation values, action_width action values, one reward.
-  InputEmbeddingImpl(int obs_dim, int action_width, int embed_dim);
+  // Layout of x_t: obs_dim observation values, action_width action values, then the reward:
+  // one value, or reward_width under agent.reward_input "onehot".
+  InputEmbeddingImpl(int obs_dim, int action_width, int embed_dim, int reward_width = 1);
   torch::Tensor forward(const torch::Tensor& inputs);  // [..., D] -> [..., output_dim()]
   int output_dim() const { return static_cast<int>(layers_.size()) * embed_dim_; }
   std::vector<EmbeddingWeights> acting_weights() const;
@@ -26,5 +28,9 @@ class InputEmbeddingImpl : public torch::nn::Module {
   std::vector<torch::nn::Linear> layers_;
 };
 TORCH_MODULE(InputEmbedding);
+
+// What the recurrent layer reads from x_t: the reward one-hot (if enabled), then the
+// embeddings (if any) — the same in both agents' encoders.
+torch::Tensor recurrent_input(const RewardOneHot& onehot, InputEmbedding& embedding, const torch::Tensor& inputs);
 
 }  // namespace metarl

@@ -24,9 +24,10 @@ torch::nn::Sequential make_decoder(int in, int hidden, int out) {
 }  // namespace
 
 PredictiveNetImpl::PredictiveNetImpl(const PredictiveOptions& o) : options_(o) {
-  int rnn_input = o.input_dim;
+  int rnn_input = o.reward_onehot.output_dim(o.input_dim);
   if (o.embed_dim > 0) {
-    embedding_ = register_module("embedding", InputEmbedding(o.obs_dim, o.action_width, o.embed_dim));
+    embedding_ = register_module("embedding", InputEmbedding(o.obs_dim, o.action_width, o.embed_dim,
+                                                             o.reward_onehot.enabled() ? o.reward_onehot.classes() : 1));
     rnn_input = embedding_->output_dim();
   }
   if (o.gru) {
@@ -60,7 +61,7 @@ torch::Tensor PredictiveNetImpl::initial_state(int64_t batch) const {
 
 AgentOutput PredictiveNetImpl::forward(const torch::Tensor& inputs, const torch::Tensor& h0) {
   AgentOutput out;
-  const torch::Tensor x = embedding_ ? embedding_->forward(inputs) : inputs;
+  const torch::Tensor x = recurrent_input(options_.reward_onehot, embedding_, inputs);
   auto [seq, h_last] = options_.gru ? gru_->forward(x, h0) : rnn_->forward(x, h0);
   out.recurrent = seq;
   out.h_last = h_last;
@@ -92,7 +93,7 @@ torch::Tensor PredictiveNetImpl::encode_packed(const torch::Tensor& inputs, cons
 torch::Tensor PredictiveNetImpl::packed_states(const torch::Tensor& inputs, const PackedSteps& steps,
                                                const torch::Tensor& states) {
   torch::nn::Module& recurrent = options_.gru ? static_cast<torch::nn::Module&>(*gru_) : *rnn_;
-  return packed_states_from_zero(recurrent, options_.gru, embedding_ ? embedding_->forward(inputs) : inputs, steps,
+  return packed_states_from_zero(recurrent, options_.gru, recurrent_input(options_.reward_onehot, embedding_, inputs), steps,
                                  states);
 }
 
@@ -159,6 +160,7 @@ ActingWeights PredictiveNetImpl::acting_weights() {
   torch::nn::Module& recurrent = options_.gru ? static_cast<torch::nn::Module&>(*gru_) : *rnn_;
   ActingWeights w = acting_weights_of(recurrent, options_.gru, bottleneck_, false, hidden_, actor_);
   if (embedding_) w.embedding = embedding_->acting_weights();
+  w.reward_onehot = options_.reward_onehot;
   w.policy_obs_dim = policy_obs_dim();
   return w;
 }

@@ -25,6 +25,7 @@ RecurrentAgent make_predictive_net(const RunConfig& config, const TaskSpec& spec
   o.obs_likelihood = spec.obs_likelihood;
   o.obs_dim = spec.obs_dim;
   o.embed_dim = config.embed_dim;
+  if (config.reward_onehot) o.reward_onehot = reward_onehot_for(spec);
   o.init = init_scheme_from_name(config.init);
   o.policy_obs = config.policy_obs;
   return PredictiveNet(o).ptr();

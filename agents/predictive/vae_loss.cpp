@@ -99,7 +99,11 @@ VAELoss vae_loss(PredictiveNetImpl& net, const torch::Tensor& bottleneck, const 
   loss.reward_nll = reward_nll.sum() / count;
   loss.obs_nll = obs_nll.defined() ? obs_nll.sum() / count : torch::zeros({});
   loss.kl = kl.sum() / count;
-  loss.total = loss.reward_nll + loss.obs_nll + s.kl_coef * loss.kl;
+  loss.total = loss.reward_nll + loss.obs_nll;
+  // At beta_KL 0 (no_kl) the KL is logged but kept out of the loss: untrained, the posterior's
+  // variance may shrink until the KL overflows, and 0 * inf would make the loss NaN. While
+  // the KL is finite this is the same number and gradient as adding 0 * KL.
+  if (s.kl_coef != 0) loss.total = loss.total + s.kl_coef * loss.kl;
   return loss;
 }
 

@@ -5,9 +5,10 @@
 namespace metarl {
 
 RL2NetImpl::RL2NetImpl(const RL2Options& options) : options_(options) {
-  int rnn_input = options.input_dim;
+  int rnn_input = options.reward_onehot.output_dim(options.input_dim);
   if (options.embed_dim > 0) {
-    embedding_ = register_module("embedding", InputEmbedding(options.obs_dim, options.action_width, options.embed_dim));
+    embedding_ = register_module("embedding", InputEmbedding(options.obs_dim, options.action_width, options.embed_dim,
+                                                             options.reward_onehot.enabled() ? options.reward_onehot.classes() : 1));
     rnn_input = embedding_->output_dim();
   }
   if (options.gru) {
@@ -31,7 +32,7 @@ torch::Tensor RL2NetImpl::initial_state(int64_t batch) const { return torch::zer
 
 AgentOutput RL2NetImpl::forward(const torch::Tensor& inputs, const torch::Tensor& h0) {
   AgentOutput out;
-  const torch::Tensor x = embedding_ ? embedding_->forward(inputs) : inputs;
+  const torch::Tensor x = recurrent_input(options_.reward_onehot, embedding_, inputs);
   auto [seq, h_last] = options_.gru ? gru_->forward(x, h0) : rnn_->forward(x, h0);
   out.recurrent = seq;
   out.h_last = h_last;
@@ -50,7 +51,7 @@ AgentOutput RL2NetImpl::forward_packed(const torch::Tensor& inputs, const Packed
 torch::Tensor RL2NetImpl::packed_states(const torch::Tensor& inputs, const PackedSteps& steps,
                                         const torch::Tensor& states) {
   torch::nn::Module& recurrent = options_.gru ? static_cast<torch::nn::Module&>(*gru_) : *rnn_;
-  return packed_states_from_zero(recurrent, options_.gru, embedding_ ? embedding_->forward(inputs) : inputs, steps,
+  return packed_states_from_zero(recurrent, options_.gru, recurrent_input(options_.reward_onehot, embedding_, inputs), steps,
                                  states);
 }
 
@@ -73,6 +74,7 @@ ActingWeights RL2NetImpl::acting_weights() {
   torch::nn::Module& recurrent = options_.gru ? static_cast<torch::nn::Module&>(*gru_) : *rnn_;
   ActingWeights w = acting_weights_of(recurrent, options_.gru, bottleneck_, true, hidden_, actor_);
   if (embedding_) w.embedding = embedding_->acting_weights();
+  w.reward_onehot = options_.reward_onehot;
   return w;
 }
 

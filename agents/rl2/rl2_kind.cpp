@@ -22,6 +22,7 @@ RecurrentAgent make_rl2_net(const RunConfig& config, const TaskSpec& spec) {
   o.mlp_hidden = config.mlp_hidden;
   o.gru = config.gru;
   o.embed_dim = config.embed_dim;
+  if (config.reward_onehot) o.reward_onehot = reward_onehot_for(spec);
   o.init = init_scheme_from_name(config.init);
   return RL2Net(o).ptr();
 }

@@ -3,6 +3,7 @@
 #include "kinds/kind_registry.h"
 #include "metarl/core/error.h"
 #include "metarl/registry.h"
+#include "policy/reward_onehot.h"
 
 namespace metarl {
 
@@ -56,7 +57,13 @@ std::vector<ConfigField> run_and_agent_fields() {
              "layers normc (rows Gaussian, scaled to norm 5/3) with zero biases, as the authors' code."),
       integer("agent.embed_dim", 8, 0, 4096,
               "Width of the per-stream ReLU input embeddings before the RNN (observation, previous action, previous "
-              "reward: each its own Linear + ReLU; the authors' code: 8). 0 feeds x_t to the RNN as is."),
+              "reward: each its own Linear + ReLU). 0 feeds x_t to the RNN as is, as the authors' runs do: their "
+              "argument parser's default is 8, but their train.py sets every width to 0 (configs/paper/: 0)."),
+      choice("agent.reward_input", "raw", {"raw", "onehot"},
+             "How the network reads the previous reward r_{t-1} in x_t: `raw`, one number (method §3.1), or "
+             "`onehot`, a one-hot of the task's finite set of reward values (all zero at t = 0). On the oracle "
+             "bandit the oracle's 0.1 k is otherwise one input column, so telling k from k + 1 is a fine "
+             "regression. Needs a task whose rewards are a finite set (not the cart) with discrete actions."),
       ConfigField{"agent.policy_obs", FieldType::Bool, false,
                   "Predictive kinds: the policy MLP reads the current observation o_t beside b_t (the authors' "
                   "`policy_mlp_use_observations`). Off in the paper's model, whose claim that b_t suffices depends "
@@ -73,6 +80,12 @@ std::vector<ConfigField> training_fields() {
              "surrogate, GAE(lambda), several epochs over minibatches of whole episodes: the ppo.* keys). Both use "
              "the a2c.* coefficients (entropy, value, clipping, reward scale)."),
       integer("train.num_envs", 16, 1, 1000000, "Parallel environments per update (paper: 16)."),
+      choice("train.behaviour", "agent", {"agent", "uniform"},
+             "Who acts in the training rollouts: `agent` (its policy, trained by train.algorithm) or `uniform` (a "
+             "fixed uniform random policy over the actions, or uniform in the action box, while the policy's "
+             "weights stay untrained): a diagnostic that trains a predictive kind's VAE alone on episodes whose "
+             "actions do not depend on it. Needs a kind whose encoder the policy gradient does not train "
+             "(`predictive`, `no_kl`)."),
       num("train.lr", 7e-4, 0, 1, "Adam learning rate (paper: 5e-5).", true),
       num("train.lr_final", -1, -1, 1,
           "Learning rate reached by linear annealing at the last update; -1 keeps train.lr constant."),
@@ -185,9 +198,11 @@ json load_saved_config(const std::string& path) {
       {"agent.init", "torch"},
       {"agent.embed_dim", 0},
       {"agent.policy_obs", false},
+      {"agent.reward_input", "raw"},
       {"a2c.bootstrap_truncation", true},
       {"a2c.loss_mean", "valid_steps"},
       {"train.algorithm", "a2c"},
+      {"train.behaviour", "agent"},
       {"ppo.epochs", 4},
       {"ppo.minibatches", 4},
       {"ppo.clip", 0.2},
@@ -226,8 +241,9 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   c.source = source;
   c.resolved = run_config_schema().resolve(user, source);
   const json& r = c.resolved;
+  std::shared_ptr<const Task> task;
   try {
-    (void)make_task(r.at("task"));
+    task = make_task(r.at("task"));
   } catch (const Error& e) {
     throw Error(source + ": key 'task': " + e.what());
   }
@@ -245,6 +261,14 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   c.init = a.at("init").get<std::string>();
   c.embed_dim = a.at("embed_dim").get<int>();
   c.policy_obs = a.at("policy_obs").get<bool>();
+  c.reward_onehot = a.at("reward_input").get<std::string>() == "onehot";
+  if (c.reward_onehot) {
+    try {
+      (void)reward_onehot_for(task->spec());
+    } catch (const Error& e) {
+      throw Error(source + ": key 'agent.reward_input': \"onehot\": " + e.what());
+    }
+  }
   if (c.policy_obs && !c.predictive())
     throw Error(source +
                 ": key 'agent.policy_obs': true needs a predictive agent kind (RL²'s policy reads its "
@@ -260,6 +284,12 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   c.lr_final = t.at("lr_final").get<double>();
   if (c.lr_final < 0) c.lr_final = c.lr;
   c.algorithm = t.at("algorithm").get<std::string>();
+  c.uniform_behaviour = t.at("behaviour").get<std::string>() == "uniform";
+  if (c.uniform_behaviour && (!c.predictive() || c.kind.policy_gradient_to_encoder))
+    throw Error(source + ": key 'train.behaviour': \"uniform\" trains a VAE alone under a fixed random policy; agent "
+                "kind '" + c.agent_kind + "' has " +
+                (c.predictive() ? "an encoder that the policy gradient trains" : std::string("no VAE")) +
+                " (use predictive or no_kl)");
   c.log_interval = t.at("log_interval").get<int64_t>();
   c.checkpoint_interval = t.at("checkpoint_interval").get<int64_t>();
   c.init_checkpoint = t.at("init_checkpoint").get<std::string>();

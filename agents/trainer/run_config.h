@@ -30,10 +30,12 @@ struct RunConfig {
   std::string init;   // "torch" | "orthogonal" | "authors"
   int embed_dim = 0;  // 0: no input embeddings
   bool policy_obs = false;
+  bool reward_onehot = false;  // agent.reward_input "onehot"
   bool predictive() const { return kind.predictive; }
   // train
   int64_t updates = 0;
   std::string algorithm;  // "a2c" | "ppo"
+  bool uniform_behaviour = false;  // train.behaviour "uniform": a fixed random policy acts, untrained
   int num_envs = 0;
   double lr = 0, lr_final = 0, adam_eps = 0;  // lr_final: resolved (= lr when not annealed)
   int64_t log_interval = 0, checkpoint_interval = 0;

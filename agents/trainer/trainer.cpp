@@ -198,6 +198,7 @@ class Trainer {
         vec_(task, config.num_envs, config.seed, "train"),
         policy_(kind_->net(), config.agent_kind, config.seed, "train_actions"),
         rollout_(vec_, config.hidden_size) {
+    policy_.set_uniform(config.uniform_behaviour);
     // Columns in metrics.csv order; the means are also what checkpoints save, in this order.
     for (const char* c : {"update", "env_steps", "wall_s"}) metrics_.declare_value(c);
     for (const char* c : {"charts/episode_return", "charts/discounted_return", "charts/episode_length"})
@@ -264,6 +265,9 @@ void Trainer::log_setup() {
       effective["entropy_coef_final"]["effective"].get<double>(), effective["value_coef"]["effective"].get<double>(),
       effective["max_grad_norm"]["effective"].get<double>());
   if (config_.algorithm != "a2c" || config_.loss_mean_horizon) log_->info(algorithm_->describe());
+  if (config_.uniform_behaviour)
+    log_->info("behaviour: a fixed uniform random policy acts and the policy stays untrained (train.behaviour); "
+               "only the VAE learns");
   if (const std::string line = kind_->describe(); !line.empty()) log_->info(line);
 }
 
