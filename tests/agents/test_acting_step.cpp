@@ -64,6 +64,12 @@ TEST(ActingStep, MatchesForwardForEveryAgentAndCell) {
       for (const json& agent : {json{{"embed_dim", 0}, {"init", "torch"}}, json{{"embed_dim", 5}}})
         for (const char* task : {"tiger_s08", "bandit", "cart"}) expect_step_matches_forward(task, kind, gru, agent);
     }
+  // The reward read as a one-hot of the task's reward values, with and without embeddings.
+  for (const std::string kind : {"rl2", "predictive"})
+    for (const bool gru : {false, true})
+      for (const char* task : {"tiger_s08", "bandit", "oracle"})
+        for (const int embed : {0, 5})
+          expect_step_matches_forward(task, kind, gru, {{"reward_input", "onehot"}, {"embed_dim", embed}});
   // The predictive policy that also reads o_t.
   for (const bool gru : {false, true})
     for (const char* task : {"tiger_s08", "cart"})

@@ -1,0 +1,224 @@
+// The options the recommended configs add (issue [1/5]), each off by default: with every one
+// explicitly off a run trains as it did before they existed (tests/data/before_recipe), and
+// each option does what its config key says.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "metarl/core/error.h"
+#include "metarl/registry.h"
+#include "policy/reward_onehot.h"
+#include "predictive/vae_loss.h"
+#include "trainer/checkpoint.h"
+#include "trainer/run_config.h"
+#include "trainer/trainer.h"
+
+namespace metarl {
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("metarl_recipe_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+fs::path recorded(const std::string& run) {
+  return fs::path(METARL_SOURCE_DIR) / "tests/data/before_recipe" / run;
+}
+
+using Row = std::map<std::string, std::string>;
+// metrics.csv as text cells, without the timing columns (the only ones a rerun changes).
+std::vector<Row> metrics_cells(const fs::path& run) {
+  std::ifstream in(run / "metrics.csv");
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> cols;
+  std::stringstream hs(line);
+  for (std::string c; std::getline(hs, c, ',');) cols.push_back(c);
+  std::vector<Row> rows;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    Row row;
+    size_t i = 0;
+    for (std::string v; std::getline(ls, v, ','); ++i)
+      if (cols.at(i) != "wall_s" && cols.at(i) != "charts/sps") row[cols.at(i)] = v;
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// Every option the recommended configs added, at its off value.
+const json& options_off() {
+  static const json off = {{"agent", {{"reward_input", "raw"}}}, {"train", {{"behaviour", "agent"}}}};
+  return off;
+}
+
+RunConfig config_of(const json& user) { return RunConfig::from_json(user, "test"); }
+
+}  // namespace
+
+TEST(BeforeRecipe, ShortRunsWithEveryNewOptionOffTrainAsBefore) {
+  for (const char* name : {"rl2_oracle", "pred_oracle", "pred_tiger", "pred_tiger_ppo_replay"}) {
+    SCOPED_TRACE(name);
+    // The recorded run's resolved config, less the keys added since: what an older run
+    // directory holds.
+    json saved = load_saved_config((recorded(name) / "config.json").string());
+    json explicit_off = saved;
+    explicit_off.merge_patch(options_off());
+    const fs::path a = fresh_dir(std::string("off_") + name), b = fresh_dir(std::string("default_") + name);
+    train(config_of(explicit_off), a);
+    train(config_of(json::parse(std::ifstream(recorded(name) / "user_config.json"))), b);
+    const std::vector<Row> now = metrics_cells(a);
+    EXPECT_EQ(now, metrics_cells(b)) << "explicitly off and absent must be the same run, bit for bit";
+    const std::vector<Row> before = metrics_cells(recorded(name));
+    ASSERT_EQ(now.size(), before.size());
+    double worst = 0;
+    for (size_t r = 0; r < now.size(); ++r) {
+      EXPECT_EQ(now[r].at("env_steps"), before[r].at("env_steps")) << "row " << r;
+      EXPECT_EQ(std::stod(now[r].at("charts/episode_return")), std::stod(before[r].at("charts/episode_return")));
+      // Losses: equal on the recording machine; elsewhere within BeforeSplit's tolerance
+      // (another CPU's BLAS sums in another order).
+      for (const auto& [col, cell] : before[r]) {
+        if (col.rfind("losses/", 0) != 0) continue;
+        const double d = std::abs(std::stod(now[r].at(col)) - std::stod(cell)) / std::max(1e-2, std::abs(std::stod(cell)));
+        worst = std::max(worst, d);
+        EXPECT_LT(d, 1e-4) << col << " row " << r;
+      }
+    }
+    std::printf("%s: largest relative loss deviation from the recorded run: %.2e\n", name, worst);
+    fs::remove_all(a);
+    fs::remove_all(b);
+  }
+}
+
+// ---- agent.reward_input "onehot" ----
+
+TEST(RewardOneHot, EncodesTheRewardsClassAndNothingAtTheFirstStep) {
+  // x = (o: 1 value, a: 2-wide one-hot, r); rewards {-1, 0.5, 2}.
+  const RewardOneHot onehot(1, 2, {-1.0F, 0.5F, 2.0F});
+  EXPECT_EQ(onehot.output_dim(4), 6);
+  const torch::Tensor x = torch::tensor({{0.3F, 0.0F, 0.0F, 0.0F},    // t = 0: no action yet
+                                         {0.3F, 1.0F, 0.0F, 0.5F},    // class 1
+                                         {-0.2F, 0.0F, 1.0F, 1.9F},   // nearest: class 2
+                                         {0.0F, 0.0F, 1.0F, -3.0F}});  // nearest: class 0
+  const torch::Tensor want = torch::tensor({{0.3F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F},
+                                            {0.3F, 1.0F, 0.0F, 0.0F, 1.0F, 0.0F},
+                                            {-0.2F, 0.0F, 1.0F, 0.0F, 0.0F, 1.0F},
+                                            {0.0F, 0.0F, 1.0F, 1.0F, 0.0F, 0.0F}});
+  EXPECT_TRUE(torch::equal(onehot.encode(x), want));
+  EXPECT_TRUE(torch::equal(onehot.encode(x.unsqueeze(0)), want.unsqueeze(0)));  // any leading dims
+  std::vector<float> rows(4 * 6, -7.0F);
+  onehot.encode_rows(x.data_ptr<float>(), 4, 4, rows.data(), 6);
+  EXPECT_TRUE(torch::equal(torch::from_blob(rows.data(), {4, 6}), want));
+}
+
+TEST(RewardOneHot, NeedsAFiniteSetOfRewardsAndDiscreteActions) {
+  EXPECT_EQ(reward_onehot_for(make_task("oracle")->spec()).classes(), 11);
+  EXPECT_EQ(reward_onehot_for(make_task("tiger_s08")->spec()).classes(), 3);
+  EXPECT_THROW(reward_onehot_for(make_task("cart")->spec()), Error);
+  try {
+    config_of({{"task", "cart"}, {"agent", {{"reward_input", "onehot"}}}});
+    FAIL() << "the cart's rewards are not a finite set";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("agent.reward_input"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RewardOneHot, TheNetworkReadsTheOneHotAndTrains) {
+  for (const char* kind : {"rl2", "predictive"}) {
+    SCOPED_TRACE(kind);
+    const auto task = make_task("oracle");
+    const RunConfig raw = config_of({{"task", "oracle"}, {"agent", {{"kind", kind}, {"embed_dim", 0}}}});
+    const RunConfig hot =
+        config_of({{"task", "oracle"}, {"agent", {{"kind", kind}, {"embed_dim", 0}, {"reward_input", "onehot"}}}});
+    const RecurrentAgent a = make_agent(raw, task->spec()), b = make_agent(hot, task->spec());
+    // The recurrent layer's input grows from one reward column to one per reward value.
+    EXPECT_EQ(a->named_parameters()["rnn.weight_ih_l0"].size(1), task->spec().input_dim());
+    EXPECT_EQ(b->named_parameters()["rnn.weight_ih_l0"].size(1), task->spec().input_dim() - 1 + 11);
+    // Two rewards 0.1 apart (the oracle's k = 3 and 4) are orthogonal inputs.
+    torch::Tensor x = torch::zeros({1, 2, task->spec().input_dim()});
+    x.index_put_({0, torch::indexing::Slice(), 10}, 1.0F);  // the oracle arm was pulled
+    x.index_put_({0, 0, -1}, 0.3F);
+    x.index_put_({0, 1, -1}, 0.4F);
+    const torch::Tensor h0 = b->initial_state(2);
+    const AgentOutput out = b->forward(x, h0);
+    EXPECT_EQ(out.logits.size(-1), 11);
+    EXPECT_GT((out.recurrent[0][0] - out.recurrent[0][1]).abs().max().item<float>(), 1e-3F);
+    const fs::path dir = fresh_dir(std::string("onehot_") + kind);
+    json user = hot.resolved;
+    user["train"]["updates"] = 30;
+    user["train"]["num_envs"] = 4;
+    user["agent"]["hidden_size"] = 8;
+    const TrainSummary s = train(config_of(user), dir);
+    EXPECT_EQ(s.updates, 30);
+    fs::remove_all(dir);
+  }
+}
+
+// ---- train.behaviour "uniform" ----
+
+TEST(UniformBehaviour, TheVAELearnsAloneWhileThePolicyStaysUntrained) {
+  const fs::path dir = fresh_dir("uniform");
+  const RunConfig cfg = config_of(json::parse(R"({"task": "oracle", "seed": 5,
+      "agent": {"kind": "predictive", "hidden_size": 16, "bottleneck": 4},
+      "train": {"behaviour": "uniform", "updates": 300, "num_envs": 16, "log_interval": 300, "checkpoint_interval": 0},
+      "vae": {"lr": 0.003}})"));
+  train(cfg, dir);
+  const auto task = make_task(cfg.task);
+  RecurrentAgent before = make_agent(cfg, task->spec()), after = make_agent(cfg, task->spec());
+  load_checkpoint(dir / "checkpoints/untrained.pt", *before, {});
+  load_checkpoint(dir / "checkpoints/final.pt", *after, {});
+  auto b = before->named_parameters(), a = after->named_parameters();
+  for (const char* policy : {"hidden.weight", "actor.weight", "critic.bias"})
+    EXPECT_TRUE(torch::equal(a[policy], b[policy])) << policy << " must stay untrained";
+  for (const char* vae : {"rnn.weight_ih_l0", "bottleneck.weight", "reward_decoder.0.weight"})
+    EXPECT_FALSE(torch::equal(a[vae], b[vae])) << vae << " must train";
+  // The uniform policy over 11 arms earns 7.93 on average (14,400 episodes here: sem ~ 0.02).
+  const std::vector<Row> rows = metrics_cells(dir);
+  EXPECT_NEAR(std::stod(rows.back().at("charts/episode_return")), 7.93, 0.15);
+  fs::remove_all(dir);
+}
+
+TEST(UniformBehaviour, NeedsAVAEThatThePolicyGradientDoesNotTrain) {
+  for (const char* kind : {"rl2", "joint_rl"}) {
+    try {
+      config_of({{"task", "oracle"}, {"agent", {{"kind", kind}}}, {"train", {{"behaviour", "uniform"}}}});
+      FAIL() << kind;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("train.behaviour"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_NO_THROW(
+      config_of({{"task", "cart"}, {"agent", {{"kind", "no_kl"}}}, {"train", {{"behaviour", "uniform"}}}}));
+}
+
+// ---- no_kl: the KL is logged, not trained ----
+
+TEST(NoKL, AnOverflowedKLLeavesTheLossFinite) {
+  const auto task = make_task("oracle");
+  const RunConfig cfg = config_of({{"task", "oracle"}, {"agent", {{"kind", "no_kl"}, {"hidden_size", 8}}}});
+  RecurrentAgent net = make_agent(cfg, task->spec());
+  auto& pred = dynamic_cast<PredictiveNetImpl&>(*net);
+  const int L = cfg.bottleneck / 2, T = 3, B = 2, D = task->spec().input_dim();
+  torch::Tensor inputs = torch::zeros({T + 1, B, D});
+  inputs.index_put_({torch::indexing::Slice(1), torch::indexing::Slice(), 0}, 1.0F);  // arm 1, reward 1
+  inputs.index_put_({torch::indexing::Slice(1), torch::indexing::Slice(), -1}, 1.0F);
+  // A wide posterior after a narrow one: exp(logvar_q - logvar_p) overflows float32 in the KL.
+  torch::Tensor bottleneck = torch::zeros({T, B, 2 * L});
+  bottleneck.index_put_({torch::indexing::Slice(0, 1), torch::indexing::Slice(), torch::indexing::Slice(L)}, -200.0F);
+  bottleneck.index_put_({torch::indexing::Slice(1), torch::indexing::Slice(), torch::indexing::Slice(L)}, 80.0F);
+  bottleneck.requires_grad_(true);
+  const VAELoss loss = vae_loss(pred, bottleneck, inputs, torch::ones({T, B}), torch::zeros({T, B, L}),
+                                make_vae_settings(task->spec(), 0.0, 1.0));
+  EXPECT_FALSE(std::isfinite(loss.kl.item<double>()));
+  EXPECT_TRUE(std::isfinite(loss.total.item<double>()));
+  loss.total.backward();
+  EXPECT_TRUE(torch::isfinite(bottleneck.grad()).all().item<bool>());
+}
+
+}  // namespace metarl
