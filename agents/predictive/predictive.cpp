@@ -46,8 +46,9 @@ PredictiveNetImpl::PredictiveNetImpl(const PredictiveOptions& o) : options_(o) {
   if (o.continuous) log_std_ = register_parameter("log_std", torch::full({o.num_actions}, o.init_log_std));
   const int reward_out =
       decoder_outputs(o.reward_likelihood, o.reward_likelihood == Likelihood::Categorical ? o.reward_classes : 1);
-  reward_decoder_ =
-      register_module("reward_decoder", make_decoder(o.latent + o.action_width, o.decoder_hidden, reward_out));
+  reward_decoder_ = register_module(
+      "reward_decoder", o.reward_per_action ? make_decoder(o.latent, o.decoder_hidden, o.num_actions * reward_out)
+                                            : make_decoder(o.latent + o.action_width, o.decoder_hidden, reward_out));
   if (o.obs_likelihood != Likelihood::None) {
     const int obs_out =
         decoder_outputs(o.obs_likelihood, o.obs_likelihood == Likelihood::Categorical ? o.obs_dim + 1 : o.obs_dim);
@@ -148,6 +149,14 @@ std::vector<torch::Tensor> PredictiveNetImpl::vae_parameters() {
 }
 
 torch::Tensor PredictiveNetImpl::decode_reward(const torch::Tensor& m, const torch::Tensor& action) {
+  if (options_.reward_per_action) {
+    // One head per action: the one-hot of a_t picks its head's outputs.
+    const torch::Tensor heads = reward_decoder_->forward(m);
+    std::vector<int64_t> shape = heads.sizes().vec();
+    shape.back() = options_.num_actions;
+    shape.push_back(heads.size(-1) / options_.num_actions);
+    return (heads.view(shape) * action.unsqueeze(-1)).sum(-2);
+  }
   return reward_decoder_->forward(torch::cat({m, action}, -1));
 }
 

@@ -25,6 +25,9 @@ struct PredictiveOptions {
   bool policy_gradient_to_encoder = false;
   Likelihood reward_likelihood = Likelihood::Gaussian;
   int reward_classes = 0;  // categorical rewards
+  // vae.reward_decoder "per_action": the reward decoder reads m_t alone and has one output
+  // head per action (VariBAD's multi-head decoder), instead of reading (m_t, a_t). Discrete actions.
+  bool reward_per_action = false;
   Likelihood obs_likelihood = Likelihood::None;
   int obs_dim = 0;
   int embed_dim = 0;  // per-stream input embedding width of the encoder; 0 feeds x_t as is

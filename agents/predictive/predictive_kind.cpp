@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include "kinds/kind_registry.h"
 #include "metarl/core/error.h"
 #include "policy/network_init.h"
@@ -22,6 +24,7 @@ RecurrentAgent make_predictive_net(const RunConfig& config, const TaskSpec& spec
   o.policy_gradient_to_encoder = config.kind.policy_gradient_to_encoder;
   o.reward_likelihood = spec.reward_likelihood;
   o.reward_classes = static_cast<int>(spec.reward_values.size());
+  o.reward_per_action = config.reward_per_action;
   o.obs_likelihood = spec.obs_likelihood;
   o.obs_dim = spec.obs_dim;
   o.embed_dim = config.embed_dim;
@@ -38,8 +41,9 @@ PredictiveKind::PredictiveKind(const RunConfig& config, const TaskSpec& spec, Re
       vae_flat_(vae_->vae_parameters()),
       vae_params_(vae_flat_.as_list()),
       vae_optimizer_(vae_params_, torch::optim::AdamOptions(config.vae_lr).eps(config.vae_adam_eps)),
-      settings_(make_vae_settings(spec, config.kl_coef, config.gaussian_std)),
+      settings_(make_vae_settings(spec, config.kl_coef, config.gaussian_std, config.free_bits)),
       vae_rng_(config.seed, "vae", 0) {
+  settings_.decode_episode = config.decode_episode;
   if (config.buffer_episodes > 0)
     buffer_ = std::make_unique<EpisodeBuffer>(config.buffer_episodes, spec.horizon, spec.input_dim());
 }
@@ -48,14 +52,17 @@ void PredictiveKind::declare_metrics(IntervalMetrics& metrics) const {
   for (const char* c : {"losses/elbo", "losses/reward_nll", "losses/obs_nll", "losses/kl", "losses/vae_grad_norm"})
     metrics.declare_mean(c);
   metrics.declare_value("charts/vae_learning_rate");
+  if (config_.kl_anneal > 0) metrics.declare_value("charts/kl_coef");
 }
 
 std::string PredictiveKind::describe() const {
   const RunConfig& c = config_;
   return fmt::format(
-      "vae: latent {} | reward {} | observation {} | beta_KL {} | lr {} | {} | {} step(s) per update | policy reads {}",
+      "vae: latent {} | reward {} | observation {} | beta_KL {}{}{} | lr {} | {} | {} step(s) per update | policy "
+      "reads {}",
       c.bottleneck / 2, likelihood_name(spec_.reward_likelihood), likelihood_name(spec_.obs_likelihood), c.kl_coef,
-      c.vae_lr,
+      c.kl_anneal > 0 ? fmt::format(" (annealed from 0 over {:g} of the updates)", c.kl_anneal) : std::string(),
+      c.free_bits > 0 ? fmt::format(" max({:g} nats, KL)", c.free_bits) : std::string(), c.vae_lr,
       buffer_ ? fmt::format("replay {} episodes, batches of {}", c.buffer_episodes, c.batch_episodes)
               : std::string("fresh rollout"),
       c.vae_steps_per_update, c.policy_obs ? "b_t and o_t" : "b_t");
@@ -64,6 +71,10 @@ std::string PredictiveKind::describe() const {
 void PredictiveKind::set_progress(double progress, IntervalMetrics& metrics) {
   AgentKind::set_progress(progress, metrics);
   const double lr = config_.vae_lr + progress * (config_.vae_lr_final - config_.vae_lr);
+  if (config_.kl_anneal > 0) {
+    settings_.kl_coef = config_.kl_coef * std::min(1.0, progress / config_.kl_anneal);
+    metrics.set("charts/kl_coef", settings_.kl_coef);
+  }
   for (auto& group : vae_optimizer_.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
   metrics.set("charts/vae_learning_rate", lr);
 }

@@ -45,9 +45,10 @@ torch::Tensor standard_normal(Rng& rng, at::IntArrayRef shape) {
   return eps;
 }
 
-VAESettings make_vae_settings(const TaskSpec& spec, double kl_coef, double gaussian_std) {
+VAESettings make_vae_settings(const TaskSpec& spec, double kl_coef, double gaussian_std, double free_bits) {
   VAESettings s;
   s.kl_coef = kl_coef;
+  s.free_bits = free_bits;
   s.gaussian_std = gaussian_std;
   s.obs_dim = spec.obs_dim;
   s.action_width = spec.action.input_width();
@@ -58,13 +59,51 @@ VAESettings make_vae_settings(const TaskSpec& spec, double kl_coef, double gauss
   return s;
 }
 
+namespace {
+
+// The (latent, decoded step) pairs of decode_episode: for every live step t of an episode and
+// every live step j of the same episode, the packed rows of t and of j, and the weight
+// 1 / (episode length) that makes each latent's decoded steps one mean.
+struct EpisodePairs {
+  torch::Tensor latent_rows, target_rows, weights;
+};
+
+EpisodePairs episode_pairs(const PackedSteps& steps) {
+  std::vector<int64_t> latent, target;
+  std::vector<float> weight;
+  const int64_t ranks = steps.steps() > 0 ? steps.batch_sizes[0] : 0;
+  for (int64_t r = 0; r < ranks; ++r) {
+    int64_t length = 0;  // the episode of rank r is live while n_t > r
+    while (length < steps.steps() && steps.batch_sizes[length] > r) ++length;
+    for (int64_t t = 0; t < length; ++t)
+      for (int64_t j = 0; j < length; ++j) {
+        latent.push_back(steps.offsets[t] + r);
+        target.push_back(steps.offsets[j] + r);
+        weight.push_back(1.0F / static_cast<float>(length));
+      }
+  }
+  const auto n = static_cast<int64_t>(latent.size());
+  return {torch::from_blob(latent.data(), {n}, torch::kInt64).clone(),
+          torch::from_blob(target.data(), {n}, torch::kInt64).clone(), torch::from_blob(weight.data(), {n}).clone()};
+}
+
+}  // namespace
+
 VAELoss vae_loss(PredictiveNetImpl& net, const torch::Tensor& bottleneck, const torch::Tensor& next,
                  const PackedSteps& steps, const torch::Tensor& eps, const VAESettings& s) {
   const torch::Tensor mu = net.mu(bottleneck), logvar = net.logvar(bottleneck);
-  const torch::Tensor m = mu + torch::exp(0.5 * logvar) * eps;
+  torch::Tensor m = mu + torch::exp(0.5 * logvar) * eps;
   // x_{t+1} = (o_{t+1}, a_t, r_t): outcome and action of step t.
-  const torch::Tensor action = next.narrow(-1, s.obs_dim, s.action_width);
-  const torch::Tensor reward = next.select(-1, s.obs_dim + s.action_width);
+  torch::Tensor outcomes = next, weights;
+  if (s.decode_episode) {
+    // Each latent against every step of its episode: the pairs' latents and x_{j+1}'s.
+    const EpisodePairs pairs = episode_pairs(steps);
+    m = m.index_select(0, pairs.latent_rows);
+    outcomes = next.index_select(0, pairs.target_rows);
+    weights = pairs.weights;
+  }
+  const torch::Tensor action = outcomes.narrow(-1, s.obs_dim, s.action_width);
+  const torch::Tensor reward = outcomes.select(-1, s.obs_dim + s.action_width);
 
   torch::Tensor reward_target;
   if (s.reward_likelihood == Likelihood::Bernoulli || s.reward_likelihood == Likelihood::Categorical) {
@@ -78,7 +117,7 @@ VAELoss vae_loss(PredictiveNetImpl& net, const torch::Tensor& bottleneck, const 
 
   torch::Tensor obs_nll;
   if (s.obs_likelihood != Likelihood::None) {
-    const torch::Tensor obs = next.narrow(-1, 0, s.obs_dim);
+    const torch::Tensor obs = outcomes.narrow(-1, 0, s.obs_dim);
     torch::Tensor obs_target = obs;
     if (s.obs_likelihood == Likelihood::Categorical) {
       // Class obs_dim is the all-zero "no observation" (e.g. Tiger after opening a door).
@@ -96,14 +135,17 @@ VAELoss vae_loss(PredictiveNetImpl& net, const torch::Tensor& bottleneck, const 
 
   const double count = std::max<double>(1.0, static_cast<double>(steps.rows()));
   VAELoss loss;
-  loss.reward_nll = reward_nll.sum() / count;
-  loss.obs_nll = obs_nll.defined() ? obs_nll.sum() / count : torch::zeros({});
+  // Summed over the decoded outcomes (weighted to one mean per latent) per valid step.
+  const auto per_step = [&](const torch::Tensor& nll) { return (weights.defined() ? nll * weights : nll).sum() / count; };
+  loss.reward_nll = per_step(reward_nll);
+  loss.obs_nll = obs_nll.defined() ? per_step(obs_nll) : torch::zeros({});
   loss.kl = kl.sum() / count;
   loss.total = loss.reward_nll + loss.obs_nll;
   // At beta_KL 0 (no_kl) the KL is logged but kept out of the loss: untrained, the posterior's
   // variance may shrink until the KL overflows, and 0 * inf would make the loss NaN. While
   // the KL is finite this is the same number and gradient as adding 0 * KL.
-  if (s.kl_coef != 0) loss.total = loss.total + s.kl_coef * loss.kl;
+  if (s.kl_coef != 0)
+    loss.total = loss.total + s.kl_coef * (s.free_bits > 0 ? torch::clamp_min(loss.kl, s.free_bits) : loss.kl);
   return loss;
 }
 

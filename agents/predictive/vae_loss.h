@@ -26,19 +26,24 @@ torch::Tensor outcome_nll(Likelihood likelihood, const torch::Tensor& outputs, c
                           double gaussian_std);
 
 struct VAESettings {
-  double kl_coef = 0.01;
+  double kl_coef = 0.01;    // beta_KL of this step (vae.kl_anneal changes it during training)
+  double free_bits = 0.0;  // the loss's KL term is beta_KL max(free_bits, KL)
   double gaussian_std = 1.0;
+  // vae.decode "episode": each latent m_t decodes the outcome of every step of its episode,
+  // past and future (VariBAD's decode_past / decode_future), not only its own step's.
+  bool decode_episode = false;
   int obs_dim = 0;
   int action_width = 0;
   Likelihood reward_likelihood = Likelihood::Gaussian;
   Likelihood obs_likelihood = Likelihood::None;
   torch::Tensor reward_values;  // [K] for Bernoulli / categorical rewards
 };
-VAESettings make_vae_settings(const TaskSpec& spec, double kl_coef, double gaussian_std);
+VAESettings make_vae_settings(const TaskSpec& spec, double kl_coef, double gaussian_std, double free_bits = 0);
 
 struct VAELoss {
   torch::Tensor total;       // -ELBO per valid step: what the VAE optimizer minimizes
-  torch::Tensor reward_nll;  // per valid step
+  // Per valid step; under decode_episode each step's is the mean over the steps its latent decodes.
+  torch::Tensor reward_nll;
   torch::Tensor obs_nll;     // per valid step (0 without observations)
   torch::Tensor kl;          // KL(q_t || q_{t-1}) per valid step, before beta_KL
 };

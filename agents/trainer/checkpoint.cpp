@@ -76,6 +76,10 @@ void save_checkpoint(const std::filesystem::path& path, torch::nn::Module& model
   archive.write("timing", torch::tensor({state.wall_seconds, state.last_row_wall_seconds, state.last_logged_return},
                                         torch::kFloat64));
   archive.write("last_row_env_steps", torch::tensor(state.last_row_env_steps));
+  if (state.return_stats) {
+    const RunningStats& r = *state.return_stats;
+    archive.write("return_stats", torch::tensor({static_cast<double>(r.count()), r.mean(), r.m2()}, torch::kFloat64));
+  }
   if (state.buffer) {
     archive.write("buffer_inputs", state.buffer->inputs);
     archive.write("buffer_lengths", state.buffer->lengths);
@@ -165,6 +169,12 @@ TrainingState load_checkpoint(const std::filesystem::path& path, torch::nn::Modu
     }
     if (torch::Tensor steps; archive.try_read("last_row_env_steps", steps))
       state.last_row_env_steps = steps.item<int64_t>();
+    if (torch::Tensor r; archive.try_read("return_stats", r)) {
+      if (r.numel() != 3) throw Error("checkpoint " + path.string() + ": 'return_stats' is corrupt");
+      const torch::Tensor c = r.to(torch::kFloat64).contiguous();
+      const double* p = c.data_ptr<double>();
+      state.return_stats = RunningStats::from_parts(static_cast<int64_t>(p[0]), p[1], p[2]);
+    }
     if (torch::Tensor cursor; archive.try_read("buffer_cursor", cursor)) {
       if (cursor.numel() != 2) throw Error("checkpoint " + path.string() + ": 'buffer_cursor' is corrupt");
       EpisodeBuffer::State b;

@@ -110,6 +110,11 @@ std::vector<ConfigField> training_fields() {
                   "Bootstrap the return with V(x_T) when the env reports a truncation: an episode cut by a time "
                   "limit that is not part of the task. Every task's horizon ends its episode (method §3.4: "
                   "`terminated`, no bootstrap), so this changes nothing on the built-in tasks."},
+      ConfigField{"a2c.normalize_rewards", FieldType::Bool, false,
+                  "Divide the rewards of the loss targets by a running standard deviation of the discounted "
+                  "return (VariBAD's norm_rew_for_policy; updated every step, kept in checkpoints). The VAE and the "
+                  "network input keep raw rewards. Applies after a2c.reward_scale, which it then cancels; both "
+                  "algorithms."},
       choice("a2c.loss_mean", "valid_steps", {"valid_steps", "horizon"},
              "A2C: each loss term is averaged over the batch's valid steps (`valid_steps`, method §3.4) or, as "
              "the authors' code does, summed over them and divided by horizon x num_envs (`horizon`: their "
@@ -140,6 +145,22 @@ std::vector<ConfigField> vae_eval_analysis_fields() {
       num("vae.adam_eps", 1e-8, 0, 1, "Predictive kinds: Adam epsilon of the VAE optimizer.", true),
       num("vae.kl_coef", 0.01, 0, kInf,
           "Predictive kinds: beta_KL on KL(q_t || q_{t-1}) (paper: 0.01). `no_kl` fixes it at 0."),
+      num("vae.kl_anneal", 0, 0, 1,
+          "Predictive kinds: beta_KL rises linearly from 0 to vae.kl_coef over this fraction of the updates (KL "
+          "annealing against posterior collapse: the decoders learn to use the latent before its KL price "
+          "is paid); 0 keeps beta_KL constant."),
+      num("vae.free_bits", 0, 0, kInf,
+          "Predictive kinds: free bits against posterior collapse: the KL term of the loss is beta_KL max(lambda, "
+          "KL), KL(q_t || q_{t-1}) per valid step of the batch in nats, so the KL is not pushed below lambda; 0 "
+          "is the plain ELBO."),
+      choice("vae.decode", "step", {"step", "episode"},
+             "Predictive kinds: what each latent m_t decodes: the outcome of its own step's action (`step`, method "
+             "§3.3) or of every step of its episode, past and future (`episode`, VariBAD's decode_past and "
+             "decode_future; a change of the paper's model: each latent must explain the whole episode, T^2 "
+             "decoder passes an episode). The NLLs are then per latent the mean over its episode's steps."),
+      choice("vae.reward_decoder", "action_input", {"action_input", "per_action"},
+             "Predictive kinds: the reward decoder reads (m_t, a_t) (`action_input`, method §3.3) or m_t alone with "
+             "one output head per action (`per_action`, VariBAD's multi-head decoder; discrete actions)."),
       num("vae.gaussian_std", 1.0, 0, kInf,
           "Predictive kinds: standard deviation of the Gaussian likelihoods (cart rewards and observations).", true),
       integer("vae.buffer_episodes", 0, 0, 1.0e9,
@@ -201,6 +222,7 @@ json load_saved_config(const std::string& path) {
       {"agent.reward_input", "raw"},
       {"a2c.bootstrap_truncation", true},
       {"a2c.loss_mean", "valid_steps"},
+      {"a2c.normalize_rewards", false},
       {"train.algorithm", "a2c"},
       {"train.behaviour", "agent"},
       {"ppo.epochs", 4},
@@ -210,6 +232,10 @@ json load_saved_config(const std::string& path) {
       {"ppo.gae_lambda", 0.95},
       {"ppo.normalize_advantages", true},
       {"analysis.bayes_state", "belief_and_steps_to_go"},
+      {"vae.kl_anneal", 0.0},
+      {"vae.free_bits", 0.0},
+      {"vae.decode", "step"},
+      {"vae.reward_decoder", "action_input"},
   };
   for (const auto& [key, before] : added) {
     const size_t dot = key.find('.');
@@ -301,6 +327,7 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   c.max_grad_norm = g.at("max_grad_norm").get<double>();
   c.reward_scale = g.at("reward_scale").get<double>();
   c.bootstrap_truncation = g.at("bootstrap_truncation").get<bool>();
+  c.normalize_rewards = g.at("normalize_rewards").get<bool>();
   c.loss_mean_horizon = g.at("loss_mean").get<std::string>() == "horizon";
   if (c.loss_mean_horizon && c.algorithm != "a2c")
     throw Error(source + ": key 'a2c.loss_mean': \"horizon\" is A2C's (the authors' averaging); train.algorithm '" +
@@ -331,6 +358,13 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
     c.resolved["vae"]["kl_coef"] = 0.0;
   }
   c.gaussian_std = v.at("gaussian_std").get<double>();
+  c.kl_anneal = v.at("kl_anneal").get<double>();
+  c.free_bits = v.at("free_bits").get<double>();
+  c.decode_episode = v.at("decode").get<std::string>() == "episode";
+  c.reward_per_action = v.at("reward_decoder").get<std::string>() == "per_action";
+  if (c.reward_per_action && !task->spec().action.discrete)
+    throw Error(source + ": key 'vae.reward_decoder': \"per_action\" needs discrete actions (task " +
+                task->spec().id + " has continuous ones)");
   c.buffer_episodes = v.at("buffer_episodes").get<int>();
   c.batch_episodes = v.at("batch_episodes").get<int>();
   c.vae_steps_per_update = v.at("steps_per_update").get<int>();

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <optional>
 
 #include "algorithms/algorithm.h"
 #include "kinds/agent_kind.h"
@@ -23,6 +24,7 @@
 #include "policy/agent_policy.h"
 #include "trainer/checkpoint.h"
 #include "trainer/metrics.h"
+#include "trainer/reward_normalizer.h"
 #include "trainer/rollout.h"
 
 namespace metarl {
@@ -131,6 +133,8 @@ std::string extension_refusal(const nlohmann::json& saved, const RunConfig& c, b
   if (c.lr != c.lr_final) return annealed("train.lr", c.lr, c.lr_final);
   if (c.entropy_coef != c.entropy_coef_final) return annealed("a2c.entropy_coef", c.entropy_coef, c.entropy_coef_final);
   if (c.predictive() && c.vae_lr != c.vae_lr_final) return annealed("vae.lr", c.vae_lr, c.vae_lr_final);
+  if (c.predictive() && c.kl_anneal > 0)
+    return "vae.kl_anneal raises beta_KL over a fraction of train.updates, so its schedule depends on the run's length";
   if (finished && c.predictive() && c.buffer_episodes > 0)
     return "its VAE replay buffer (vae.buffer_episodes) is not kept once a run finishes";
   return "";
@@ -199,6 +203,7 @@ class Trainer {
         policy_(kind_->net(), config.agent_kind, config.seed, "train_actions"),
         rollout_(vec_, config.hidden_size) {
     policy_.set_uniform(config.uniform_behaviour);
+    if (config.normalize_rewards) normalizer_.emplace(spec_.discount);
     // Columns in metrics.csv order; the means are also what checkpoints save, in this order.
     for (const char* c : {"update", "env_steps", "wall_s"}) metrics_.declare_value(c);
     for (const char* c : {"charts/episode_return", "charts/discounted_return", "charts/episode_length"})
@@ -207,6 +212,7 @@ class Trainer {
     algorithm_->declare_metrics(metrics_);
     metrics_.declare_value("charts/learning_rate");  // set by the agent kind's schedule
     kind_->declare_metrics(metrics_);
+    if (normalizer_) metrics_.declare_value("charts/reward_norm_scale");
   }
 
   TrainSummary run(const std::vector<fs::path>& candidates, std::vector<std::string> skipped);
@@ -236,6 +242,7 @@ class Trainer {
   VecEnv vec_;
   AgentPolicy policy_;
   Rollout rollout_;
+  std::optional<RewardNormalizer> normalizer_;  // a2c.normalize_rewards
   IntervalMetrics metrics_;
   std::unique_ptr<MetricsWriter> writer_;
   TrainingState state_;
@@ -287,6 +294,7 @@ void Trainer::checkpoint(const std::string& name) {
   // Only a resume point needs the replay buffer; the other checkpoints are models to evaluate.
   state_.buffer.reset();
   kind_->save_state(state_, name == "resume.pt");
+  if (normalizer_) state_.return_stats = normalizer_->stats();
   state_.run_config = config_.resolved.dump();
   save_checkpoint(run_dir_ / "checkpoints" / name, *kind_->net(), kind_->optimizers(), state_);
   last_checkpoint_ = (run_dir_ / "checkpoints" / name).string();
@@ -308,6 +316,11 @@ void Trainer::restore(const fs::path& from) {
     throw Error("checkpoint " + from.string() +
                 ": holds no logging-interval state (written by an older metarl?); cannot resume mid-interval");
   kind_->restore_state(state_, from.string(), true);
+  if (normalizer_) {
+    if (!state_.return_stats && state_.update > 0)
+      throw Error("checkpoint " + from.string() + ": holds no return statistics (a2c.normalize_rewards)");
+    if (state_.return_stats) normalizer_->restore(*state_.return_stats);
+  }
 }
 
 void Trainer::resume(const std::vector<fs::path>& candidates, std::vector<std::string> skipped) {
@@ -426,6 +439,10 @@ TrainSummary Trainer::run(const std::vector<fs::path>& candidates, std::vector<s
   start_ = std::chrono::steady_clock::now();
   for (int64_t update = state_.update + 1; update <= config_.updates; ++update) {
     state_.env_steps += collect_rollout(vec_, policy_, config_.reward_scale, rollout_, episode_stats);
+    if (normalizer_) {
+      normalizer_->apply(rollout_);
+      metrics_.set("charts/reward_norm_scale", normalizer_->last_scale());
+    }
     UpdateContext ctx;
     ctx.update = update;
     // Linear schedules from the first to the last update.
