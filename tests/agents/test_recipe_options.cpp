@@ -4,7 +4,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <map>
+#include <tuple>
 #include <fstream>
 #include <sstream>
 
@@ -13,6 +17,8 @@
 #include "policy/reward_onehot.h"
 #include "predictive/vae_loss.h"
 #include "trainer/checkpoint.h"
+#include "trainer/reward_normalizer.h"
+#include "trainer/rollout.h"
 #include "trainer/run_config.h"
 #include "trainer/trainer.h"
 
@@ -219,6 +225,174 @@ TEST(NoKL, AnOverflowedKLLeavesTheLossFinite) {
   EXPECT_TRUE(std::isfinite(loss.total.item<double>()));
   loss.total.backward();
   EXPECT_TRUE(torch::isfinite(bottleneck.grad()).all().item<bool>());
+}
+
+}  // namespace metarl
+
+// ---- vae.decode "episode", vae.reward_decoder "per_action", vae.free_bits, vae.kl_anneal ----
+
+namespace metarl {
+namespace {
+
+struct SyntheticEpisodes {
+  torch::Tensor inputs, mask;  // [T + 1, N, D], [T, N]
+  std::vector<int> lengths;
+};
+
+// Tiger-shaped inputs: each step a random action one-hot, a reward among the task's values and
+// a one-hot (or empty) observation; episodes of the given lengths.
+SyntheticEpisodes synthetic_tiger(const TaskSpec& spec, std::vector<int> lengths, uint64_t seed) {
+  Rng rng(seed);
+  const int T = *std::max_element(lengths.begin(), lengths.end()), N = static_cast<int>(lengths.size());
+  SyntheticEpisodes e{torch::zeros({T + 1, N, spec.input_dim()}), torch::zeros({T, N}), lengths};
+  for (int i = 0; i < N; ++i)
+    for (int t = 0; t < lengths[i]; ++t) {
+      e.mask[t][i] = 1.0F;
+      const torch::Tensor x = e.inputs[t + 1][i];
+      const auto o = static_cast<int>(rng.below(spec.obs_dim + 1));
+      if (o < spec.obs_dim) x[o] = 1.0F;
+      x[spec.obs_dim + static_cast<int>(rng.below(spec.action.n))] = 1.0F;
+      x[spec.input_dim() - 1] = static_cast<float>(spec.reward_values[rng.below(spec.reward_values.size())]);
+    }
+  return e;
+}
+
+double class_nll(const torch::Tensor& logits, int cls) { return -torch::log_softmax(logits, -1)[cls].item<double>(); }
+
+}  // namespace
+}  // namespace metarl
+
+namespace metarl {
+
+TEST(DecodeEpisode, EachLatentDecodesEveryStepOfItsEpisode) {
+  const auto task = make_task("tiger_s08");
+  const TaskSpec& spec = task->spec();
+  const RunConfig cfg = config_of({{"task", "tiger_s08"}, {"seed", 3},
+                                   {"agent", {{"kind", "predictive"}, {"hidden_size", 8}, {"bottleneck", 4}}}});
+  RecurrentAgent agent = make_agent(cfg, spec);
+  auto& net = dynamic_cast<PredictiveNetImpl&>(*agent);
+  const SyntheticEpisodes e = synthetic_tiger(spec, {3, 5, 1}, 7);
+  const int T = 5, N = 3, L = 2;
+  torch::NoGradGuard no_grad;
+  const torch::Tensor b = net.forward(e.inputs.narrow(0, 0, T), net.initial_state(N)).bottleneck;
+  VAESettings s = make_vae_settings(spec, 0.01, 1.0);
+  const VAELoss step = vae_loss(net, b, e.inputs, e.mask, torch::zeros({T, N, L}), s);
+  s.decode_episode = true;
+  const VAELoss episode = vae_loss(net, b, e.inputs, e.mask, torch::zeros({T, N, L}), s);
+  double reward = 0, obs = 0;
+  int count = 0;
+  for (int i = 0; i < N; ++i)
+    for (int t = 0; t < e.lengths[i]; ++t, ++count) {
+      const torch::Tensor mu = b[t][i].narrow(0, 0, L);  // eps = 0: m_t = mu_t
+      for (int j = 0; j < e.lengths[i]; ++j) {
+        const torch::Tensor next = e.inputs[j + 1][i];
+        const torch::Tensor action = next.narrow(0, spec.obs_dim, spec.action.n);
+        reward += class_nll(net.decode_reward(mu, action), spec.reward_class(next[-1].item<float>())) / e.lengths[i];
+        obs += class_nll(net.decode_obs(mu, action), spec.obs_class(next.data_ptr<float>())) / e.lengths[i];
+      }
+    }
+  EXPECT_NEAR(episode.reward_nll.item<double>(), reward / count, 1e-5);
+  EXPECT_NEAR(episode.obs_nll.item<double>(), obs / count, 1e-5);
+  EXPECT_DOUBLE_EQ(episode.kl.item<double>(), step.kl.item<double>());  // the KL term is the same
+  EXPECT_GT(std::abs(episode.reward_nll.item<double>() - step.reward_nll.item<double>()), 1e-4);
+}
+
+TEST(PerActionRewardDecoder, TheActionPicksItsHead) {
+  const auto task = make_task("oracle");
+  const RunConfig cfg = config_of({{"task", "oracle"},
+                                   {"agent", {{"kind", "predictive"}, {"hidden_size", 8}, {"bottleneck", 4}}},
+                                   {"vae", {{"reward_decoder", "per_action"}}}});
+  RecurrentAgent agent = make_agent(cfg, task->spec());
+  auto& net = dynamic_cast<PredictiveNetImpl&>(*agent);
+  // The decoder reads the latent alone: L inputs, 11 arms x 11 reward classes out.
+  EXPECT_EQ(net.named_parameters()["reward_decoder.0.weight"].size(1), 2);
+  EXPECT_EQ(net.named_parameters()["reward_decoder.2.weight"].size(0), 11 * 11);
+  const torch::Tensor m = torch::randn({4, 2});
+  const torch::Tensor heads = net.named_modules()["reward_decoder"]->as<torch::nn::Sequential>()->forward(m);
+  for (int a : {0, 4, 10}) {
+    torch::Tensor onehot = torch::zeros({4, 11});
+    onehot.select(1, a).fill_(1.0F);
+    EXPECT_TRUE(torch::allclose(net.decode_reward(m, onehot), heads.view({4, 11, 11}).select(1, a)));
+  }
+  EXPECT_THROW(config_of({{"task", "cart"}, {"agent", {{"kind", "predictive"}}},
+                          {"vae", {{"reward_decoder", "per_action"}}}}),
+               Error);
+}
+
+TEST(FreeBits, AKLBelowTheFloorIsNotPushedDown) {
+  const auto task = make_task("tiger_s08");
+  const RunConfig cfg = config_of({{"task", "tiger_s08"},
+                                   {"agent", {{"kind", "predictive"}, {"hidden_size", 8}, {"bottleneck", 4}}}});
+  RecurrentAgent agent = make_agent(cfg, task->spec());
+  auto& net = dynamic_cast<PredictiveNetImpl&>(*agent);
+  const SyntheticEpisodes e = synthetic_tiger(task->spec(), {4, 2}, 9);
+  const torch::Tensor b = 0.1 * torch::randn({4, 2, 4});
+  auto loss_and_grad = [&](double free_bits) {
+    const torch::Tensor leaf = b.clone().requires_grad_(true);
+    const VAELoss l = vae_loss(net, leaf, e.inputs, e.mask, torch::zeros({4, 2, 2}),
+                               make_vae_settings(task->spec(), 0.5, 1.0, free_bits));
+    l.total.backward();
+    return std::tuple{l, leaf.grad().clone()};
+  };
+  const auto [plain, plain_grad] = loss_and_grad(0);
+  const double kl = plain.kl.item<double>();
+  ASSERT_LT(kl, 5.0);
+  // Floor above the KL: the term is the constant beta * lambda, and only the decoders' gradient is left.
+  const auto [floored, floored_grad] = loss_and_grad(5.0);
+  EXPECT_NEAR(floored.total.item<double>(), plain.reward_nll.item<double>() + plain.obs_nll.item<double>() + 0.5 * 5.0,
+              1e-5);
+  const auto [nll_only, nll_grad] = loss_and_grad(1e9);
+  EXPECT_TRUE(torch::allclose(floored_grad, nll_grad));
+  EXPECT_FALSE(torch::allclose(floored_grad, plain_grad));
+  // Floor below the KL: the plain ELBO.
+  const auto [low, low_grad] = loss_and_grad(kl / 2);
+  EXPECT_DOUBLE_EQ(low.total.item<double>(), plain.total.item<double>());
+}
+
+TEST(KLAnneal, BetaRisesLinearlyOverItsFractionOfTheUpdates) {
+  const fs::path dir = fresh_dir("kl_anneal");
+  const RunConfig cfg = config_of(json::parse(R"({"task": "tiger_s08",
+      "agent": {"kind": "predictive", "hidden_size": 8, "bottleneck": 4},
+      "train": {"updates": 41, "num_envs": 4, "log_interval": 10, "checkpoint_interval": 0},
+      "vae": {"kl_coef": 0.02, "kl_anneal": 0.5}})"));
+  train(cfg, dir);
+  const std::vector<Row> rows = metrics_cells(dir);
+  ASSERT_EQ(rows.size(), 5u);  // updates 10, 20, 30, 40, 41
+  // progress = (update - 1) / 40; beta = 0.02 min(1, progress / 0.5)
+  for (const auto& [row, want] : std::vector<std::pair<int, double>>{{0, 0.009}, {1, 0.019}, {2, 0.02}, {4, 0.02}})
+    EXPECT_NEAR(std::stod(rows[row].at("charts/kl_coef")), want, 1e-12) << "row " << row;
+  fs::remove_all(dir);
+  // Its schedule depends on the run's length: such a run cannot be extended.
+  json longer = cfg.resolved;
+  longer["train"]["updates"] = 60;
+  EXPECT_NE(extension_refusal(cfg.resolved, config_of(longer), true).find("vae.kl_anneal"), std::string::npos);
+}
+
+// ---- a2c.normalize_rewards ----
+
+TEST(RewardNormalizer, DividesEachStepByTheRunningStdOfTheDiscountedReturn) {
+  const auto task = make_task("bandit");
+  VecEnv vec(*task, 2, 1, "test");
+  Rollout rollout(vec, 4);
+  rollout.steps = 3;
+  rollout.lengths = {3, 2};
+  const float r[3][2] = {{1, 0}, {0, 1}, {1, 0}};
+  for (int t = 0; t < 3; ++t)
+    for (int i = 0; i < 2; ++i) rollout.rewards[t][i] = r[t][i];
+  RewardNormalizer norm(0.9);
+  norm.apply(rollout);
+  // Returns so far: t0 (1, 0); t1 (0.9, 1); t2 (1.81) for env 0 alone (env 1 has ended).
+  RunningStats want;
+  const std::vector<std::vector<double>> returns = {{1, 0}, {0.9, 1}, {1.81}};
+  for (int t = 0; t < 3; ++t) {
+    for (double g : returns[t]) want.add(g);
+    const double scale = 1.0 / std::sqrt(want.variance() + 1e-8);
+    for (int i = 0; i < static_cast<int>(returns[t].size()); ++i)
+      EXPECT_NEAR(rollout.rewards[t][i].item<double>(), r[t][i] * scale, 1e-6) << t << " " << i;
+  }
+  EXPECT_EQ(rollout.rewards[2][1].item<float>(), 0.0F);  // past env 1's end: untouched
+  EXPECT_EQ(norm.stats().count(), 5);
+  EXPECT_NEAR(norm.last_scale(), 1.0 / std::sqrt(want.variance() + 1e-8), 1e-12);
 }
 
 }  // namespace metarl

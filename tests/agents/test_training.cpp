@@ -200,6 +200,16 @@ TEST(Training, ResumedRunEqualsUninterruptedBitForBit) {
   expect_resumed_run_equals_uninterrupted(small_config(5), 23, false);
 }
 
+// a2c.normalize_rewards keeps running statistics across updates: they travel in the checkpoint.
+TEST(Training, ResumedRunWithRewardNormalizationEqualsUninterrupted) {
+  RunConfig cfg = small_config(8);
+  json user = cfg.resolved;
+  user["a2c"]["normalize_rewards"] = true;
+  expect_resumed_run_equals_uninterrupted(RunConfig::from_json(user, "test"), 23, false);
+  user["agent"]["kind"] = "predictive";
+  expect_resumed_run_equals_uninterrupted(RunConfig::from_json(user, "test"), 47, true);
+}
+
 TEST(Training, ResumeFromPeriodicCheckpointAfterAHardKill) {
   expect_resumed_run_equals_uninterrupted(small_config(6), 47, true);
 }
