@@ -422,6 +422,9 @@ class ReportCommand {
                    "Also keep each evaluated run's results (JSON and CSV, no checkpoints) in OUT/runs/: OUT is "
                    "then a sweep directory to report from again, and `metarl sweep --restore OUT` resumes the "
                    "sweep elsewhere without training them again (one --sweep only)");
+    cmd_->add_flag("--keep-checkpoints", report_checkpoints,
+                   "With --archive-runs: also keep each run's checkpoints/untrained.pt and final.pt, so that the "
+                   "archive's runs can be evaluated and analysed on any machine");
   }
   bool chosen() const { return cmd_->parsed(); }
   int run() const {
@@ -430,12 +433,14 @@ class ReportCommand {
     const fs::path out = report_out.empty() ? fs::path(report_sweeps[0]) / "report" : fs::path(report_out);
     if (report_archive && report_sweeps.size() > 1)
       throw metarl::Error("report: --archive-runs keeps the runs of one sweep; give one --sweep");
+    if (report_checkpoints && !report_archive)
+      throw metarl::Error("report: --keep-checkpoints keeps checkpoints in the run archive; give --archive-runs too");
     const metarl::SweepReport r =
         metarl::write_sweep_report(std::vector<fs::path>(report_sweeps.begin(), report_sweeps.end()), out);
     std::cout << r.markdown;
     if (report_archive)
-      spdlog::info("kept the results of {} run(s) in {}", metarl::write_run_archive(report_sweeps[0], out),
-                   (out / "runs").string());
+      spdlog::info("kept the results{} of {} run(s) in {}", report_checkpoints ? " and checkpoints" : "",
+                   metarl::write_run_archive(report_sweeps[0], out, report_checkpoints), (out / "runs").string());
     spdlog::info("wrote {} (report.md, report.json{}, {} figures)", out.string(),
                  r.latex.empty() ? "" : ", sms_tables.tex", r.figures.size());
     return 0;
@@ -446,6 +451,7 @@ class ReportCommand {
   std::vector<std::string> report_sweeps;
   std::string report_out;
   bool report_archive = false;
+  bool report_checkpoints = false;
 };
 
 // `metarl plot`: learning curves of runs, without a sweep.

@@ -34,8 +34,17 @@ std::vector<fs::path> result_files(const fs::path& run_dir) {
   return files;
 }
 
-void copy_results(const fs::path& from, const fs::path& to) {
-  for (const fs::path& f : result_files(from)) write_file_atomic(to / f, read_file(from / f, "run result"));
+// The two checkpoints an archive may keep: the analysis compares the trained model with the untrained one.
+const fs::path kKeptCheckpoints[] = {"checkpoints/untrained.pt", "checkpoints/final.pt"};
+
+// The results, and the kept checkpoints where `checkpoints` and the run has them (before
+// eval.json, which marks the copy as whole).
+void copy_results(const fs::path& from, const fs::path& to, bool checkpoints) {
+  std::vector<fs::path> files = result_files(from);
+  if (checkpoints)
+    for (const fs::path& c : kKeptCheckpoints)
+      if (fs::exists(from / c)) files.insert(files.begin(), c);
+  for (const fs::path& f : files) write_file_atomic(to / f, read_file(from / f, "run result"));
 }
 
 bool same_directory(const fs::path& a, const fs::path& b) {
@@ -54,14 +63,14 @@ fs::path bound_directory(const fs::path& dir) {
 }
 }  // namespace
 
-int write_run_archive(const fs::path& sweep_dir, const fs::path& archive_dir) {
+int write_run_archive(const fs::path& sweep_dir, const fs::path& archive_dir, bool keep_checkpoints) {
   const SweepSpec spec = load_sweep_dir(sweep_dir);
   int kept = 0;
   const bool in_place = same_directory(sweep_dir, archive_dir);  // a report made from the archive itself
   for (const SweepRun& run : spec.runs) {
     const fs::path dir = run_dir_of(sweep_dir, run);
     if (!fs::exists(dir / "eval.json") || fs::exists(dir / kFailedFile)) continue;
-    if (!in_place) copy_results(dir, run_dir_of(archive_dir, run));
+    if (!in_place) copy_results(dir, run_dir_of(archive_dir, run), keep_checkpoints);
     ++kept;
   }
   if (!in_place) {
@@ -93,7 +102,7 @@ int restore_runs(const SweepSpec& spec, const fs::path& sweep_dir, const fs::pat
     if (fs::exists(to / "config.json"))
       throw Error("sweep --restore: " + to.string() + " holds a training of its own; remove it to restore " +
                   from.string() + " in its place");
-    copy_results(from, to);
+    copy_results(from, to, true);
     write_file_atomic(to / kRestoredFile,
                       json({{"from", fs::absolute(archive_dir).lexically_normal().string()}}).dump(2) + "\n");
     ++restored;

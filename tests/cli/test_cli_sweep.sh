@@ -60,6 +60,18 @@ bash "$src/scripts/reanalyse.sh" "$tmp/small" "$tmp/belief" --bin "$bin" --set a
 grep -q "kept the results of 8 run(s)" "$tmp/kept.err" || { cat "$tmp/kept.err"; exit 1; }
 [ -f "$tmp/kept/runs/bandit-rl2-seed1/analysis/sms.json" ] || { echo "sms.json not kept"; exit 1; }
 [ ! -e "$tmp/kept/runs/bandit-rl2-seed1/checkpoints" ] || { echo "checkpoints were kept"; exit 1; }
+# With --keep-checkpoints the archive's runs evaluate on their own (untrained.pt and final.pt).
+"$bin" report --sweep "$tmp/small" --out "$tmp/kept_pt" --archive-runs --keep-checkpoints >/dev/null 2>"$tmp/kept_pt.err" || {
+  cat "$tmp/kept_pt.err"; exit 1; }
+grep -q "kept the results and checkpoints of 8 run(s)" "$tmp/kept_pt.err" || { cat "$tmp/kept_pt.err"; exit 1; }
+for f in untrained.pt final.pt; do
+  [ -f "$tmp/kept_pt/runs/bandit-rl2-seed1/checkpoints/$f" ] || { echo "$f not kept"; exit 1; }
+done
+"$bin" eval --run "$tmp/kept_pt/runs/bandit-rl2-seed1" --checkpoint untrained --episodes 100 --json >/dev/null 2>&1 || {
+  echo "a kept run does not evaluate"; exit 1; }
+if "$bin" report --sweep "$tmp/small" --out "$tmp/pt_only" --keep-checkpoints >/dev/null 2>&1; then
+  echo "--keep-checkpoints without --archive-runs was accepted"; exit 1
+fi
 "$bin" report --sweep "$tmp/kept" --out "$tmp/kept_report" >/dev/null 2>&1
 cmp "$tmp/small/report/report.json" "$tmp/kept_report/report.json" || { echo "the archive reports otherwise"; exit 1; }
 "$bin" sweep --spec "$spec" --out "$tmp/moved" --restore "$tmp/kept" --jobs 2 >"$tmp/moved.out" 2>&1 || {

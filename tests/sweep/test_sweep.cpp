@@ -578,6 +578,23 @@ TEST(SweepArchive, KeepsResultsReportsAlikeAndRestoresFinishedRuns) {
   EXPECT_TRUE(fs::exists(run_dir_of(dir / "kept2", first) / "eval.json"));
   EXPECT_FALSE(fs::exists(run_dir_of(dir / "kept2", first) / kRestoredFile));
 
+  // With the checkpoints an analysis reads: untrained.pt and final.pt, not the periodic ones;
+  // a restore brings them along.
+  for (const SweepRun& run : spec.runs) {
+    write_file_atomic(run_dir_of(sweep, run) / "checkpoints" / "untrained.pt", "initial weights");
+    write_file_atomic(run_dir_of(sweep, run) / "checkpoints" / "update_5.pt", "periodic");
+  }
+  EXPECT_EQ(write_run_archive(sweep, dir / "kept_pt", true), 4);
+  EXPECT_EQ(read_file(run_dir_of(dir / "kept_pt", first) / "checkpoints" / "final.pt"), "weights");
+  EXPECT_EQ(read_file(run_dir_of(dir / "kept_pt", first) / "checkpoints" / "untrained.pt"), "initial weights");
+  EXPECT_FALSE(fs::exists(run_dir_of(dir / "kept_pt", first) / "checkpoints" / "update_5.pt"));
+  EXPECT_EQ(write_sweep_report({dir / "kept_pt"}, dir / "r4").summary.dump(), reported);
+  const fs::path with_pt = dir / "with_pt";
+  prepare_sweep_dir(spec, with_pt);
+  EXPECT_EQ(restore_runs(spec, with_pt, dir / "kept_pt"), 4);
+  EXPECT_EQ(read_file(run_dir_of(with_pt, first) / "checkpoints" / "final.pt"), "weights");
+  EXPECT_FALSE(fs::exists(run_dir_of(again, first) / "checkpoints"));  // the plain archive kept none
+
   // Another config for the same run names: refused, naming the run.
   const SweepSpec other = load_sweep_spec(
       write_spec(dir, R"J({"name": "arc", "config": ")J" + kConfigs +
