@@ -15,7 +15,8 @@ RewardOneHot::RewardOneHot(int obs_dim, int action_width, std::vector<float> val
 }
 
 RewardOneHot reward_onehot_for(const TaskSpec& spec) {
-  const bool finite = spec.reward_likelihood == Likelihood::Bernoulli || spec.reward_likelihood == Likelihood::Categorical;
+  const bool finite =
+      spec.reward_likelihood == Likelihood::Bernoulli || spec.reward_likelihood == Likelihood::Categorical;
   if (!finite || spec.reward_values.size() < 2 || !spec.action.discrete)
     throw Error("task " + spec.id + " has " +
                 (!spec.action.discrete ? std::string("continuous actions")
@@ -44,8 +45,7 @@ torch::Tensor RewardOneHot::encode(const torch::Tensor& inputs) const {
   return torch::cat({kept, onehot}, -1);
 }
 
-void RewardOneHot::encode_rows(const float* x, int64_t rows, int64_t x_stride, float* out,
-                               int64_t out_stride) const {
+void RewardOneHot::encode_rows(const float* x, int64_t rows, int64_t x_stride, float* out, int64_t out_stride) const {
   const int prefix = obs_dim_ + action_width_;
   for (int64_t r = 0; r < rows; ++r) {
     const float* in = x + r * x_stride;

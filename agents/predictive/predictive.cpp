@@ -26,8 +26,9 @@ torch::nn::Sequential make_decoder(int in, int hidden, int out) {
 PredictiveNetImpl::PredictiveNetImpl(const PredictiveOptions& o) : options_(o) {
   int rnn_input = o.reward_onehot.output_dim(o.input_dim);
   if (o.embed_dim > 0) {
-    embedding_ = register_module("embedding", InputEmbedding(o.obs_dim, o.action_width, o.embed_dim,
-                                                             o.reward_onehot.enabled() ? o.reward_onehot.classes() : 1));
+    embedding_ =
+        register_module("embedding", InputEmbedding(o.obs_dim, o.action_width, o.embed_dim,
+                                                    o.reward_onehot.enabled() ? o.reward_onehot.classes() : 1));
     rnn_input = embedding_->output_dim();
   }
   if (o.gru) {
@@ -94,8 +95,8 @@ torch::Tensor PredictiveNetImpl::encode_packed(const torch::Tensor& inputs, cons
 torch::Tensor PredictiveNetImpl::packed_states(const torch::Tensor& inputs, const PackedSteps& steps,
                                                const torch::Tensor& states) {
   torch::nn::Module& recurrent = options_.gru ? static_cast<torch::nn::Module&>(*gru_) : *rnn_;
-  return packed_states_from_zero(recurrent, options_.gru, recurrent_input(options_.reward_onehot, embedding_, inputs), steps,
-                                 states);
+  return packed_states_from_zero(recurrent, options_.gru, recurrent_input(options_.reward_onehot, embedding_, inputs),
+                                 steps, states);
 }
 
 void PredictiveNetImpl::heads(AgentOutput& out, const torch::Tensor& inputs) {

@@ -30,7 +30,7 @@ struct PredictiveOptions {
   bool reward_per_action = false;
   Likelihood obs_likelihood = Likelihood::None;
   int obs_dim = 0;
-  int embed_dim = 0;  // per-stream input embedding width of the encoder; 0 feeds x_t as is
+  int embed_dim = 0;           // per-stream input embedding width of the encoder; 0 feeds x_t as is
   RewardOneHot reward_onehot;  // agent.reward_input "onehot"; off by default
   InitScheme init = InitScheme::Torch;
   // The policy MLP reads o_t beside b_t (the authors' policy_mlp_use_observations). The

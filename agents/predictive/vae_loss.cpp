@@ -136,7 +136,9 @@ VAELoss vae_loss(PredictiveNetImpl& net, const torch::Tensor& bottleneck, const 
   const double count = std::max<double>(1.0, static_cast<double>(steps.rows()));
   VAELoss loss;
   // Summed over the decoded outcomes (weighted to one mean per latent) per valid step.
-  const auto per_step = [&](const torch::Tensor& nll) { return (weights.defined() ? nll * weights : nll).sum() / count; };
+  const auto per_step = [&](const torch::Tensor& nll) {
+    return (weights.defined() ? nll * weights : nll).sum() / count;
+  };
   loss.reward_nll = per_step(reward_nll);
   loss.obs_nll = obs_nll.defined() ? per_step(obs_nll) : torch::zeros({});
   loss.kl = kl.sum() / count;

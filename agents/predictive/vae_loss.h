@@ -26,7 +26,7 @@ torch::Tensor outcome_nll(Likelihood likelihood, const torch::Tensor& outputs, c
                           double gaussian_std);
 
 struct VAESettings {
-  double kl_coef = 0.01;    // beta_KL of this step (vae.kl_anneal changes it during training)
+  double kl_coef = 0.01;   // beta_KL of this step (vae.kl_anneal changes it during training)
   double free_bits = 0.0;  // the loss's KL term is beta_KL max(free_bits, KL)
   double gaussian_std = 1.0;
   // vae.decode "episode": each latent m_t decodes the outcome of every step of its episode,
@@ -41,11 +41,11 @@ struct VAESettings {
 VAESettings make_vae_settings(const TaskSpec& spec, double kl_coef, double gaussian_std, double free_bits = 0);
 
 struct VAELoss {
-  torch::Tensor total;       // -ELBO per valid step: what the VAE optimizer minimizes
+  torch::Tensor total;  // -ELBO per valid step: what the VAE optimizer minimizes
   // Per valid step; under decode_episode each step's is the mean over the steps its latent decodes.
   torch::Tensor reward_nll;
-  torch::Tensor obs_nll;     // per valid step (0 without observations)
-  torch::Tensor kl;          // KL(q_t || q_{t-1}) per valid step, before beta_KL
+  torch::Tensor obs_nll;  // per valid step (0 without observations)
+  torch::Tensor kl;       // KL(q_t || q_{t-1}) per valid step, before beta_KL
 };
 
 // Standard normal draws from the run's own stream (so a checkpoint holds all the VAE's randomness).

@@ -7,8 +7,9 @@ namespace metarl {
 RL2NetImpl::RL2NetImpl(const RL2Options& options) : options_(options) {
   int rnn_input = options.reward_onehot.output_dim(options.input_dim);
   if (options.embed_dim > 0) {
-    embedding_ = register_module("embedding", InputEmbedding(options.obs_dim, options.action_width, options.embed_dim,
-                                                             options.reward_onehot.enabled() ? options.reward_onehot.classes() : 1));
+    embedding_ = register_module("embedding",
+                                 InputEmbedding(options.obs_dim, options.action_width, options.embed_dim,
+                                                options.reward_onehot.enabled() ? options.reward_onehot.classes() : 1));
     rnn_input = embedding_->output_dim();
   }
   if (options.gru) {
@@ -51,8 +52,8 @@ AgentOutput RL2NetImpl::forward_packed(const torch::Tensor& inputs, const Packed
 torch::Tensor RL2NetImpl::packed_states(const torch::Tensor& inputs, const PackedSteps& steps,
                                         const torch::Tensor& states) {
   torch::nn::Module& recurrent = options_.gru ? static_cast<torch::nn::Module&>(*gru_) : *rnn_;
-  return packed_states_from_zero(recurrent, options_.gru, recurrent_input(options_.reward_onehot, embedding_, inputs), steps,
-                                 states);
+  return packed_states_from_zero(recurrent, options_.gru, recurrent_input(options_.reward_onehot, embedding_, inputs),
+                                 steps, states);
 }
 
 void RL2NetImpl::heads(AgentOutput& out, const torch::Tensor& /*inputs*/) {

@@ -17,7 +17,7 @@ struct RL2Options {
   int bottleneck = 4;
   int mlp_hidden = 32;
   bool gru = false;
-  int embed_dim = 0;  // per-stream input embedding width; 0 feeds x_t to the RNN as is
+  int embed_dim = 0;           // per-stream input embedding width; 0 feeds x_t to the RNN as is
   RewardOneHot reward_onehot;  // agent.reward_input "onehot"; off by default
   InitScheme init = InitScheme::Torch;
 };

@@ -312,8 +312,10 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   c.algorithm = t.at("algorithm").get<std::string>();
   c.uniform_behaviour = t.at("behaviour").get<std::string>() == "uniform";
   if (c.uniform_behaviour && (!c.predictive() || c.kind.policy_gradient_to_encoder))
-    throw Error(source + ": key 'train.behaviour': \"uniform\" trains a VAE alone under a fixed random policy; agent "
-                "kind '" + c.agent_kind + "' has " +
+    throw Error(source +
+                ": key 'train.behaviour': \"uniform\" trains a VAE alone under a fixed random policy; agent "
+                "kind '" +
+                c.agent_kind + "' has " +
                 (c.predictive() ? "an encoder that the policy gradient trains" : std::string("no VAE")) +
                 " (use predictive or no_kl)");
   c.log_interval = t.at("log_interval").get<int64_t>();
@@ -363,8 +365,8 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   c.decode_episode = v.at("decode").get<std::string>() == "episode";
   c.reward_per_action = v.at("reward_decoder").get<std::string>() == "per_action";
   if (c.reward_per_action && !task->spec().action.discrete)
-    throw Error(source + ": key 'vae.reward_decoder': \"per_action\" needs discrete actions (task " +
-                task->spec().id + " has continuous ones)");
+    throw Error(source + ": key 'vae.reward_decoder': \"per_action\" needs discrete actions (task " + task->spec().id +
+                " has continuous ones)");
   c.buffer_episodes = v.at("buffer_episodes").get<int>();
   c.batch_episodes = v.at("batch_episodes").get<int>();
   c.vae_steps_per_update = v.at("steps_per_update").get<int>();

@@ -34,7 +34,7 @@ struct RunConfig {
   bool predictive() const { return kind.predictive; }
   // train
   int64_t updates = 0;
-  std::string algorithm;  // "a2c" | "ppo"
+  std::string algorithm;           // "a2c" | "ppo"
   bool uniform_behaviour = false;  // train.behaviour "uniform": a fixed random policy acts, untrained
   int num_envs = 0;
   double lr = 0, lr_final = 0, adam_eps = 0;  // lr_final: resolved (= lr when not annealed)
@@ -53,8 +53,8 @@ struct RunConfig {
   double vae_lr = 0, vae_lr_final = 0, vae_adam_eps = 0, kl_coef = 0, gaussian_std = 1,
          vae_max_grad_norm = 0;  // kl_coef: 0 for no_kl
   int buffer_episodes = 0, batch_episodes = 0, vae_steps_per_update = 1;
-  double kl_anneal = 0;  // fraction of the updates over which beta_KL rises from 0
-  double free_bits = 0;  // lambda of beta_KL max(lambda, KL)
+  double kl_anneal = 0;            // fraction of the updates over which beta_KL rises from 0
+  double free_bits = 0;            // lambda of beta_KL max(lambda, KL)
   bool decode_episode = false;     // vae.decode "episode"
   bool reward_per_action = false;  // vae.reward_decoder "per_action"
   // eval

@@ -273,8 +273,9 @@ void Trainer::log_setup() {
       effective["max_grad_norm"]["effective"].get<double>());
   if (config_.algorithm != "a2c" || config_.loss_mean_horizon) log_->info(algorithm_->describe());
   if (config_.uniform_behaviour)
-    log_->info("behaviour: a fixed uniform random policy acts and the policy stays untrained (train.behaviour); "
-               "only the VAE learns");
+    log_->info(
+        "behaviour: a fixed uniform random policy acts and the policy stays untrained (train.behaviour); "
+        "only the VAE learns");
   if (const std::string line = kind_->describe(); !line.empty()) log_->info(line);
 }
 
