@@ -33,7 +33,7 @@ PackedRollout::PackedRollout(const Rollout& rollout) : packed(pack_episodes(roll
 }
 
 double entropy_coef_at(const RunConfig& config, double progress) {
-  return config.entropy_coef + progress * (config.entropy_coef_final - config.entropy_coef);
+  return config.annealed(config.entropy_coef, config.entropy_coef_final, progress);
 }
 
 }  // namespace metarl

@@ -16,7 +16,7 @@ AgentKind::AgentKind(const RunConfig& config, RecurrentAgent net)
       optimizer_(policy_params_, torch::optim::AdamOptions(config.lr).eps(config.adam_eps)) {}
 
 void AgentKind::set_progress(double progress, IntervalMetrics& metrics) {
-  const double lr = config_.lr + progress * (config_.lr_final - config_.lr);
+  const double lr = config_.annealed(config_.lr, config_.lr_final, progress);
   for (auto& group : optimizer_.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
   metrics.set("charts/learning_rate", lr);
 }

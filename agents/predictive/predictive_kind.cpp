@@ -70,7 +70,7 @@ std::string PredictiveKind::describe() const {
 
 void PredictiveKind::set_progress(double progress, IntervalMetrics& metrics) {
   AgentKind::set_progress(progress, metrics);
-  const double lr = config_.vae_lr + progress * (config_.vae_lr_final - config_.vae_lr);
+  const double lr = config_.annealed(config_.vae_lr, config_.vae_lr_final, progress);
   if (config_.kl_anneal > 0) {
     settings_.kl_coef = config_.kl_coef * std::min(1.0, progress / config_.kl_anneal);
     metrics.set("charts/kl_coef", settings_.kl_coef);

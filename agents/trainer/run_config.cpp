@@ -89,6 +89,12 @@ std::vector<ConfigField> training_fields() {
       num("train.lr", 7e-4, 0, 1, "Adam learning rate (paper: 5e-5).", true),
       num("train.lr_final", -1, -1, 1,
           "Learning rate reached by linear annealing at the last update; -1 keeps train.lr constant."),
+      num("train.anneal_end", 1, 0, 1,
+          "Fraction of the run at which every linear schedule (train.lr -> train.lr_final, a2c.entropy_coef -> "
+          "a2c.entropy_coef_final, vae.lr -> vae.lr_final) reaches its final value, which it keeps after: 0.5 "
+          "trains the second half at the final values (e.g. the encoder frozen by vae.lr_final 0 while the "
+          "policy goes on learning). 1: each schedule ends at the last update.",
+          true),
       num("train.adam_eps", 1e-8, 0, 1, "Adam epsilon.", true),
       integer("train.log_interval", 20, 1, 1.0e12, "Updates per row of metrics.csv (and per progress log line)."),
       integer("train.checkpoint_interval", 1000, 0, 1.0e12,
@@ -225,6 +231,7 @@ json load_saved_config(const std::string& path) {
       {"a2c.normalize_rewards", false},
       {"train.algorithm", "a2c"},
       {"train.behaviour", "agent"},
+      {"train.anneal_end", 1.0},
       {"ppo.epochs", 4},
       {"ppo.minibatches", 4},
       {"ppo.clip", 0.2},
@@ -308,6 +315,7 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   c.lr = t.at("lr").get<double>();
   c.adam_eps = t.at("adam_eps").get<double>();
   c.lr_final = t.at("lr_final").get<double>();
+  c.anneal_end = t.at("anneal_end").get<double>();
   if (c.lr_final < 0) c.lr_final = c.lr;
   c.algorithm = t.at("algorithm").get<std::string>();
   c.uniform_behaviour = t.at("behaviour").get<std::string>() == "uniform";

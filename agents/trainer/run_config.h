@@ -1,6 +1,7 @@
 #pragma once
 // The schema of a run config (every key, its default and meaning; docs/config.md is this
 // schema printed) and the typed view the trainer reads.
+#include <algorithm>
 #include <string>
 
 #include "kinds/kind_registry.h"
@@ -38,6 +39,7 @@ struct RunConfig {
   bool uniform_behaviour = false;  // train.behaviour "uniform": a fixed random policy acts, untrained
   int num_envs = 0;
   double lr = 0, lr_final = 0, adam_eps = 0;  // lr_final: resolved (= lr when not annealed)
+  double anneal_end = 1;                      // train.anneal_end: where the linear schedules end
   int64_t log_interval = 0, checkpoint_interval = 0;
   std::string init_checkpoint;  // empty: initial weights from the seed
   // a2c
@@ -64,6 +66,11 @@ struct RunConfig {
   // Validates `user` (from `source`) against the schema and reads the typed fields. The
   // task is built once here so a bad task name names the key path.
   static RunConfig from_json(const json& user, const std::string& source);
+  // A linear schedule at `progress` (0 at the first update, 1 at the last): `from` at the start,
+  // `to` from the fraction train.anneal_end of the run on.
+  double annealed(double from, double to, double progress) const {
+    return from + std::min(1.0, progress / anneal_end) * (to - from);
+  }
 };
 
 // The A2C coefficients in raw-reward units. The loss is computed on rewards times

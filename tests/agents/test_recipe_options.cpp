@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "metarl/core/error.h"
+#include "algorithms/algorithm.h"
 #include "metarl/registry.h"
 #include "policy/reward_onehot.h"
 #include "predictive/vae_loss.h"
@@ -60,7 +61,7 @@ std::vector<Row> metrics_cells(const fs::path& run) {
 
 // Every option the recommended configs added, at its off value.
 const json& options_off() {
-  static const json off = {{"agent", {{"reward_input", "raw"}}}, {"train", {{"behaviour", "agent"}}}};
+  static const json off = {{"agent", {{"reward_input", "raw"}}}, {"train", {{"behaviour", "agent"}, {"anneal_end", 1.0}}}};
   return off;
 }
 
@@ -366,6 +367,37 @@ TEST(KLAnneal, BetaRisesLinearlyOverItsFractionOfTheUpdates) {
   json longer = cfg.resolved;
   longer["train"]["updates"] = 60;
   EXPECT_NE(extension_refusal(cfg.resolved, config_of(longer), true).find("vae.kl_anneal"), std::string::npos);
+}
+
+// ---- train.anneal_end ----
+
+TEST(AnnealEnd, EveryScheduleReachesItsFinalValueAtItsFractionAndKeepsIt) {
+  const fs::path dir = fresh_dir("anneal_end");
+  const RunConfig cfg = config_of(json::parse(R"({"task": "tiger_s08",
+      "agent": {"kind": "predictive", "hidden_size": 8, "bottleneck": 4},
+      "train": {"updates": 41, "num_envs": 4, "log_interval": 10, "checkpoint_interval": 0,
+                "lr": 0.001, "lr_final": 0.0002, "anneal_end": 0.25},
+      "a2c": {"entropy_coef": 0.01, "entropy_coef_final": 0},
+      "vae": {"lr": 0.003, "lr_final": 0}})"));
+  EXPECT_DOUBLE_EQ(cfg.annealed(0.01, 0, 0.125), 0.005);
+  EXPECT_DOUBLE_EQ(cfg.annealed(0.01, 0, 0.5), 0.0);
+  EXPECT_DOUBLE_EQ(entropy_coef_at(cfg, 0.125), 0.005);  // the entropy weight: the same schedule
+  EXPECT_DOUBLE_EQ(entropy_coef_at(cfg, 0.9), 0.0);
+  train(cfg, dir);
+  const std::vector<Row> rows = metrics_cells(dir);
+  ASSERT_EQ(rows.size(), 5u);  // updates 10, 20, 30, 40, 41
+  // progress = (update - 1) / 40, the schedules' position min(1, progress / 0.25): 0.9 at update 10
+  EXPECT_NEAR(std::stod(rows[0].at("charts/learning_rate")), 0.001 - 0.9 * 0.0008, 1e-12);
+  EXPECT_NEAR(std::stod(rows[0].at("charts/vae_learning_rate")), 0.003 * 0.1, 1e-12);
+  for (size_t r = 1; r < rows.size(); ++r) {
+    EXPECT_NEAR(std::stod(rows[r].at("charts/learning_rate")), 0.0002, 1e-15) << "row " << r;
+    EXPECT_EQ(std::stod(rows[r].at("charts/vae_learning_rate")), 0.0) << "row " << r;
+  }
+  fs::remove_all(dir);
+  const RunConfig whole = config_of(json::parse(R"({"task": "tiger_s08"})"));
+  EXPECT_EQ(whole.anneal_end, 1.0);
+  for (double p : {0.0, 0.3, 0.77, 1.0}) EXPECT_EQ(whole.annealed(0.7, 0.1, p), 0.7 + p * (0.1 - 0.7));
+  EXPECT_THROW(config_of(json::parse(R"({"task": "tiger_s08", "train": {"anneal_end": 0}})")), Error);
 }
 
 // ---- a2c.normalize_rewards ----
