@@ -7,13 +7,13 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <map>
-#include <tuple>
 #include <fstream>
+#include <map>
 #include <sstream>
+#include <tuple>
 
-#include "metarl/core/error.h"
 #include "algorithms/algorithm.h"
+#include "metarl/core/error.h"
 #include "metarl/registry.h"
 #include "policy/reward_onehot.h"
 #include "predictive/vae_loss.h"
@@ -34,9 +34,7 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-fs::path recorded(const std::string& run) {
-  return fs::path(METARL_SOURCE_DIR) / "tests/data/before_recipe" / run;
-}
+fs::path recorded(const std::string& run) { return fs::path(METARL_SOURCE_DIR) / "tests/data/before_recipe" / run; }
 
 using Row = std::map<std::string, std::string>;
 // metrics.csv as text cells, without the timing columns (the only ones a rerun changes).
@@ -61,7 +59,8 @@ std::vector<Row> metrics_cells(const fs::path& run) {
 
 // Every option the recommended configs added, at its off value.
 const json& options_off() {
-  static const json off = {{"agent", {{"reward_input", "raw"}}}, {"train", {{"behaviour", "agent"}, {"anneal_end", 1.0}}}};
+  static const json off = {{"agent", {{"reward_input", "raw"}}},
+                           {"train", {{"behaviour", "agent"}, {"anneal_end", 1.0}}}};
   return off;
 }
 
@@ -92,7 +91,8 @@ TEST(BeforeRecipe, ShortRunsWithEveryNewOptionOffTrainAsBefore) {
       // (another CPU's BLAS sums in another order).
       for (const auto& [col, cell] : before[r]) {
         if (col.rfind("losses/", 0) != 0) continue;
-        const double d = std::abs(std::stod(now[r].at(col)) - std::stod(cell)) / std::max(1e-2, std::abs(std::stod(cell)));
+        const double d =
+            std::abs(std::stod(now[r].at(col)) - std::stod(cell)) / std::max(1e-2, std::abs(std::stod(cell)));
         worst = std::max(worst, d);
         EXPECT_LT(d, 1e-4) << col << " row " << r;
       }
@@ -109,9 +109,9 @@ TEST(RewardOneHot, EncodesTheRewardsClassAndNothingAtTheFirstStep) {
   // x = (o: 1 value, a: 2-wide one-hot, r); rewards {-1, 0.5, 2}.
   const RewardOneHot onehot(1, 2, {-1.0F, 0.5F, 2.0F});
   EXPECT_EQ(onehot.output_dim(4), 6);
-  const torch::Tensor x = torch::tensor({{0.3F, 0.0F, 0.0F, 0.0F},    // t = 0: no action yet
-                                         {0.3F, 1.0F, 0.0F, 0.5F},    // class 1
-                                         {-0.2F, 0.0F, 1.0F, 1.9F},   // nearest: class 2
+  const torch::Tensor x = torch::tensor({{0.3F, 0.0F, 0.0F, 0.0F},     // t = 0: no action yet
+                                         {0.3F, 1.0F, 0.0F, 0.5F},     // class 1
+                                         {-0.2F, 0.0F, 1.0F, 1.9F},    // nearest: class 2
                                          {0.0F, 0.0F, 1.0F, -3.0F}});  // nearest: class 0
   const torch::Tensor want = torch::tensor({{0.3F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F},
                                             {0.3F, 1.0F, 0.0F, 0.0F, 1.0F, 0.0F},
@@ -200,8 +200,7 @@ TEST(UniformBehaviour, NeedsAVAEThatThePolicyGradientDoesNotTrain) {
       EXPECT_NE(std::string(e.what()).find("train.behaviour"), std::string::npos) << e.what();
     }
   }
-  EXPECT_NO_THROW(
-      config_of({{"task", "cart"}, {"agent", {{"kind", "no_kl"}}}, {"train", {{"behaviour", "uniform"}}}}));
+  EXPECT_NO_THROW(config_of({{"task", "cart"}, {"agent", {{"kind", "no_kl"}}}, {"train", {{"behaviour", "uniform"}}}}));
 }
 
 // ---- no_kl: the KL is logged, not trained ----
@@ -268,8 +267,8 @@ namespace metarl {
 TEST(DecodeEpisode, EachLatentDecodesEveryStepOfItsEpisode) {
   const auto task = make_task("tiger_s08");
   const TaskSpec& spec = task->spec();
-  const RunConfig cfg = config_of({{"task", "tiger_s08"}, {"seed", 3},
-                                   {"agent", {{"kind", "predictive"}, {"hidden_size", 8}, {"bottleneck", 4}}}});
+  const RunConfig cfg = config_of(
+      {{"task", "tiger_s08"}, {"seed", 3}, {"agent", {{"kind", "predictive"}, {"hidden_size", 8}, {"bottleneck", 4}}}});
   RecurrentAgent agent = make_agent(cfg, spec);
   auto& net = dynamic_cast<PredictiveNetImpl&>(*agent);
   const SyntheticEpisodes e = synthetic_tiger(spec, {3, 5, 1}, 7);
@@ -315,15 +314,15 @@ TEST(PerActionRewardDecoder, TheActionPicksItsHead) {
     onehot.select(1, a).fill_(1.0F);
     EXPECT_TRUE(torch::allclose(net.decode_reward(m, onehot), heads.view({4, 11, 11}).select(1, a)));
   }
-  EXPECT_THROW(config_of({{"task", "cart"}, {"agent", {{"kind", "predictive"}}},
-                          {"vae", {{"reward_decoder", "per_action"}}}}),
-               Error);
+  EXPECT_THROW(
+      config_of({{"task", "cart"}, {"agent", {{"kind", "predictive"}}}, {"vae", {{"reward_decoder", "per_action"}}}}),
+      Error);
 }
 
 TEST(FreeBits, AKLBelowTheFloorIsNotPushedDown) {
   const auto task = make_task("tiger_s08");
-  const RunConfig cfg = config_of({{"task", "tiger_s08"},
-                                   {"agent", {{"kind", "predictive"}, {"hidden_size", 8}, {"bottleneck", 4}}}});
+  const RunConfig cfg =
+      config_of({{"task", "tiger_s08"}, {"agent", {{"kind", "predictive"}, {"hidden_size", 8}, {"bottleneck", 4}}}});
   RecurrentAgent agent = make_agent(cfg, task->spec());
   auto& net = dynamic_cast<PredictiveNetImpl&>(*agent);
   const SyntheticEpisodes e = synthetic_tiger(task->spec(), {4, 2}, 9);
