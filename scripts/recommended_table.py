@@ -19,13 +19,13 @@ RECIPES = {
     "rl2": {
         "agent.rnn": "rnn", "agent.hidden_size": 64, "agent.init": "orthogonal", "agent.embed_dim": 8,
         "agent.reward_input": "raw", "train.algorithm": "a2c", "train.num_envs": 16, "train.lr": 0.0007,
-        "train.lr_final": 0, "a2c.entropy_coef": 0.01, "a2c.entropy_coef_final": 0, "a2c.value_coef": 0.5,
+        "train.lr_final": 0, "train.anneal_end": 1.0, "a2c.entropy_coef": 0.01, "a2c.entropy_coef_final": 0, "a2c.value_coef": 0.5,
         "a2c.max_grad_norm": 0.5, "a2c.normalize_rewards": False,
     },
     "predictive": {
         "agent.rnn": "gru", "agent.hidden_size": 64, "agent.init": "authors", "agent.embed_dim": 8,
         "agent.reward_input": "raw", "agent.policy_obs": False, "train.algorithm": "a2c", "train.num_envs": 16,
-        "train.lr": 0.0007, "train.lr_final": -1, "a2c.entropy_coef": 0.01, "a2c.entropy_coef_final": 0,
+        "train.lr": 0.0007, "train.lr_final": -1, "train.anneal_end": 1.0, "a2c.entropy_coef": 0.01, "a2c.entropy_coef_final": 0,
         "a2c.value_coef": 0.5, "a2c.max_grad_norm": 0.5, "a2c.normalize_rewards": False, "vae.lr": 0.003,
         "vae.lr_final": -1, "vae.kl_coef": 0.01, "vae.kl_anneal": 0.0, "vae.free_bits": 0.0, "vae.decode": "step",
         "vae.reward_decoder": "action_input", "vae.buffer_episodes": 0,
@@ -37,8 +37,10 @@ ORDER = ["tiger_s07", "tiger_d08", "cart", "dynbandit_sym", "dynbandit_asym_rewa
          "tiger_s08", "tiger_d07", "bandit", "oracle"]
 
 
-def get(config, path):
+def get(config, path, default=None):
     for part in path.split("."):
+        if part not in config:
+            return default  # a key added after the run (its default then was the recipe's)
         config = config[part]
     return config
 
@@ -47,7 +49,7 @@ def differences(config):
     kind = config["agent"]["kind"]
     out = []
     for key, want in RECIPES[kind].items():
-        have = get(config, key)
+        have = get(config, key, want)
         if have != want and not (isinstance(want, float) and isinstance(have, (int, float)) and math.isclose(have, want)):
             label = f"`{key}` {json.dumps(have)}"
             if MODEL_CHANGES.get(key) == have:
