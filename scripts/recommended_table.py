@@ -87,8 +87,8 @@ def cells(report_dirs):
 
 def expected_return(ev):
     # method §1.8: the control variate where eval knows the exact Bayes return
-    if ev.get("bayes_expected_return") is not None:
-        return ev["bayes_expected_return"] - ev["gap_to_bayes_paired"]
+    if ev.get("return_cv_mean") is not None:
+        return ev["return_cv_mean"]
     return ev["return_mean"]
 
 
