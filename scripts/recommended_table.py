@@ -12,6 +12,8 @@ import math
 import os
 from collections import defaultdict
 
+from fidelity_table import mean_sem  # seed mean and its standard error
+
 # What every cell of a kind shares, as resolved config keys. Set per task and not counted as
 # differences: the bottleneck (the paper's per task), the reward scale (rewards to about one
 # unit: 1 / the largest |reward|, roughly) and the budget (a column of its own).
@@ -56,13 +58,6 @@ def differences(config):
                 label += " (changes the model, SPEC §3.3)"
             out.append(label)
     return out
-
-
-def mean_sem(xs):
-    m = sum(xs) / len(xs)
-    if len(xs) < 2:
-        return m, float("nan")
-    return m, math.sqrt(sum((x - m) ** 2 for x in xs) / (len(xs) - 1) / len(xs))
 
 
 def cells(report_dirs):
