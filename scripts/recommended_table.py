@@ -75,7 +75,10 @@ def cells(report_dirs):
             cell["runs"].append((config, ev))
     for (variant, kind), cell in out.items():
         report = json.load(open(os.path.join(cell["report"], "report.json")))
-        row = [r for r in report["returns"] if r["variant"] == variant and r["agent"] == kind]
+        # The report names a non-default algorithm's cell "kind (algorithm)".
+        algorithm = get(cell["config"], "train.algorithm")
+        agent = kind if algorithm in (None, "a2c") else f"{kind} ({algorithm})"
+        row = [r for r in report["returns"] if r["variant"] == variant and r["agent"] == agent]
         cell["row"] = row[0] if row else None
     return out
 
