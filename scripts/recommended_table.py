@@ -10,6 +10,7 @@ import argparse
 import json
 import math
 import os
+import sys
 from collections import defaultdict
 
 from fidelity_table import mean_sem  # seed mean and its standard error
@@ -29,7 +30,7 @@ RECIPES = {
         "agent.reward_input": "raw", "agent.policy_obs": False, "train.algorithm": "a2c", "train.num_envs": 16,
         "train.lr": 0.0007, "train.lr_final": -1, "train.anneal_end": 1.0, "a2c.entropy_coef": 0.01, "a2c.entropy_coef_final": 0,
         "a2c.value_coef": 0.5, "a2c.max_grad_norm": 0.5, "a2c.normalize_rewards": False, "vae.lr": 0.003,
-        "vae.lr_final": -1, "vae.kl_coef": 0.01, "vae.kl_anneal": 0.0, "vae.free_bits": 0.0, "vae.decode": "step",
+        "vae.lr_final": -1, "vae.kl_coef": 0.01, "vae.gaussian_std": 1.0, "vae.kl_anneal": 0.0, "vae.free_bits": 0.0, "vae.decode": "step",
         "vae.reward_decoder": "action_input", "vae.buffer_episodes": 0,
     },
 }
@@ -61,18 +62,25 @@ def differences(config):
 
 
 def cells(report_dirs):
-    out = defaultdict(lambda: {"runs": []})
+    """A cell's runs come from one report: a later report on the command line replaces an
+    earlier one's cell (a config changed after its first verdict)."""
+    out = {}
     for d in report_dirs:
+        found = defaultdict(lambda: {"runs": []})
         for name in sorted(os.listdir(os.path.join(d, "runs"))):
             run = os.path.join(d, "runs", name)
             if not os.path.exists(os.path.join(run, "eval.json")):
                 continue
             config = json.load(open(os.path.join(run, "config.json")))
             ev = json.load(open(os.path.join(run, "eval.json")))
-            cell = out[(config["task"], config["agent"]["kind"])]
+            cell = found[(config["task"], config["agent"]["kind"])]
             cell["report"] = d
             cell["config"] = config
             cell["runs"].append((config, ev))
+        for key, cell in found.items():
+            if key in out:
+                print(f"{key[0]} {key[1]}: {d} replaces {out[key]['report']}", file=sys.stderr)
+            out[key] = cell
     for (variant, kind), cell in out.items():
         report = json.load(open(os.path.join(cell["report"], "report.json")))
         # The report names a non-default algorithm's cell "kind (algorithm)".
