@@ -35,9 +35,14 @@ RECIPES = {
     },
 }
 # Differences that change the paper's model (SPEC §3.3), labelled in the table.
-MODEL_CHANGES = {"vae.decode": "episode", "vae.reward_decoder": "per_action"}
+MODEL_CHANGES = {"vae.decode": "episode", "vae.reward_decoder": "per_action", "agent.policy_obs": True}
 ORDER = ["tiger_s07", "tiger_d08", "cart", "dynbandit_sym", "dynbandit_asym_reward", "dynbandit_asym_transition",
          "tiger_s08", "tiger_d07", "bandit", "oracle"]
+
+
+def read_json(path):
+    with open(path) as f:
+        return json.load(f)
 
 
 def get(config, path, default=None):
@@ -71,8 +76,8 @@ def cells(report_dirs):
             run = os.path.join(d, "runs", name)
             if not os.path.exists(os.path.join(run, "eval.json")):
                 continue
-            config = json.load(open(os.path.join(run, "config.json")))
-            ev = json.load(open(os.path.join(run, "eval.json")))
+            config = read_json(os.path.join(run, "config.json"))
+            ev = read_json(os.path.join(run, "eval.json"))
             cell = found[(config["task"], config["agent"]["kind"])]
             cell["report"] = d
             cell["config"] = config
@@ -82,7 +87,7 @@ def cells(report_dirs):
                 print(f"{key[0]} {key[1]}: {d} replaces {out[key]['report']}", file=sys.stderr)
             out[key] = cell
     for (variant, kind), cell in out.items():
-        report = json.load(open(os.path.join(cell["report"], "report.json")))
+        report = read_json(os.path.join(cell["report"], "report.json"))
         # The report names a non-default algorithm's cell "kind (algorithm)".
         algorithm = get(cell["config"], "train.algorithm")
         agent = kind if algorithm in (None, "a2c") else f"{kind} ({algorithm})"

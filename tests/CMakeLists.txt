@@ -69,6 +69,9 @@ add_test(NAME scripts.claims COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts
 # scripts/ppo_table.py (issue [5/6]'s table from a report of both sweeps) on a synthetic report.
 add_test(NAME scripts.ppo_table COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_ppo_table.py
                                         ${PROJECT_SOURCE_DIR}/scripts/ppo_table.py)
+# scripts/recommended_table.py (docs/results.md's table of the recommended configs) on synthetic archives.
+add_test(NAME scripts.recommended_table COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_recommended_table.py
+                                                ${PROJECT_SOURCE_DIR}/scripts/recommended_table.py)
 
 # The fuzz targets (fuzz/) replayed over their committed corpora: every input libFuzzer kept,
 # including any that once found a bug, must still end in a result or a metarl::Error.
