@@ -45,6 +45,29 @@ void affine_rows(int64_t m, int64_t n, int64_t k, const T* in, int64_t lda, cons
   gemm_rows<T>(m, n, k, in, lda, w_t, n, false, T(1), out, ldc);
 }
 
+template <typename T>
+void gemm_at_b(int64_t m, int64_t n, int64_t k, const T* a, int64_t lda, const T* b, int64_t ldb, T beta, T* c,
+               int64_t ldc) {
+  if (m == 0 || n == 0) return;
+  if (k == 0) {  // an empty sum (no rows): C = beta C, not left to the BLAS
+    for (int64_t r = 0; r < m; ++r)
+      for (int64_t j = 0; j < n; ++j) c[r * ldc + j] = beta == T(0) ? T(0) : beta * c[r * ldc + j];
+    return;
+  }
+  // Column-major: C^T [n, m] = B^T [n, k] (B row-major as is) times A [k, m] (A^T column-major, transposed).
+  const int M = static_cast<int>(n), N = static_cast<int>(m), K = static_cast<int>(k);
+  const int la = static_cast<int>(lda), lb = static_cast<int>(ldb), lc = static_cast<int>(ldc);
+  const T one = 1;
+  blas_gemm("N", "T", &M, &N, &K, &one, b, &lb, a, &la, &beta, c, &lc);
+}
+
+template <typename T>
+void linear_rows(int64_t m, int64_t n, int64_t k, const T* in, int64_t lda, const T* w, const T* bias, T* out,
+                 int64_t ldc) {
+  for (int64_t r = 0; r < m; ++r) std::copy(bias, bias + n, out + r * ldc);
+  gemm_rows<T>(m, n, k, in, lda, w, k, true, T(1), out, ldc);
+}
+
 template void gemm_rows<float>(int64_t, int64_t, int64_t, const float*, int64_t, const float*, int64_t, bool, float,
                                float*, int64_t);
 template void gemm_rows<double>(int64_t, int64_t, int64_t, const double*, int64_t, const double*, int64_t, bool, double,
@@ -52,6 +75,15 @@ template void gemm_rows<double>(int64_t, int64_t, int64_t, const double*, int64_
 template void affine_rows<float>(int64_t, int64_t, int64_t, const float*, int64_t, const float*, const float*, float*,
                                  int64_t);
 template void affine_rows<double>(int64_t, int64_t, int64_t, const double*, int64_t, const double*, const double*,
+                                  double*, int64_t);
+
+template void gemm_at_b<float>(int64_t, int64_t, int64_t, const float*, int64_t, const float*, int64_t, float, float*,
+                               int64_t);
+template void gemm_at_b<double>(int64_t, int64_t, int64_t, const double*, int64_t, const double*, int64_t, double,
+                                double*, int64_t);
+template void linear_rows<float>(int64_t, int64_t, int64_t, const float*, int64_t, const float*, const float*, float*,
+                                 int64_t);
+template void linear_rows<double>(int64_t, int64_t, int64_t, const double*, int64_t, const double*, const double*,
                                   double*, int64_t);
 
 }  // namespace metarl

@@ -166,6 +166,12 @@ torch::Tensor PredictiveNetImpl::decode_obs(const torch::Tensor& m, const torch:
   return obs_decoder_->forward(torch::cat({m, action}, -1));
 }
 
+DecoderWeights PredictiveNetImpl::decoder_weights(const torch::nn::Sequential& decoder) {
+  if (!decoder) return {};
+  const auto p = decoder->named_parameters();
+  return {p["0.weight"], p["0.bias"], p["2.weight"], p["2.bias"]};
+}
+
 ActingWeights PredictiveNetImpl::acting_weights() {
   torch::nn::Module& recurrent = options_.gru ? static_cast<torch::nn::Module&>(*gru_) : *rnn_;
   ActingWeights w = acting_weights_of(recurrent, options_.gru, bottleneck_, false, hidden_, actor_);

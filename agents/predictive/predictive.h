@@ -38,6 +38,12 @@ struct PredictiveOptions {
   bool policy_obs = false;
 };
 
+// A decoder's two Linear layers (torch layouts: w1 [hidden, in], w2 [out, hidden]).
+struct DecoderWeights {
+  torch::Tensor w1, b1, w2, b2;
+  bool defined() const { return w1.defined(); }
+};
+
 // Outputs per decoder: Bernoulli 1 logit, categorical one logit per class, Gaussian the means.
 int decoder_outputs(Likelihood likelihood, int classes_or_dim);
 
@@ -67,6 +73,8 @@ class PredictiveNetImpl : public RecurrentAgentImpl {
   // Decoder outputs for latents m [.., L] and action encodings [.., action_width].
   torch::Tensor decode_reward(const torch::Tensor& m, const torch::Tensor& action);
   torch::Tensor decode_obs(const torch::Tensor& m, const torch::Tensor& action);  // undefined: no obs
+  DecoderWeights reward_decoder_weights() const { return decoder_weights(reward_decoder_); }
+  DecoderWeights obs_decoder_weights() const { return decoder_weights(obs_decoder_); }  // undefined: no obs
   torch::Tensor mu(const torch::Tensor& bottleneck) const { return bottleneck.narrow(-1, 0, options_.latent); }
   torch::Tensor logvar(const torch::Tensor& bottleneck) const {
     return bottleneck.narrow(-1, options_.latent, options_.latent);
@@ -80,6 +88,7 @@ class PredictiveNetImpl : public RecurrentAgentImpl {
   // What the policy MLP reads: b_t, and o_t from the step's inputs under policy_obs.
   torch::Tensor policy_input(const torch::Tensor& belief, const torch::Tensor& inputs) const;
   int policy_obs_dim() const { return options_.policy_obs ? options_.obs_dim : 0; }
+  static DecoderWeights decoder_weights(const torch::nn::Sequential& decoder);
 
   PredictiveOptions options_;
   InputEmbedding embedding_{nullptr};

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "predictive/vae_kernel.h"
+
 namespace metarl {
 
 torch::Tensor gaussian_kl(const torch::Tensor& mu_q, const torch::Tensor& logvar_q, const torch::Tensor& mu_p,
@@ -90,7 +92,14 @@ EpisodePairs episode_pairs(const PackedSteps& steps) {
 }  // namespace
 
 VAELoss vae_loss(PredictiveNetImpl& net, const torch::Tensor& bottleneck, const torch::Tensor& next,
-                 const PackedSteps& steps, const torch::Tensor& eps, const VAESettings& s) {
+                 const PackedSteps& steps, const torch::Tensor& eps, const VAESettings& settings) {
+  if (!vae_kernel_covers(settings)) return vae_loss_reference(net, bottleneck, next, steps, eps, settings);
+  return vae_loss_kernel(bottleneck, next, steps, eps, settings, net.reward_decoder_weights(),
+                         net.obs_decoder_weights(), net.options().reward_per_action);
+}
+
+VAELoss vae_loss_reference(PredictiveNetImpl& net, const torch::Tensor& bottleneck, const torch::Tensor& next,
+                           const PackedSteps& steps, const torch::Tensor& eps, const VAESettings& s) {
   const torch::Tensor mu = net.mu(bottleneck), logvar = net.logvar(bottleneck);
   torch::Tensor m = mu + torch::exp(0.5 * logvar) * eps;
   // x_{t+1} = (o_{t+1}, a_t, r_t): outcome and action of step t.

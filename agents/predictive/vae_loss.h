@@ -53,8 +53,13 @@ torch::Tensor standard_normal(Rng& rng, at::IntArrayRef shape);
 
 // Over packed episodes (PackedSteps, the trainer's layout): bottleneck [K, 2L] = (mu, logvar)
 // of each live step, next [K, D] its x_{t+1}, eps [K, L] standard normal draws.
+// It runs as one node with its own backward (vae_kernel.h) where that covers the settings.
 VAELoss vae_loss(PredictiveNetImpl& net, const torch::Tensor& bottleneck, const torch::Tensor& next,
                  const PackedSteps& steps, const torch::Tensor& eps, const VAESettings& settings);
+// The same loss as a chain of LibTorch ops under autograd: the general path, and the
+// reference the kernel is tested against.
+VAELoss vae_loss_reference(PredictiveNetImpl& net, const torch::Tensor& bottleneck, const torch::Tensor& next,
+                           const PackedSteps& steps, const torch::Tensor& eps, const VAESettings& settings);
 
 // Padded: bottleneck [T, B, 2L] from the encoder over inputs[0..T-1]; inputs [T + 1, B, D];
 // mask [T, B] marks valid steps (a prefix of each episode); eps [T, B, L].

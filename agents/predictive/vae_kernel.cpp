@@ -1,0 +1,383 @@
+#include "predictive/vae_kernel.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "blas/gemm.h"
+#include "metarl/core/error.h"
+
+namespace metarl {
+namespace {
+
+using torch::Tensor;
+using torch::autograd::AutogradContext;
+using torch::autograd::variable_list;
+
+// The (latent row, decoded row, weight) of each decoded outcome: the step's own outcome, or
+// under decode_episode every step of its episode, weighted 1 / (episode length).
+struct Pairs {
+  std::vector<int64_t> latent, target;
+  std::vector<double> weight;
+  int64_t size() const { return static_cast<int64_t>(latent.size()); }
+};
+
+Pairs make_pairs(const PackedSteps& steps, bool episode) {
+  Pairs p;
+  const int64_t K = steps.rows();
+  if (!episode) {
+    for (int64_t k = 0; k < K; ++k) p.latent.push_back(k), p.target.push_back(k), p.weight.push_back(1.0);
+    return p;
+  }
+  const int64_t ranks = steps.steps() > 0 ? steps.batch_sizes[0] : 0;
+  for (int64_t r = 0; r < ranks; ++r) {
+    int64_t length = 0;  // the episode of rank r is live while n_t > r
+    while (length < steps.steps() && steps.batch_sizes[length] > r) ++length;
+    for (int64_t t = 0; t < length; ++t)
+      for (int64_t j = 0; j < length; ++j) {
+        p.latent.push_back(steps.offsets[t] + r);
+        p.target.push_back(steps.offsets[j] + r);
+        p.weight.push_back(1.0F / static_cast<float>(length));  // float: the weights the reference uses
+      }
+  }
+  return p;
+}
+
+// One decoder over the pairs: its input rows u = (m, action) (or m alone), hidden h after
+// the ReLU, outputs; then, from the outputs' gradient, the weights' and the latents'.
+template <typename T>
+struct Decoder {
+  const DecoderWeights& w;
+  int64_t P, in, hidden, out;
+  std::vector<T> u, h, y;  // [P, in], [P, hidden], [P, out]
+
+  Decoder(const DecoderWeights& weights, int64_t pairs)
+      : w(weights), P(pairs), in(weights.w1.size(1)), hidden(weights.w1.size(0)), out(weights.w2.size(0)) {}
+
+  void forward() {
+    h.resize(P * hidden);
+    y.resize(P * out);
+    linear_rows<T>(P, hidden, in, u.data(), in, w.w1.data_ptr<T>(), w.b1.data_ptr<T>(), h.data(), hidden);
+    for (T& v : h) v = v > T(0) ? v : T(0);
+    linear_rows<T>(P, out, hidden, h.data(), hidden, w.w2.data_ptr<T>(), w.b2.data_ptr<T>(), y.data(), out);
+  }
+
+  // d_y [P, out] the loss's gradient at the outputs: fills the four weight gradients and adds
+  // each pair's gradient at its latent (u's first L columns) to d_m [K, L].
+  std::vector<Tensor> backward(const std::vector<T>& d_y, const std::vector<int64_t>& latent_rows, int64_t L,
+                               T* d_m) const {
+    const auto opt = w.w1.options().requires_grad(false);
+    Tensor d_w1 = torch::empty({hidden, in}, opt), d_b1 = torch::empty({hidden}, opt);
+    Tensor d_w2 = torch::empty({out, hidden}, opt), d_b2 = torch::empty({out}, opt);
+    gemm_at_b<T>(out, hidden, P, d_y.data(), out, h.data(), hidden, T(0), d_w2.data_ptr<T>(), hidden);
+    column_sums(d_y.data(), P, out, d_b2.data_ptr<T>());
+    std::vector<T> d_h(P * hidden);
+    gemm_rows<T>(P, hidden, out, d_y.data(), out, w.w2.data_ptr<T>(), hidden, false, T(0), d_h.data(), hidden);
+    for (int64_t k = 0; k < P * hidden; ++k)
+      if (!(h[k] > T(0))) d_h[k] = T(0);  // the ReLU passes gradient where its output is positive
+    gemm_at_b<T>(hidden, in, P, d_h.data(), hidden, u.data(), in, T(0), d_w1.data_ptr<T>(), in);
+    column_sums(d_h.data(), P, hidden, d_b1.data_ptr<T>());
+    std::vector<T> d_u(P * in);
+    gemm_rows<T>(P, in, hidden, d_h.data(), hidden, w.w1.data_ptr<T>(), in, false, T(0), d_u.data(), in);
+    for (int64_t p = 0; p < P; ++p)
+      for (int64_t i = 0; i < L; ++i) d_m[latent_rows[p] * L + i] += d_u[p * in + i];
+    return {d_w1, d_b1, d_w2, d_b2};
+  }
+
+  static void column_sums(const T* a, int64_t rows, int64_t cols, T* sums) {
+    std::fill(sums, sums + cols, T(0));
+    for (int64_t r = 0; r < rows; ++r)
+      for (int64_t c = 0; c < cols; ++c) sums[c] += a[r * cols + c];
+  }
+};
+
+// v in T, out-of-range values as +-inf (what the same sum in T gives; a plain cast is undefined).
+template <typename T>
+T narrow(double v) {
+  const double top = std::numeric_limits<T>::max();
+  return v > top    ? std::numeric_limits<T>::infinity()
+         : v < -top ? -std::numeric_limits<T>::infinity()
+                    : static_cast<T>(v);
+}
+
+// Negative log-likelihood of one outcome and its gradient (times `scale`) at the outputs.
+template <typename T>
+double bernoulli_nll(T logit, T y, T scale, T* grad) {
+  // torch's softplus (threshold 20): linear above it.
+  const double l = logit;
+  const double e = std::exp(l);
+  const double soft = l > 20 ? l : std::log1p(e);
+  *grad = scale * static_cast<T>((l > 20 ? 1.0 : e / (e + 1.0)) - static_cast<double>(y));
+  return soft - static_cast<double>(y) * l;
+}
+
+template <typename T>
+double categorical_nll(const T* o, int64_t classes, int64_t target, T scale, T* grad) {
+  const T top = *std::max_element(o, o + classes);
+  double sum = 0;
+  for (int64_t c = 0; c < classes; ++c) sum += std::exp(static_cast<double>(o[c] - top));
+  const double log_z = static_cast<double>(top) + std::log(sum);
+  for (int64_t c = 0; c < classes; ++c)
+    grad[c] = scale * static_cast<T>(std::exp(static_cast<double>(o[c]) - log_z) - (c == target ? 1.0 : 0.0));
+  return log_z - static_cast<double>(o[target]);
+}
+
+template <typename T>
+double gaussian_nll(const T* o, const T* y, int64_t dim, double std_dev, T scale, T* grad) {
+  const double log_norm = std::log(std_dev) + 0.5 * std::log(2.0 * M_PI);
+  double nll = 0;
+  for (int64_t j = 0; j < dim; ++j) {
+    const double z = (static_cast<double>(y[j]) - static_cast<double>(o[j])) / std_dev;
+    nll += 0.5 * z * z + log_norm;
+    grad[j] = scale * static_cast<T>((static_cast<double>(o[j]) - static_cast<double>(y[j])) / (std_dev * std_dev));
+  }
+  return nll;
+}
+
+// First index of the smallest |value - v_c| (torch's argmin).
+template <typename T>
+int64_t nearest_class(T value, const float* values, int64_t n) {
+  int64_t best = 0;
+  for (int64_t c = 1; c < n; ++c)
+    if (std::abs(value - static_cast<T>(values[c])) < std::abs(value - static_cast<T>(values[best]))) best = c;
+  return best;
+}
+
+// Categorical observation class: the one-hot's index (first maximum, torch's argmax), or
+// obs_dim for the all-zero "no observation".
+template <typename T>
+int64_t obs_class(const T* obs, int64_t dim) {
+  T sum = 0;
+  for (int64_t j = 0; j < dim; ++j) sum += obs[j];
+  if (sum == T(0)) return dim;
+  return std::max_element(obs, obs + dim) - obs;
+}
+
+struct KernelArgs {
+  const PackedSteps* steps;
+  const VAESettings* settings;
+  Tensor next, eps;
+  bool reward_per_action;
+};
+
+struct KernelResult {
+  double total = 0, reward_nll = 0, obs_nll = 0, kl = 0;
+  std::vector<Tensor> grads;  // d total / d (bottleneck, reward weights, obs weights)
+};
+
+template <typename T>
+KernelResult compute(const Tensor& bottleneck, const DecoderWeights& rw, const DecoderWeights& ow, const KernelArgs& a,
+                     bool want_grads) {
+  const VAESettings& s = *a.settings;
+  const PackedSteps& steps = *a.steps;
+  const int64_t K = steps.rows(), L = bottleneck.size(1) / 2, D = a.next.size(1);
+  const T* b = bottleneck.data_ptr<T>();
+  const T* next = a.next.data_ptr<T>();
+  const T* eps = a.eps.data_ptr<T>();
+  const double count = std::max<double>(1.0, static_cast<double>(K));
+  const Pairs pairs = make_pairs(steps, s.decode_episode);
+  const int64_t P = pairs.size();
+
+  // The reparameterized latents m = mu + exp(logvar / 2) eps.
+  std::vector<T> m(K * L), half_std(K * L);
+  for (int64_t k = 0; k < K; ++k)
+    for (int64_t i = 0; i < L; ++i) {
+      const T sd = std::exp(T(0.5) * b[k * 2 * L + L + i]);
+      m[k * L + i] = b[k * 2 * L + i] + sd * eps[k * L + i];
+      half_std[k * L + i] = T(0.5) * sd * eps[k * L + i];  // dm / dlogvar
+    }
+  std::vector<T> d_m(K * L, T(0));
+  KernelResult r;
+  const int64_t Aw = s.action_width;
+
+  // A decoder's input rows: the pair's latent, then its decoded step's action unless per-action.
+  auto fill_inputs = [&](Decoder<T>& dec, bool with_action) {
+    dec.u.resize(P * dec.in);
+    for (int64_t p = 0; p < P; ++p) {
+      T* row = dec.u.data() + p * dec.in;
+      std::copy(m.data() + pairs.latent[p] * L, m.data() + (pairs.latent[p] + 1) * L, row);
+      if (with_action) std::copy_n(next + pairs.target[p] * D + s.obs_dim, Aw, row + L);
+    }
+  };
+
+  Decoder<T> rd(rw, P);
+  fill_inputs(rd, !a.reward_per_action);
+  rd.forward();
+  const int64_t heads = a.reward_per_action ? Aw : 1, Ro = rd.out / heads;
+  std::vector<T> d_y(P * rd.out, T(0)), sel(Ro), d_sel(Ro);
+  double reward_sum = 0;
+  for (int64_t p = 0; p < P; ++p) {
+    const T* x = next + pairs.target[p] * D;
+    const T* action = x + s.obs_dim;
+    const T reward = x[s.obs_dim + Aw];
+    const T* y = rd.y.data() + p * rd.out;
+    if (a.reward_per_action) {  // the action's head: its one-hot weighs the heads' outputs
+      std::fill(sel.begin(), sel.end(), T(0));
+      for (int64_t h = 0; h < heads; ++h)
+        for (int64_t j = 0; j < Ro; ++j) sel[j] += y[h * Ro + j] * action[h];
+    } else {
+      std::copy(y, y + Ro, sel.begin());
+    }
+    const T scale = static_cast<T>(pairs.weight[p] / count);
+    double nll = 0;
+    const float* values = s.reward_values.data_ptr<float>();
+    const int64_t classes = s.reward_values.numel();
+    switch (s.reward_likelihood) {
+      case Likelihood::Bernoulli:
+        nll = bernoulli_nll<T>(sel[0], static_cast<T>(nearest_class(reward, values, classes)), scale, d_sel.data());
+        break;
+      case Likelihood::Categorical:
+        nll = categorical_nll<T>(sel.data(), Ro, nearest_class(reward, values, classes), scale, d_sel.data());
+        break;
+      default:
+        nll = gaussian_nll<T>(sel.data(), &reward, 1, s.gaussian_std, scale, d_sel.data());
+    }
+    reward_sum += pairs.weight[p] * nll;
+    T* d = d_y.data() + p * rd.out;
+    for (int64_t h = 0; h < heads; ++h)
+      for (int64_t j = 0; j < Ro; ++j) d[h * Ro + j] = a.reward_per_action ? d_sel[j] * action[h] : d_sel[j];
+  }
+  r.reward_nll = reward_sum / count;
+  std::vector<Tensor> reward_grads, obs_grads;
+  if (want_grads) reward_grads = rd.backward(d_y, pairs.latent, L, d_m.data());
+
+  if (ow.defined()) {
+    Decoder<T> od(ow, P);
+    fill_inputs(od, true);
+    od.forward();
+    std::vector<T> d_o(P * od.out);
+    double obs_sum = 0;
+    for (int64_t p = 0; p < P; ++p) {
+      const T* obs = next + pairs.target[p] * D;
+      const T* y = od.y.data() + p * od.out;
+      const T scale = static_cast<T>(pairs.weight[p] / count);
+      const double nll = s.obs_likelihood == Likelihood::Categorical
+                             ? categorical_nll<T>(y, od.out, obs_class(obs, s.obs_dim), scale, d_o.data() + p * od.out)
+                             : gaussian_nll<T>(y, obs, s.obs_dim, s.gaussian_std, scale, d_o.data() + p * od.out);
+      obs_sum += pairs.weight[p] * nll;
+    }
+    r.obs_nll = obs_sum / count;
+    if (want_grads) obs_grads = od.backward(d_o, pairs.latent, L, d_m.data());
+  }
+
+  // KL(q_k || q_prev) with q_prev the same episode's previous posterior, N(0, I) at its first
+  // step; the prior is not detached, so its row gets gradient too.
+  Tensor d_b = want_grads ? torch::zeros({K, 2 * L}, bottleneck.options().requires_grad(false)) : Tensor();
+  T* db = want_grads ? d_b.data_ptr<T>() : nullptr;
+  double kl_sum = 0;
+  std::vector<int64_t> prev(K, -1);
+  for (int64_t t = 1; t < steps.steps(); ++t)
+    for (int64_t q = 0; q < steps.batch_sizes[t]; ++q) prev[steps.offsets[t] + q] = steps.offsets[t - 1] + q;
+  for (int64_t k = 0; k < K; ++k)
+    for (int64_t i = 0; i < L; ++i) {
+      const double mq = b[k * 2 * L + i], lq = b[k * 2 * L + L + i];
+      const double mp = prev[k] < 0 ? 0.0 : static_cast<double>(b[prev[k] * 2 * L + i]);
+      const double lp = prev[k] < 0 ? 0.0 : static_cast<double>(b[prev[k] * 2 * L + L + i]);
+      kl_sum += 0.5 * (lp - lq + (std::exp(lq) + (mq - mp) * (mq - mp)) * std::exp(-lp) - 1.0);
+    }
+  r.kl = kl_sum / count;
+  r.total = r.reward_nll + r.obs_nll;
+  // At beta_KL 0 (no_kl) the KL stays out of the loss (vae_loss.h says why); under free bits
+  // its gradient passes where KL >= free_bits (torch's clamp_min).
+  const bool kl_in_loss = s.kl_coef != 0;
+  const bool kl_passes = kl_in_loss && (s.free_bits <= 0 || r.kl >= s.free_bits);
+  if (kl_in_loss) r.total += s.kl_coef * (s.free_bits > 0 ? std::max(r.kl, s.free_bits) : r.kl);
+  if (!want_grads) return r;
+
+  for (int64_t k = 0; k < K; ++k)
+    for (int64_t i = 0; i < L; ++i) {
+      db[k * 2 * L + i] += d_m[k * L + i];
+      db[k * 2 * L + L + i] += d_m[k * L + i] * half_std[k * L + i];
+    }
+  if (kl_passes) {
+    const double c = s.kl_coef / count;
+    for (int64_t k = 0; k < K; ++k)
+      for (int64_t i = 0; i < L; ++i) {
+        const double mq = b[k * 2 * L + i], lq = b[k * 2 * L + L + i];
+        const double mp = prev[k] < 0 ? 0.0 : static_cast<double>(b[prev[k] * 2 * L + i]);
+        const double lp = prev[k] < 0 ? 0.0 : static_cast<double>(b[prev[k] * 2 * L + L + i]);
+        const double inv = std::exp(-lp), diff = mq - mp;
+        db[k * 2 * L + i] += narrow<T>(c * diff * inv);
+        db[k * 2 * L + L + i] += narrow<T>(c * 0.5 * (std::exp(lq) * inv - 1.0));
+        if (prev[k] >= 0) {
+          db[prev[k] * 2 * L + i] -= narrow<T>(c * diff * inv);
+          db[prev[k] * 2 * L + L + i] += narrow<T>(c * 0.5 * (1.0 - (std::exp(lq) + diff * diff) * inv));
+        }
+      }
+  }
+  r.grads.push_back(d_b);
+  for (auto& g : reward_grads) r.grads.push_back(g);
+  for (auto& g : obs_grads) r.grads.push_back(g);
+  return r;
+}
+
+DecoderWeights decoder_from(const variable_list& w, size_t first) {
+  return {w[first], w[first + 1], w[first + 2], w[first + 3]};
+}
+
+class VAELossFunction : public torch::autograd::Function<VAELossFunction> {
+ public:
+  // inputs: bottleneck, then the reward decoder's four weights, then the observation's (if any).
+  static variable_list forward(AutogradContext* ctx, at::TensorList inputs, const KernelArgs& args) {
+    const variable_list in(inputs.begin(), inputs.end());
+    const DecoderWeights reward = decoder_from(in, 1);
+    const DecoderWeights obs = in.size() > 5 ? decoder_from(in, 5) : DecoderWeights{};
+    bool want = false;
+    for (const Tensor& t : in) want = want || t.requires_grad();
+    KernelResult r;
+    Tensor total, reward_nll, obs_nll, kl;
+    AT_DISPATCH_FLOATING_TYPES(in[0].scalar_type(), "vae_loss_kernel", [&] {
+      r = compute<scalar_t>(in[0], reward, obs, args, want);
+      const auto scalar = [&](double v) {
+        return torch::full({}, narrow<scalar_t>(v), in[0].options().requires_grad(false));
+      };
+      total = scalar(r.total), reward_nll = scalar(r.reward_nll), obs_nll = scalar(r.obs_nll), kl = scalar(r.kl);
+    });
+    ctx->mark_non_differentiable({reward_nll, obs_nll, kl});
+    ctx->saved_data["grads"] = r.grads;
+    return {total, reward_nll, obs_nll, kl};
+  }
+
+  static variable_list backward(AutogradContext* ctx, variable_list grad_outputs) {
+    std::vector<Tensor> grads = ctx->saved_data["grads"].toTensorVector();
+    const Tensor& g = grad_outputs[0];
+    // The training loop backpropagates the loss itself (upstream gradient 1): no scaling.
+    if (!(g.numel() == 1 && g.item<double>() == 1.0))
+      for (Tensor& t : grads) t = t * g;
+    grads.push_back(Tensor());  // the non-tensor argument
+    return grads;
+  }
+};
+
+}  // namespace
+
+bool vae_kernel_covers(const VAESettings& s) {
+  return s.reward_likelihood != Likelihood::None &&
+         (s.obs_likelihood == Likelihood::None || s.obs_likelihood == Likelihood::Categorical ||
+          s.obs_likelihood == Likelihood::Gaussian);
+}
+
+VAELoss vae_loss_kernel(const torch::Tensor& bottleneck, const torch::Tensor& next, const PackedSteps& steps,
+                        const torch::Tensor& eps, const VAESettings& settings, const DecoderWeights& reward,
+                        const DecoderWeights& obs, bool reward_per_action) {
+  if (!vae_kernel_covers(settings)) throw Error("vae_loss_kernel: these likelihoods are not covered");
+  const int64_t K = steps.rows();
+  if (bottleneck.dim() != 2 || bottleneck.size(0) != K || next.size(0) != K || eps.size(0) != K)
+    throw Error("vae_loss_kernel: bottleneck, next and eps must have one row per packed step");
+  if (obs.defined() != (settings.obs_likelihood != Likelihood::None))
+    throw Error("vae_loss_kernel: an observation decoder exactly when observations are modelled");
+  std::vector<Tensor> inputs{bottleneck.contiguous(), reward.w1, reward.b1, reward.w2, reward.b2};
+  if (obs.defined()) inputs.insert(inputs.end(), {obs.w1, obs.b1, obs.w2, obs.b2});
+  for (Tensor& t : inputs)
+    if (!t.is_contiguous()) t = t.contiguous();
+  const KernelArgs args{&steps, &settings, next.contiguous(), eps.contiguous(), reward_per_action};
+  const variable_list out = VAELossFunction::apply(at::TensorList(inputs), args);
+  VAELoss loss;
+  loss.total = out[0];
+  loss.reward_nll = out[1];
+  loss.obs_nll = out[2];
+  loss.kl = out[3];
+  return loss;
+}
+
+}  // namespace metarl

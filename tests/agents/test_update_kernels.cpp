@@ -1,0 +1,145 @@
+// The update's hand-written kernels against the LibTorch ops they replace, under autograd
+// in double: the VAE loss (vae_kernel.h) for every likelihood the tasks use and each option
+// it covers, over episodes of different lengths, one step (T = 1) and an empty episode.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "metarl/registry.h"
+#include "predictive/predictive.h"
+#include "predictive/vae_kernel.h"
+#include "predictive/vae_loss.h"
+#include "trainer/run_config.h"
+
+namespace metarl {
+namespace {
+
+struct VAECase {
+  std::string task;
+  std::vector<int> lengths;
+  double kl_coef = 0.01, free_bits = 0.0, gaussian_std = 1.0;
+  bool decode_episode = false, per_action = false;
+  int latent = 2;
+};
+
+PredictiveNet double_net(const TaskSpec& spec, const VAECase& c) {
+  PredictiveOptions o;
+  o.input_dim = spec.input_dim();
+  o.continuous = !spec.action.discrete;
+  o.num_actions = spec.action.discrete ? spec.action.n : spec.action.dim();
+  o.action_width = spec.action.input_width();
+  o.hidden_size = 6;
+  o.latent = c.latent;
+  o.decoder_hidden = 5;
+  o.reward_likelihood = spec.reward_likelihood;
+  o.reward_classes = static_cast<int>(spec.reward_values.size());
+  o.reward_per_action = c.per_action;
+  o.obs_likelihood = spec.obs_likelihood;
+  o.obs_dim = spec.obs_dim;
+  PredictiveNet net(o);
+  net->to(torch::kDouble);
+  return net;
+}
+
+// Random next-step inputs [K, D]; rewards at the task's values (and off them), some
+// observations all zero (the categorical "no observation" class).
+torch::Tensor next_inputs(const TaskSpec& spec, int64_t K) {
+  torch::Tensor next = torch::randn({K, spec.input_dim()}, torch::kDouble);
+  const int64_t reward_col = spec.obs_dim + spec.action.input_width();
+  for (int64_t k = 0; k < K; ++k) {
+    if (!spec.reward_values.empty() && k % 2 == 0)
+      next[k][reward_col] = spec.reward_values[k % spec.reward_values.size()];
+    if (spec.obs_dim > 0 && k % 3 == 0) next[k].narrow(0, 0, spec.obs_dim).zero_();
+  }
+  return next;
+}
+
+void expect_kernel_equals_reference(const VAECase& c) {
+  SCOPED_TRACE(c.task + (c.decode_episode ? " episode" : "") + (c.per_action ? " per_action" : "") + " kl " +
+               std::to_string(c.kl_coef) + " free_bits " + std::to_string(c.free_bits));
+  torch::manual_seed(5);
+  const TaskSpec spec = make_task(c.task)->spec();
+  PredictiveNet net = double_net(spec, c);
+  const PackedSteps steps = pack_episodes(c.lengths);
+  const int64_t K = steps.rows(), L = c.latent;
+  VAESettings s = make_vae_settings(spec, c.kl_coef, c.gaussian_std, c.free_bits);
+  s.decode_episode = c.decode_episode;
+  ASSERT_TRUE(vae_kernel_covers(s));
+  const torch::Tensor b0 = torch::randn({K, 2 * L}, torch::kDouble), next = next_inputs(spec, K),
+                      eps = torch::randn({K, L}, torch::kDouble);
+  const auto params = [&] {
+    std::vector<torch::Tensor> p;
+    for (const DecoderWeights& d : {net->reward_decoder_weights(), net->obs_decoder_weights()})
+      if (d.defined()) p.insert(p.end(), {d.w1, d.b1, d.w2, d.b2});
+    return p;
+  }();
+  // A non-unit upstream gradient: the kernel's backward must scale what it computed.
+  const double upstream = 1.7;
+  auto run = [&](bool kernel, torch::Tensor& b_grad, std::vector<torch::Tensor>& grads) {
+    for (const auto& p : params) p.mutable_grad() = torch::Tensor();
+    const torch::Tensor b = b0.clone().requires_grad_();
+    const VAELoss l = kernel ? vae_loss_kernel(b, next, steps, eps, s, net->reward_decoder_weights(),
+                                               net->obs_decoder_weights(), c.per_action)
+                             : vae_loss_reference(*net, b, next, steps, eps, s);
+    (l.total * upstream).backward();
+    b_grad = b.grad();
+    grads.clear();
+    for (const auto& p : params) grads.push_back(p.grad().defined() ? p.grad().clone() : torch::zeros_like(p));
+    return l;
+  };
+  torch::Tensor gb_ref, gb;
+  std::vector<torch::Tensor> g_ref, g;
+  const VAELoss ref = run(false, gb_ref, g_ref);
+  const VAELoss got = run(true, gb, g);
+  for (auto [a, e, what] :
+       {std::tuple{got.total, ref.total, "total"}, std::tuple{got.reward_nll, ref.reward_nll, "reward"},
+        std::tuple{got.obs_nll, ref.obs_nll, "obs"}, std::tuple{got.kl, ref.kl, "kl"}})
+    EXPECT_NEAR(a.item<double>(), e.item<double>(), 1e-10) << what;
+  ASSERT_TRUE(gb.defined());
+  EXPECT_TRUE(torch::allclose(gb, gb_ref, 1e-9, 1e-10)) << "bottleneck\n" << gb << "\n" << gb_ref;
+  for (size_t k = 0; k < params.size(); ++k)
+    EXPECT_TRUE(torch::allclose(g[k], g_ref[k], 1e-9, 1e-10)) << "decoder parameter " << k;
+}
+
+TEST(VAEKernel, LossAndGradientsEqualTheReferenceUnderAutograd) {
+  const std::vector<int> mixed{4, 1, 3, 0, 4};  // different lengths and an empty episode
+  for (const char* task : {"tiger_s08", "bandit", "oracle", "cart", "dynbandit_sym"}) {
+    expect_kernel_equals_reference({task, mixed});
+    expect_kernel_equals_reference({task, {1, 1, 1}});         // T = 1
+    expect_kernel_equals_reference({task, mixed, 0.0});        // no_kl: the KL logged, not trained
+    expect_kernel_equals_reference({task, mixed, 0.5, 0.01});  // free bits below the KL: it passes
+    expect_kernel_equals_reference({task, mixed, 0.5, 1e3});   // above: no KL gradient
+    VAECase episode{task, mixed};
+    episode.decode_episode = true;
+    expect_kernel_equals_reference(episode);
+    VAECase gauss{task, mixed};
+    gauss.gaussian_std = 0.1;
+    gauss.latent = 3;
+    expect_kernel_equals_reference(gauss);
+  }
+  for (const char* task : {"tiger_s08", "bandit", "oracle"}) {  // discrete actions only
+    VAECase per_action{task, {3, 2, 0, 3}};
+    per_action.per_action = true;
+    expect_kernel_equals_reference(per_action);
+    per_action.decode_episode = true;
+    expect_kernel_equals_reference(per_action);
+  }
+}
+
+TEST(VAEKernel, NoStepsGiveAZeroLoss) {
+  const TaskSpec spec = make_task("tiger_s08")->spec();
+  PredictiveNet net = double_net(spec, {"tiger_s08", {}});
+  const PackedSteps steps = pack_episodes(std::vector<int>{0, 0});
+  const torch::Tensor b = torch::zeros({0, 4}, torch::kDouble).requires_grad_();
+  const VAELoss l = vae_loss_kernel(b, torch::zeros({0, spec.input_dim()}, torch::kDouble), steps,
+                                    torch::zeros({0, 2}, torch::kDouble), make_vae_settings(spec, 0.01, 1.0),
+                                    net->reward_decoder_weights(), net->obs_decoder_weights(), false);
+  EXPECT_EQ(l.total.item<double>(), 0.0);
+  l.total.backward();
+  EXPECT_EQ(b.grad().numel(), 0);
+}
+
+}  // namespace
+}  // namespace metarl
