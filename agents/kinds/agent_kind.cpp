@@ -2,6 +2,8 @@
 
 #include <limits>
 
+#include "trainer/flat_adam.h"
+
 namespace metarl {
 
 double clip_threshold(double max_grad_norm) {
@@ -24,10 +26,10 @@ void AgentKind::set_progress(double progress, IntervalMetrics& metrics) {
 bool AgentKind::weights_finite() const { return torch::isfinite(policy_flat_.tensor()).all().item<bool>(); }
 
 double AgentKind::step_policy(const FiniteCheck& check) {
-  const double norm = torch::nn::utils::clip_grad_norm_(policy_params_, clip_threshold(config_.max_grad_norm));
+  const double norm = clip_flat_gradient(policy_flat_, clip_threshold(config_.max_grad_norm));
   check(norm, "the policy gradient's norm");
   // train.behaviour "uniform": the policy did not act, so its gradient is off-policy; it stays untrained.
-  if (!config_.uniform_behaviour) optimizer_.step();
+  if (!config_.uniform_behaviour) adam_step_flat(optimizer_, policy_flat_);
   return norm;
 }
 

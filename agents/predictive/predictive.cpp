@@ -1,5 +1,6 @@
 #include "predictive/predictive.h"
 
+#include "policy/policy_head_kernel.h"
 #include "recurrence/packed_recurrence.h"
 
 namespace metarl {
@@ -107,7 +108,14 @@ void PredictiveNetImpl::heads(AgentOutput& out, const torch::Tensor& inputs) {
 void PredictiveNetImpl::policy_heads(AgentOutput& out, const torch::Tensor& inputs) {
   // The stop-gradient of method §3.3: the encoder learns only from the ELBO.
   const torch::Tensor belief = options_.policy_gradient_to_encoder ? out.bottleneck : out.bottleneck.detach();
-  const torch::Tensor z = torch::tanh(hidden_->forward(policy_input(belief, inputs)));
+  const torch::Tensor x = policy_input(belief, inputs);
+  if (x.dim() == 2) {  // packed rows (the update): one node with its own backward
+    const PolicyHeadOutput head = policy_head(x, policy_head_weights(hidden_, actor_, critic_));
+    out.logits = head.logits;
+    out.values = head.values;
+    return;
+  }
+  const torch::Tensor z = torch::tanh(hidden_->forward(x));
   out.logits = actor_->forward(z);
   out.values = critic_->forward(z).squeeze(-1);
 }

@@ -7,6 +7,7 @@
 #include "kinds/kind_registry.h"
 #include "metarl/core/error.h"
 #include "policy/network_init.h"
+#include "trainer/flat_adam.h"
 
 namespace metarl {
 
@@ -97,10 +98,10 @@ VAELoss PredictiveKind::vae_step_loss(const UpdateBatch& batch, const AgentOutpu
 }
 
 void PredictiveKind::step_vae(IntervalMetrics* metrics, const FiniteCheck& check) {
-  const double norm = torch::nn::utils::clip_grad_norm_(vae_params_, clip_threshold(config_.vae_max_grad_norm));
+  const double norm = clip_flat_gradient(vae_flat_, clip_threshold(config_.vae_max_grad_norm));
   check(norm, "the VAE gradient's norm");
   if (metrics) metrics->add("losses/vae_grad_norm", norm);
-  vae_optimizer_.step();
+  adam_step_flat(vae_optimizer_, vae_flat_);
 }
 
 double PredictiveKind::step(GradientRoots roots, const UpdateBatch* batch, const AgentOutput* whole,

@@ -1,5 +1,6 @@
 #include "rl2/rl2.h"
 
+#include "policy/policy_head_kernel.h"
 #include "recurrence/packed_recurrence.h"
 
 namespace metarl {
@@ -58,6 +59,12 @@ torch::Tensor RL2NetImpl::packed_states(const torch::Tensor& inputs, const Packe
 
 void RL2NetImpl::heads(AgentOutput& out, const torch::Tensor& /*inputs*/) {
   out.bottleneck = torch::tanh(bottleneck_->forward(out.recurrent));
+  if (out.bottleneck.dim() == 2) {  // packed rows (the update): one node with its own backward
+    const PolicyHeadOutput head = policy_head(out.bottleneck, policy_head_weights(hidden_, actor_, critic_));
+    out.logits = head.logits;
+    out.values = head.values;
+    return;
+  }
   const torch::Tensor z = torch::tanh(hidden_->forward(out.bottleneck));
   out.logits = actor_->forward(z);
   out.values = critic_->forward(z).squeeze(-1);

@@ -2,8 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <limits>
 
 #include "rl2/rl2.h"
+#include "trainer/flat_adam.h"
 #include "trainer/flat_parameters.h"
 
 namespace metarl {
@@ -84,6 +86,38 @@ TEST(FlatParameters, RepackAfterLoadKeepsTheLoadedValuesAndTrainsThem) {
   objective(b, torch::randn({4, 2, 6})).backward();
   sgd.step();
   EXPECT_FALSE(torch::equal(b->parameters()[0], a->parameters()[0]));
+}
+
+// The single-pass clip and Adam step against torch's clip_grad_norm_ and Adam::step on the
+// same flat parameter, over steps that clip and steps that do not, with an annealed rate:
+// equal to float rounding (the norm is summed in double there, in float lanes here).
+TEST(FlatAdam, ClipAndStepEqualTorchsToFloatRounding) {
+  torch::manual_seed(9);
+  std::vector<torch::Tensor> pa{torch::randn({40, 3}), torch::randn({7})}, pb{pa[0].clone(), pa[1].clone()};
+  FlatParameters a(pa), b(pb);
+  torch::optim::Adam opt_a(a.as_list(), torch::optim::AdamOptions(3e-3).eps(1e-6));
+  torch::optim::Adam opt_b(b.as_list(), torch::optim::AdamOptions(3e-3).eps(1e-6));
+  for (int step = 0; step < 6; ++step) {
+    const torch::Tensor g = torch::randn({a.numel()}) * (step % 2 ? 10.0 : 0.01);
+    a.tensor().mutable_grad().copy_(g);
+    b.tensor().mutable_grad().copy_(g);
+    const double max_norm = step == 4 ? std::numeric_limits<double>::infinity() : 1.0;
+    const double na = torch::nn::utils::clip_grad_norm_(a.as_list(), max_norm);
+    const double nb = clip_flat_gradient(b, max_norm);
+    EXPECT_NEAR(na, nb, 1e-6 * na) << step;
+    EXPECT_TRUE(torch::allclose(a.tensor().grad(), b.tensor().grad(), 1e-6, 1e-9)) << step;
+    for (auto* o : {&opt_a, &opt_b})
+      static_cast<torch::optim::AdamOptions&>(o->param_groups()[0].options()).lr(3e-3 / (1 + step));
+    opt_a.step();
+    adam_step_flat(opt_b, b);
+    EXPECT_TRUE(torch::allclose(a.tensor(), b.tensor(), 1e-6, 1e-8)) << step;
+    const auto& sa = static_cast<torch::optim::AdamParamState&>(*opt_a.state().begin()->second);
+    const auto& sb = static_cast<torch::optim::AdamParamState&>(*opt_b.state().begin()->second);
+    EXPECT_EQ(sa.step(), sb.step());
+    EXPECT_TRUE(torch::allclose(sa.exp_avg_sq(), sb.exp_avg_sq(), 1e-6, 1e-12));
+  }
+  // The views are still the parameters: the step moved them.
+  EXPECT_TRUE(torch::allclose(pb[1], b.tensor().narrow(0, 120, 7)));
 }
 
 }  // namespace

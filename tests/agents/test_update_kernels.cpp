@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "metarl/registry.h"
+#include "policy/policy_head_kernel.h"
 #include "predictive/predictive.h"
 #include "predictive/vae_kernel.h"
 #include "predictive/vae_loss.h"
@@ -139,6 +140,52 @@ TEST(VAEKernel, NoStepsGiveAZeroLoss) {
   EXPECT_EQ(l.total.item<double>(), 0.0);
   l.total.backward();
   EXPECT_EQ(b.grad().numel(), 0);
+}
+
+}  // namespace
+}  // namespace metarl
+
+namespace metarl {
+namespace {
+
+// ---- The policy head (policy_head_kernel.h) ----
+
+TEST(PolicyHeadKernel, OutputsAndGradientsEqualTheLayersUnderAutograd) {
+  for (auto [K, in, M, A] : {std::tuple{7, 5, 6, 3}, std::tuple{1, 4, 8, 2}, std::tuple{0, 3, 4, 2}}) {
+    SCOPED_TRACE("K " + std::to_string(K));
+    torch::manual_seed(3);
+    torch::nn::Linear hidden(in, M), actor(M, A), critic(M, 1);
+    for (auto* l : {&hidden, &actor, &critic}) (*l)->to(torch::kDouble);
+    const torch::Tensor x0 = torch::randn({K, in}, torch::kDouble);
+    const torch::Tensor g_logits = torch::randn({K, A}, torch::kDouble), g_values = torch::randn({K}, torch::kDouble);
+    std::vector<torch::Tensor> params;
+    for (auto* l : {&hidden, &actor, &critic})
+      for (const auto& p : (*l)->parameters()) params.push_back(p);
+    auto grads = [&](bool kernel, torch::Tensor& x_grad, torch::Tensor& logits, torch::Tensor& values) {
+      for (const auto& p : params) p.mutable_grad() = torch::Tensor();
+      const torch::Tensor x = x0.clone().requires_grad_();
+      if (kernel) {
+        const PolicyHeadOutput o = policy_head(x, policy_head_weights(hidden, actor, critic));
+        logits = o.logits, values = o.values;
+      } else {
+        const torch::Tensor z = torch::tanh(hidden->forward(x));
+        logits = actor->forward(z), values = critic->forward(z).squeeze(-1);
+      }
+      torch::autograd::backward({logits, values}, {g_logits, g_values});
+      x_grad = x.grad();
+      std::vector<torch::Tensor> g;
+      for (const auto& p : params) g.push_back(p.grad().defined() ? p.grad().clone() : torch::zeros_like(p));
+      return g;
+    };
+    torch::Tensor xg_ref, l_ref, v_ref, xg, l, v;
+    const auto ref = grads(false, xg_ref, l_ref, v_ref);
+    const auto got = grads(true, xg, l, v);
+    EXPECT_TRUE(torch::allclose(l, l_ref, 1e-12, 1e-12));
+    EXPECT_TRUE(torch::allclose(v, v_ref, 1e-12, 1e-12));
+    EXPECT_EQ(v.sizes(), v_ref.sizes());
+    EXPECT_TRUE(torch::allclose(xg, xg_ref, 1e-11, 1e-12));
+    for (size_t k = 0; k < params.size(); ++k) EXPECT_TRUE(torch::allclose(got[k], ref[k], 1e-11, 1e-12)) << k;
+  }
 }
 
 }  // namespace
