@@ -81,10 +81,17 @@ const ActingStep::Matrix& ActingStep::operator()(const Matrix& raw, Matrix& h) {
     h = (input_gates_ + hidden_gates_).array().tanh().matrix();
   } else {
     // torch's GRU: r, z = sigmoid(.), n = tanh(x_n + r * h_n), h' = (1 - z) n + z h.
+    // Into gates_ (r | z | n | W_hn h + b_hn): no temporaries, and the update reads them.
     const auto sigmoid = [](const auto& a) { return (1.0F + (-a).exp()).inverse(); };
-    const auto r = sigmoid(input_gates_.leftCols(H).array() + hidden_gates_.leftCols(H).array()).eval();
-    const auto z = sigmoid(input_gates_.middleCols(H, H).array() + hidden_gates_.middleCols(H, H).array()).eval();
-    const auto n = (input_gates_.rightCols(H).array() + r * hidden_gates_.rightCols(H).array()).tanh().eval();
+    const int64_t m = x.rows();
+    gates_.resize(m, 4 * H);
+    auto r = gates_.leftCols(H).array();
+    auto z = gates_.middleCols(H, H).array();
+    auto n = gates_.middleCols(2 * H, H).array();
+    gates_.rightCols(H) = hidden_gates_.rightCols(H);
+    r = sigmoid(input_gates_.leftCols(H).array() + hidden_gates_.leftCols(H).array());
+    z = sigmoid(input_gates_.middleCols(H, H).array() + hidden_gates_.middleCols(H, H).array());
+    n = (input_gates_.rightCols(H).array() + r * hidden_gates_.rightCols(H).array()).tanh();
     h = ((1.0F - z) * n + z * h.array()).matrix();
   }
   affine(h, w_bottleneck_, w_.b_bottleneck, bottleneck_);

@@ -47,6 +47,9 @@ class ActingStep {
   // and the outputs (logits, or Gaussian means) [m, A] are returned.
   const Matrix& operator()(const Matrix& x, Matrix& h);
   int64_t hidden_size() const { return w_.w_hh.size(1); }
+  // A GRU's gates of the last step [m, 4 H]: r, z, n and W_hn h + b_hn (the update's backward
+  // through time reads them instead of recomputing them). Empty for a tanh RNN.
+  const Matrix& gru_gates() const { return gates_; }
 
  private:
   // A weight's transpose [in, out], the layout BLAS multiplies a few rows by fastest; copied
@@ -61,7 +64,7 @@ class ActingStep {
   ActingWeights w_;
   Transposed w_ih_, w_hh_, w_bottleneck_, w_hidden_, w_actor_;
   std::vector<Transposed> w_embedding_;
-  Matrix encoded_, embedded_, input_gates_, hidden_gates_, bottleneck_, policy_in_, mlp_, out_;  // scratch, reused
+  Matrix encoded_, embedded_, input_gates_, hidden_gates_, gates_, bottleneck_, policy_in_, mlp_, out_;  // reused
 };
 
 }  // namespace metarl

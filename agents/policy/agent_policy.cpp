@@ -55,6 +55,10 @@ void AgentPolicy::act(const VecEnv& vec, bool greedy, ActionBatch& batch) {
   }
   const ActingStep::Matrix& out = (*step_)(x_active_, h_active_);
   for (int64_t r = 0; r < m; ++r) h_.row(active_[r]) = h_active_.row(r);
+  if (record_gates_ && step_->gru_gates().size() > 0) {
+    g_.resize(n, step_->gru_gates().cols());
+    for (int64_t r = 0; r < m; ++r) g_.row(active_[r]) = step_->gru_gates().row(r);
+  }
   if (uniform_) {
     act_uniform(vec.spec().action, batch);
     return;

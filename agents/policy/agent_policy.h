@@ -32,6 +32,9 @@ class AgentPolicy final : public BatchPolicy {
   // Every env's recurrent state after the last act() [envs, H], row-major (the trainer keeps
   // the live rows: the update's backward runs from them instead of replaying the forward).
   const ActingStep::Matrix& states() const { return h_; }
+  // With record_gates(true), a GRU's gates of the last act() [envs, 4 H] (ActingStep::gru_gates).
+  void record_gates(bool record) { record_gates_ = record; }
+  const ActingStep::Matrix& gates() const { return g_; }
 
  private:
   void act_uniform(const ActionSpace& space, ActionBatch& batch);
@@ -40,7 +43,9 @@ class AgentPolicy final : public BatchPolicy {
   std::string name_;
   Rng rng_;
   std::unique_ptr<ActingStep> step_;
-  ActingStep::Matrix h_;                    // [envs, H]
+  ActingStep::Matrix h_;  // [envs, H]
+  ActingStep::Matrix g_;  // [envs, 4 H] under record_gates
+  bool record_gates_ = false;
   ActingStep::Matrix x_active_, h_active_;  // the active envs' rows
   std::vector<int> active_;
   std::vector<float> probs_;

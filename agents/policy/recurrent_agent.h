@@ -24,12 +24,12 @@ class RecurrentAgentImpl : public torch::nn::Module {
  public:
   virtual AgentOutput forward(const torch::Tensor& inputs, const torch::Tensor& h0) = 0;
   // The update's pass over whole episodes, packed (PackedSteps: live rows only): inputs
-  // [K, D] are each live step's x_t, `states` [K, H] the recurrent states the acting step
-  // computed for them from the same weights (undefined: computed here). The outputs have K
-  // rows (logits [K, A], values [K], ...); h_last is undefined. The recurrent layer runs as
-  // packed_recurrence, with its own backward through time. `encoder_graph` false says no
-  // gradient will flow into the recurrent layer from these outputs (the predictive agent's
-  // policy pass while its VAE trains on replayed episodes): an agent may then skip building it.
+  // [K, D] are each live step's x_t, `states` [K, H] the recurrent states the acting step (a GRU's [K, 5 H], with its
+  // gates; see packed_recurrence) computed for them from the same weights (undefined: computed here). The outputs have
+  // K rows (logits [K, A], values [K], ...); h_last is undefined. The recurrent layer runs as packed_recurrence, with
+  // its own backward through time. `encoder_graph` false says no gradient will flow into the recurrent layer from these
+  // outputs (the predictive agent's policy pass while its VAE trains on replayed episodes): an agent may then skip
+  // building it.
   virtual AgentOutput forward_packed(const torch::Tensor& inputs, const PackedSteps& steps, const torch::Tensor& states,
                                      bool encoder_graph = true) = 0;
   virtual torch::Tensor initial_state(int64_t batch) const = 0;

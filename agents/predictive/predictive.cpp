@@ -76,8 +76,9 @@ AgentOutput PredictiveNetImpl::forward_packed(const torch::Tensor& inputs, const
                                               const torch::Tensor& states, bool encoder_graph) {
   AgentOutput out;
   if (!encoder_graph && states.defined() && !options_.policy_gradient_to_encoder) {
-    // The policy reads a detached belief and nothing else needs the encoder's graph.
-    out.recurrent = states;
+    // The policy reads a detached belief and nothing else needs the encoder's graph. (A GRU's
+    // acting record holds its gates after each state.)
+    out.recurrent = states.narrow(-1, 0, options_.hidden_size);
     torch::NoGradGuard no_grad;
     out.bottleneck = bottleneck_->forward(states);
   } else {

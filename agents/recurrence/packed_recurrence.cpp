@@ -113,21 +113,43 @@ void cell_backward_rows(bool gru, const scalar_t* dh, const scalar_t* s, const s
   Rows<scalar_t>(direct, n, H) = d * z;
 }
 
+// The same from the gates the acting step recorded [n, 4 H] (r | z | n | W_hn h + b_hn):
+// no recomputation of the gates' products or of their sigmoids and tanh.
+template <typename scalar_t>
+void cell_backward_recorded(const scalar_t* dh, const scalar_t* gates, const scalar_t* hp, scalar_t* d_gx,
+                            scalar_t* d_gh, scalar_t* direct, int64_t n, int64_t H) {
+  const ConstRows<scalar_t> d(dh, n, H), g(gates, n, 4 * H), h(hp, n, H);
+  const auto r = g.leftCols(H), z = g.middleCols(H, H), c = g.middleCols(2 * H, H), hn = g.rightCols(H);
+  const auto da_n = (d * (1 - z) * (1 - c.square())).eval();
+  const auto da_r = (da_n * hn * r * (1 - r)).eval();
+  Rows<scalar_t> dx(d_gx, n, 3 * H), dg(d_gh, n, 3 * H);
+  dx.leftCols(H) = dg.leftCols(H) = da_r;
+  dx.middleCols(H, H) = dg.middleCols(H, H) = d * (h - c) * z * (1 - z);
+  dx.rightCols(H) = da_n;
+  dg.rightCols(H) = da_n * r;
+  Rows<scalar_t>(direct, n, H) = d * z;
+}
+
 // The backward through time: from each state's gradient from above (d_states) to the gates'
 // pre-activation gradients of every step; returns nothing, leaves dL/dh0 in carry[0, n_0).
 template <typename scalar_t>
 void backward_steps(bool gru, const scalar_t* d_states, const scalar_t* states, const scalar_t* prev,
-                    const scalar_t* gx, const scalar_t* gh, const scalar_t* w_hh, const Layout& l, int64_t H,
-                    scalar_t* d_gx, scalar_t* d_gh, scalar_t* carry, scalar_t* dh, scalar_t* direct) {
+                    const scalar_t* gx, const scalar_t* gh, const scalar_t* recorded, const scalar_t* w_hh,
+                    const Layout& l, int64_t H, scalar_t* d_gx, scalar_t* d_gh, scalar_t* carry, scalar_t* dh,
+                    scalar_t* direct) {
   const int64_t GH = (gru ? 3 : 1) * H;
   for (int64_t t = l.steps() - 1; t >= 0; --t) {
     const int64_t n = l.batch_sizes[t], carried = t + 1 < l.steps() ? l.batch_sizes[t + 1] : 0;
     const int64_t row = l.offsets[t];
     std::copy(d_states + row * H, d_states + (row + n) * H, dh);
     for (int64_t k = 0; k < carried * H; ++k) dh[k] += carry[k];
-    cell_backward_rows<scalar_t>(gru, dh, states + row * H, gru ? gx + row * GH : nullptr,
-                                 gru ? gh + row * GH : nullptr, prev + row * H, d_gx + row * GH, d_gh + row * GH,
-                                 direct, n, H);
+    if (recorded)
+      cell_backward_recorded<scalar_t>(dh, recorded + row * 4 * H, prev + row * H, d_gx + row * GH, d_gh + row * GH,
+                                       direct, n, H);
+    else
+      cell_backward_rows<scalar_t>(gru, dh, states + row * H, gru ? gx + row * GH : nullptr,
+                                   gru ? gh + row * GH : nullptr, prev + row * H, d_gx + row * GH, d_gh + row * GH,
+                                   direct, n, H);
     // dL/dh_{t-1} through this step: d_gh W_hh (+ dh z for the GRU).
     if (gru) std::copy(direct, direct + n * H, carry);
     gemm_rows<scalar_t>(n, H, GH, d_gh + row * GH, GH, w_hh, H, false, gru ? scalar_t(1) : scalar_t(0), carry, H);
@@ -138,6 +160,7 @@ struct RecurrenceArgs {
   bool gru = false;
   std::vector<int64_t> batch_sizes;
   Tensor computed;
+  Tensor gates;  // a GRU's recorded gates [K, 4 H] beside `computed`, or undefined
 };
 
 class PackedRecurrenceFunction : public torch::autograd::Function<PackedRecurrenceFunction> {
@@ -149,6 +172,7 @@ class PackedRecurrenceFunction : public torch::autograd::Function<PackedRecurren
         args.computed.defined() ? args.computed : forward_states(args.gru, x, h0, w_ih, w_hh, b_ih, b_hh, l);
     ctx->save_for_backward({x, h0, w_ih, w_hh, b_ih, b_hh, states});
     ctx->saved_data["gru"] = args.gru;
+    ctx->saved_data["gates"] = args.gates;
     ctx->saved_data["batch_sizes"] = args.batch_sizes;
     return states;
   }
@@ -166,9 +190,12 @@ class PackedRecurrenceFunction : public torch::autograd::Function<PackedRecurren
     AT_DISPATCH_FLOATING_TYPES(x.scalar_type(), "packed_recurrence_previous", [&] {
       previous_states<scalar_t>(states.data_ptr<scalar_t>(), h0.data_ptr<scalar_t>(), l, H, prev.data_ptr<scalar_t>());
     });
-    // The GRU's backward needs its gates: recomputed for all steps in two products.
-    const Tensor gx = gru ? torch::addmm(b_ih, x, w_ih.t()) : Tensor();
-    const Tensor gh = gru ? torch::addmm(b_hh, prev, w_hh.t()) : Tensor();
+    // The GRU's backward needs its gates: as the acting step recorded them, or recomputed for
+    // all steps in two products.
+    const Tensor recorded = ctx->saved_data["gates"].isTensor() ? ctx->saved_data["gates"].toTensor() : Tensor();
+    const bool recompute = gru && !recorded.defined();
+    const Tensor gx = recompute ? torch::addmm(b_ih, x, w_ih.t()) : Tensor();
+    const Tensor gh = recompute ? torch::addmm(b_hh, prev, w_hh.t()) : Tensor();
     Tensor d_gx = torch::empty({l.rows, GH}, x.options());
     Tensor d_gh = gru ? torch::empty({l.rows, GH}, x.options()) : d_gx;
     const int64_t n0 = l.steps() ? l.batch_sizes[0] : 0;
@@ -176,9 +203,10 @@ class PackedRecurrenceFunction : public torch::autograd::Function<PackedRecurren
     Tensor dh = torch::empty({n0, H}, x.options()), direct = torch::zeros({n0, H}, x.options());
     AT_DISPATCH_FLOATING_TYPES(x.scalar_type(), "packed_recurrence_backward", [&] {
       backward_steps<scalar_t>(gru, d_states.data_ptr<scalar_t>(), states.data_ptr<scalar_t>(),
-                               prev.data_ptr<scalar_t>(), gru ? gx.data_ptr<scalar_t>() : nullptr,
-                               gru ? gh.data_ptr<scalar_t>() : nullptr, w.data_ptr<scalar_t>(), l, H,
-                               d_gx.data_ptr<scalar_t>(), d_gh.data_ptr<scalar_t>(), carry.data_ptr<scalar_t>(),
+                               prev.data_ptr<scalar_t>(), recompute ? gx.data_ptr<scalar_t>() : nullptr,
+                               recompute ? gh.data_ptr<scalar_t>() : nullptr,
+                               recorded.defined() ? recorded.data_ptr<scalar_t>() : nullptr, w.data_ptr<scalar_t>(), l,
+                               H, d_gx.data_ptr<scalar_t>(), d_gh.data_ptr<scalar_t>(), carry.data_ptr<scalar_t>(),
                                dh.data_ptr<scalar_t>(), direct.data_ptr<scalar_t>());
     });
     const bool want_h0 = h0.requires_grad();
@@ -216,12 +244,21 @@ torch::Tensor packed_recurrence(const RecurrentWeights& w, const torch::Tensor& 
                 "]");
   const int64_t n0 = steps.steps() ? steps.batch_sizes[0] : 0;
   if (h0.dim() != 2 || h0.size(0) < n0 || h0.size(1) != H) throw Error("packed_recurrence: h0 must be [n_0, H]");
-  RecurrenceArgs args{w.gru, steps.batch_sizes, {}};
+  RecurrenceArgs args{w.gru, steps.batch_sizes, {}, {}};
   if (computed.defined()) {
-    if (computed.sizes() != torch::IntArrayRef({K, H}) || computed.scalar_type() != x.scalar_type())
-      throw Error("packed_recurrence: the computed states must be [K, H] of the inputs' type");
-    // A fresh tensor: the function's output must not be a view or another graph's node.
-    args.computed = computed.is_view() || computed.requires_grad() ? computed.detach().clone() : computed;
+    const bool with_gates = w.gru && computed.dim() == 2 && computed.size(1) == 5 * H;
+    if (computed.dim() != 2 || computed.size(0) != K || (computed.size(1) != H && !with_gates) ||
+        computed.scalar_type() != x.scalar_type())
+      throw Error(
+          "packed_recurrence: the computed states must be [K, H] (a GRU's also [K, 5 H], with its gates) of "
+          "the inputs' type");
+    if (with_gates) {
+      args.computed = computed.detach().narrow(1, 0, H).clone();
+      args.gates = computed.detach().narrow(1, H, 4 * H).contiguous();
+    } else {
+      // A fresh tensor: the function's output must not be a view or another graph's node.
+      args.computed = computed.is_view() || computed.requires_grad() ? computed.detach().clone() : computed;
+    }
   }
   return PackedRecurrenceFunction::apply(x.contiguous(), h0.contiguous(), w.w_ih, w.w_hh, w.b_ih, w.b_hh, args);
 }

@@ -25,7 +25,9 @@ RecurrentWeights recurrent_weights(torch::nn::Module& recurrent, bool gru);
 // The layer's states [K, H] for the packed steps of inputs x [K, in] from h0 [n_0, H] (the
 // envs in the packing's rank order). `computed` [K, H], if defined, are those states already
 // computed without autograd (by the acting step, from the same weights): they are returned
-// as they are, and the backward runs from them.
+// as they are, and the backward runs from them. A GRU's may be [K, 5 H], each state followed
+// by the gates the acting step computed for it (r, z, n, W_hn h + b_hn; ActingStep::gru_gates):
+// the backward then reads them instead of recomputing them.
 torch::Tensor packed_recurrence(const RecurrentWeights& weights, const torch::Tensor& x, const torch::Tensor& h0,
                                 const PackedSteps& steps, const torch::Tensor& computed = {});
 

@@ -15,11 +15,15 @@
 namespace metarl {
 
 struct Rollout {
-  Rollout(const VecEnv& vec, int hidden_size);
+  // gru: the acting step's record holds the GRU's gates beside each state.
+  Rollout(const VecEnv& vec, int hidden_size, bool gru = false);
   torch::Tensor inputs;   // [T + 1, N, D]: x_0 .. x_T, one more row than steps (x_T for a bootstrap)
   torch::Tensor actions;  // [T, N] int64, or [T, N, A] floats for box actions
   torch::Tensor rewards;  // [T, N], times the reward scale
-  torch::Tensor states;   // [T, N, H] (rows past an episode's end unused)
+  // The acting step's record [T, N, H] (tanh RNN) or [T, N, 5 H] (GRU: the state, then its
+  // gates r, z, n, W_hn h + b_hn), what packed_recurrence's backward starts from; rows past
+  // an episode's end unused.
+  torch::Tensor states;
   std::vector<int> lengths;
   std::vector<uint8_t> truncated;
   int steps = 0;  // the longest episode's length: rows 0 .. steps - 1 hold data

@@ -201,7 +201,7 @@ class Trainer {
         algorithm_(make_algorithm(config, spec_)),
         vec_(task, config.num_envs, config.seed, "train"),
         policy_(kind_->net(), config.agent_kind, config.seed, "train_actions"),
-        rollout_(vec_, config.hidden_size) {
+        rollout_(vec_, config.hidden_size, config.gru) {
     policy_.set_uniform(config.uniform_behaviour);
     if (config.normalize_rewards) normalizer_.emplace(spec_.discount);
     // Columns in metrics.csv order; the means are also what checkpoints save, in this order.

@@ -110,6 +110,30 @@ void expect_same_gradients(const Case& c) {
   (again * p.gather(R)).sum().backward();
   for (size_t k = 0; k < params.size(); ++k) EXPECT_TRUE(torch::allclose(params[k].grad(), grads_ref[k], 1e-10, 1e-10));
   EXPECT_TRUE(torch::allclose(x_c.grad(), x_p.grad(), 1e-12, 1e-12));
+  if (!c.gru) return;
+
+  // A GRU's record [K, 5 H]: each state with the gates the acting step computed for it
+  // (r, z, n, W_hn h + b_hn, torch's formulas from the module's weights).
+  const int64_t H = c.H;
+  torch::Tensor prev = torch::empty_like(states);
+  for (int64_t t = 0; t < p.steps(); ++t)
+    prev.narrow(0, p.offsets[t], p.batch_sizes[t])
+        .copy_(t == 0 ? h0_p.detach().narrow(0, 0, p.batch_sizes[0])
+                      : states.detach().narrow(0, p.offsets[t - 1], p.batch_sizes[t]));
+  const torch::Tensor gx = torch::addmm(w.b_ih, x_p.detach(), w.w_ih.t()).detach();
+  const torch::Tensor gh = torch::addmm(w.b_hh, prev, w.w_hh.t()).detach();
+  const torch::Tensor r = torch::sigmoid(gx.narrow(1, 0, H) + gh.narrow(1, 0, H));
+  const torch::Tensor z = torch::sigmoid(gx.narrow(1, H, H) + gh.narrow(1, H, H));
+  const torch::Tensor n = torch::tanh(gx.narrow(1, 2 * H, H) + r * gh.narrow(1, 2 * H, H));
+  const torch::Tensor record = torch::cat({states.detach(), r, z, n, gh.narrow(1, 2 * H, H)}, 1);
+  for (const auto& q : m->parameters()) q.mutable_grad().zero_();
+  const torch::Tensor x_r = x_p.detach().clone().requires_grad_();
+  const torch::Tensor from_record = packed_recurrence(w, x_r, h0_p.detach(), p, record);
+  EXPECT_TRUE(torch::equal(from_record, states.detach()));
+  (from_record * p.gather(R)).sum().backward();
+  for (size_t k = 0; k < params.size(); ++k)
+    EXPECT_TRUE(torch::allclose(params[k].grad(), grads_ref[k], 1e-10, 1e-10)) << "recorded gates, parameter " << k;
+  EXPECT_TRUE(torch::allclose(x_r.grad(), x_p.grad(), 1e-10, 1e-12));
 }
 
 TEST(PackedRecurrence, GradientsEqualTheModulesUnderAutograd) {
@@ -162,6 +186,9 @@ TEST(PackedRecurrence, RefusesMismatchedShapes) {
   EXPECT_THROW(packed_recurrence(w, torch::zeros({2, 3}), torch::zeros({2, 4}), p), std::exception);  // K is 3
   EXPECT_THROW(packed_recurrence(w, torch::zeros({3, 2}), torch::zeros({2, 4}), p), std::exception);
   EXPECT_THROW(packed_recurrence(w, torch::zeros({3, 3}), torch::zeros({2, 4}), p, torch::zeros({3, 5})),
+               std::exception);
+  // A record with gates is a GRU's only.
+  EXPECT_THROW(packed_recurrence(w, torch::zeros({3, 3}), torch::zeros({2, 4}), p, torch::zeros({3, 20})),
                std::exception);
   // A tanh RNN's weights read as a GRU's: the gate count does not match.
   EXPECT_THROW(packed_recurrence(recurrent_weights(*rnn, true), torch::zeros({3, 3}), torch::zeros({2, 4}), p),

@@ -7,6 +7,7 @@
 #include <tuple>
 #include <vector>
 
+#include "kinds/kind_registry.h"
 #include "metarl/registry.h"
 #include "policy/policy_head_kernel.h"
 #include "predictive/predictive.h"
@@ -186,6 +187,83 @@ TEST(PolicyHeadKernel, OutputsAndGradientsEqualTheLayersUnderAutograd) {
     EXPECT_TRUE(torch::allclose(xg, xg_ref, 1e-11, 1e-12));
     for (size_t k = 0; k < params.size(); ++k) EXPECT_TRUE(torch::allclose(got[k], ref[k], 1e-11, 1e-12)) << k;
   }
+}
+
+}  // namespace
+}  // namespace metarl
+
+namespace metarl {
+namespace {
+
+// ---- The whole update's gradients: every kind, both cells ----
+
+// The update's pass as the trainer runs it (forward_packed: the packed recurrence, the policy
+// head node, the VAE kernel) against the same network's padded forward through LibTorch's
+// modules (torch's RNN/GRU, Linear layers) and the reference VAE loss, in double: the
+// gradients of the policy loss (random gradients at the logits and values) plus the -ELBO.
+void expect_update_gradients_equal(const std::string& kind, bool gru, const std::vector<int>& lengths) {
+  SCOPED_TRACE(kind + (gru ? " gru" : " rnn") + " lengths " + std::to_string(lengths.size()));
+  torch::manual_seed(21);
+  const auto task = make_task("tiger_s08");
+  const TaskSpec spec = task->spec();
+  const RunConfig cfg = RunConfig::from_json({{"task", "tiger_s08"},
+                                              {"agent",
+                                               {{"kind", kind},
+                                                {"rnn", gru ? "gru" : "rnn"},
+                                                {"hidden_size", 7},
+                                                {"bottleneck", 4},
+                                                {"mlp_hidden", 5},
+                                                {"decoder_hidden", 6}}}},
+                                             "test");
+  RecurrentAgent net = make_agent(cfg, spec);
+  net->to(torch::kDouble);
+  const bool predictive = kind != "rl2";
+  const PackedSteps p = pack_episodes(lengths);
+  const int64_t T = p.steps(), N = static_cast<int64_t>(lengths.size()), K = p.rows();
+  const torch::Tensor inputs = torch::randn({T + 1, N, spec.input_dim()}, torch::kDouble);
+  const torch::Tensor g_logits = torch::randn({K, spec.action.n}, torch::kDouble),
+                      g_values = torch::randn({K}, torch::kDouble);
+  const torch::Tensor eps = torch::randn({K, 2}, torch::kDouble);
+  VAESettings s = make_vae_settings(spec, cfg.kl_coef, cfg.gaussian_std);
+  const auto params = net->parameters();
+  auto gradients = [&](bool fast) {
+    for (const auto& q : params) q.mutable_grad() = torch::Tensor();
+    torch::Tensor logits, values, bottleneck;
+    if (fast) {
+      const AgentOutput out = net->forward_packed(p.gather(inputs.narrow(0, 0, T)), p, {}, true);
+      logits = out.logits, values = out.values, bottleneck = out.bottleneck;
+    } else {
+      const AgentOutput out = net->forward(inputs.narrow(0, 0, T), net->initial_state(N).to(torch::kDouble));
+      logits = p.gather(out.logits), values = p.gather(out.values), bottleneck = p.gather(out.bottleneck);
+    }
+    torch::Tensor loss = (logits * g_logits).sum() + (values * g_values).sum();
+    if (predictive) {
+      auto& pred = dynamic_cast<PredictiveNetImpl&>(*net);
+      const torch::Tensor next = p.gather(inputs, 1);
+      loss = loss + (fast ? vae_loss(pred, bottleneck, next, p, eps, s)
+                          : vae_loss_reference(pred, bottleneck, next, p, eps, s))
+                        .total;
+    }
+    loss.backward();
+    std::vector<torch::Tensor> g;
+    for (const auto& q : params) g.push_back(q.grad().defined() ? q.grad().clone() : torch::zeros_like(q));
+    return g;
+  };
+  const auto ref = gradients(false), got = gradients(true);
+  double total = 0;
+  for (size_t k = 0; k < params.size(); ++k) {
+    EXPECT_TRUE(torch::allclose(got[k], ref[k], 1e-9, 1e-11)) << "parameter " << k << " " << params[k].sizes();
+    total += ref[k].abs().sum().item<double>();
+  }
+  EXPECT_GT(total, 0.0);
+}
+
+TEST(UpdateGradients, EveryKindAndCellEqualLibTorchAutogradInDouble) {
+  for (const char* kind : {"rl2", "predictive", "no_kl", "joint_rl"})
+    for (bool gru : {false, true}) {
+      expect_update_gradients_equal(kind, gru, {4, 1, 0, 3});  // different lengths, an empty episode
+      expect_update_gradients_equal(kind, gru, {1, 1, 1});     // T = 1
+    }
 }
 
 }  // namespace
