@@ -1,5 +1,7 @@
 #include "trainer/flat_adam.h"
 
+#include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 
 #include "metarl/core/error.h"
@@ -10,15 +12,16 @@ double clip_flat_gradient(const FlatParameters& flat, double max_norm) {
   const torch::Tensor& grad = flat.tensor().grad();
   if (!grad.defined()) return 0.0;
   if (grad.scalar_type() != torch::kFloat) return torch::nn::utils::clip_grad_norm_(flat.as_list(), max_norm);
-  float* g = grad.data_ptr<float>();
-  const int64_t n = grad.numel();
+  Eigen::Map<Eigen::ArrayXf> g(grad.data_ptr<float>(), grad.numel());
+  // Float squares summed by Eigen's vector lanes in blocks, the blocks' sums in double.
+  constexpr int64_t kBlock = 4096;
   double sum = 0;
-  for (int64_t k = 0; k < n; ++k) sum += static_cast<double>(g[k]) * g[k];
+  for (int64_t k = 0; k < g.size(); k += kBlock)
+    sum += static_cast<double>(g.segment(k, std::min(kBlock, g.size() - k)).square().sum());
   const double norm = std::sqrt(sum);
   // In float, as torch's tensor arithmetic: max_norm / (norm + 1e-6), clamped to at most 1.
   const float coef = static_cast<float>(max_norm) / (static_cast<float>(norm) + 1e-6F);
-  if (coef < 1.0F || std::isnan(coef))
-    for (int64_t k = 0; k < n; ++k) g[k] *= coef;
+  if (coef < 1.0F || std::isnan(coef)) g *= coef;
   return norm;
 }
 
@@ -43,16 +46,14 @@ void adam_step_flat(torch::optim::Adam& optimizer, const FlatParameters& flat) {
   const auto a1 = static_cast<float>(1 - beta1), a2 = static_cast<float>(1 - beta2);
   const auto sqrt_bc2 = static_cast<float>(std::sqrt(bias_correction2));
   const auto eps = static_cast<float>(o.eps()), step_size = static_cast<float>(-o.lr() / bias_correction1);
-  float* p = flat.tensor().data_ptr<float>();
-  const float* g = flat.tensor().grad().data_ptr<float>();
-  float* m = s.exp_avg().data_ptr<float>();
-  float* v = s.exp_avg_sq().data_ptr<float>();
-  for (int64_t k = 0, n = flat.numel(); k < n; ++k) {
-    m[k] = m[k] * b1 + a1 * g[k];
-    v[k] = v[k] * b2 + a2 * g[k] * g[k];
-    const float denom = std::sqrt(v[k]) / sqrt_bc2 + eps;
-    p[k] += step_size * (m[k] / denom);
-  }
+  const int64_t n = flat.numel();
+  Eigen::Map<Eigen::ArrayXf> p(flat.tensor().data_ptr<float>(), n), m(s.exp_avg().data_ptr<float>(), n),
+      v(s.exp_avg_sq().data_ptr<float>(), n);
+  const Eigen::Map<const Eigen::ArrayXf> g(flat.tensor().grad().data_ptr<float>(), n);
+  // One vectorized pass each (Eigen's expression templates fuse the element-wise terms).
+  m = m * b1 + a1 * g;
+  v = v * b2 + a2 * g * g;
+  p += step_size * (m / (v.sqrt() / sqrt_bc2 + eps));
 }
 
 }  // namespace metarl
