@@ -24,6 +24,7 @@ cases=(
   "paper oracle predictive|configs/paper/oracle/predictive.json||3000"
   "predictive gru tiger_s08 256|configs/tiger_s08/predictive.json|agent.hidden_size=256|800"
   "predictive gru tiger_s08 64|configs/tiger_s08/predictive.json|agent.hidden_size=64|3000"
+  "predictive gru oracle 64|configs/oracle/predictive.json||3000"
 )
 
 # Prints "updates/s env_steps/s" of one training run.

@@ -13,13 +13,16 @@ EpisodeBuffer::EpisodeBuffer(int capacity, int horizon, int input_dim)
 }
 
 void EpisodeBuffer::add(const torch::Tensor& inputs, const std::vector<int>& lengths) {
-  const int64_t steps = inputs.size(0);
-  const int n = static_cast<int>(inputs.size(1));
-  const torch::Tensor batch_major = inputs.transpose(0, 1);  // [N, T' + 1, D]
-  for (int i = 0; i < n; ++i) {
-    torch::Tensor slot = inputs_[next_];
-    slot.zero_();
-    slot.narrow(0, 0, steps).copy_(batch_major[i]);
+  const torch::Tensor x = inputs.contiguous();  // [T' + 1, N, D], time-major
+  const int64_t steps = x.size(0), n = x.size(1), D = input_dim_, slot_rows = horizon_ + 1;
+  if (x.size(2) != D || steps > slot_rows) throw Error("episode buffer: episodes wider or longer than its slots");
+  const float* from = x.data_ptr<float>();
+  float* slots = inputs_.data_ptr<float>();
+  // Row copies, not a few tensor ops per episode: this runs every update.
+  for (int64_t i = 0; i < n; ++i) {
+    float* slot = slots + static_cast<int64_t>(next_) * slot_rows * D;
+    for (int64_t t = 0; t < steps; ++t) std::copy_n(from + (t * n + i) * D, D, slot + t * D);
+    std::fill(slot + steps * D, slot + slot_rows * D, 0.0F);
     lengths_[static_cast<size_t>(next_)] = lengths[static_cast<size_t>(i)];
     next_ = (next_ + 1) % capacity_;
     size_ = std::min(size_ + 1, capacity_);
@@ -63,8 +66,13 @@ EpisodeBatch EpisodeBuffer::sample(int batch, Rng& rng) const {
   int longest = 0;
   for (int64_t k : picked) longest = std::max(longest, lengths_[static_cast<size_t>(k)]);
   EpisodeBatch out;
-  const torch::Tensor index = torch::tensor(picked, torch::kInt64);
-  out.inputs = inputs_.index_select(0, index).narrow(1, 0, longest + 1).transpose(0, 1).contiguous();
+  const int64_t D = input_dim_, slot_rows = horizon_ + 1;
+  out.inputs = torch::empty({longest + 1, b, D});  // time-major, as the rollout's
+  const float* slots = inputs_.data_ptr<float>();
+  float* to = out.inputs.data_ptr<float>();
+  for (int j = 0; j < b; ++j)
+    for (int t = 0; t <= longest; ++t)
+      std::copy_n(slots + (picked[static_cast<size_t>(j)] * slot_rows + t) * D, D, to + (t * b + j) * D);
   out.mask = torch::zeros({longest, b});
   float* m = out.mask.data_ptr<float>();
   for (int j = 0; j < b; ++j)

@@ -80,7 +80,7 @@ AgentOutput PredictiveNetImpl::forward_packed(const torch::Tensor& inputs, const
     // acting record holds its gates after each state.)
     out.recurrent = states.narrow(-1, 0, options_.hidden_size);
     torch::NoGradGuard no_grad;
-    out.bottleneck = bottleneck_->forward(states);
+    out.bottleneck = bottleneck_->forward(out.recurrent);
   } else {
     out.recurrent = packed_states(inputs, steps, states);
     out.bottleneck = bottleneck_->forward(out.recurrent);
