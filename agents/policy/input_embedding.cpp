@@ -1,6 +1,7 @@
 #include "policy/input_embedding.h"
 
 #include "metarl/core/error.h"
+#include "policy/linear_kernel.h"
 
 namespace metarl {
 
@@ -23,6 +24,12 @@ InputEmbeddingImpl::InputEmbeddingImpl(int obs_dim, int action_width, int embed_
 }
 
 torch::Tensor InputEmbeddingImpl::forward(const torch::Tensor& inputs) {
+  if (inputs.dim() == 2 && !inputs.requires_grad()) {  // the update's packed rows: one node
+    std::vector<EmbeddingStream> streams;
+    for (size_t k = 0; k < layers_.size(); ++k)
+      streams.push_back({offsets_[k], widths_[k], layers_[k]->weight, layers_[k]->bias});
+    return embedding_rows_node(inputs, streams);
+  }
   std::vector<torch::Tensor> parts;
   parts.reserve(layers_.size());
   for (size_t k = 0; k < layers_.size(); ++k)

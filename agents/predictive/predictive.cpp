@@ -1,5 +1,6 @@
 #include "predictive/predictive.h"
 
+#include "policy/linear_kernel.h"
 #include "policy/policy_head_kernel.h"
 #include "recurrence/packed_recurrence.h"
 
@@ -83,7 +84,7 @@ AgentOutput PredictiveNetImpl::forward_packed(const torch::Tensor& inputs, const
     out.bottleneck = bottleneck_->forward(out.recurrent);
   } else {
     out.recurrent = packed_states(inputs, steps, states);
-    out.bottleneck = bottleneck_->forward(out.recurrent);
+    out.bottleneck = linear_rows_node(out.recurrent, bottleneck_->weight, bottleneck_->bias);
   }
   policy_heads(out, inputs);
   return out;
@@ -91,7 +92,7 @@ AgentOutput PredictiveNetImpl::forward_packed(const torch::Tensor& inputs, const
 
 torch::Tensor PredictiveNetImpl::encode_packed(const torch::Tensor& inputs, const PackedSteps& steps,
                                                const torch::Tensor& states) {
-  return bottleneck_->forward(packed_states(inputs, steps, states));
+  return linear_rows_node(packed_states(inputs, steps, states), bottleneck_->weight, bottleneck_->bias);
 }
 
 torch::Tensor PredictiveNetImpl::packed_states(const torch::Tensor& inputs, const PackedSteps& steps,

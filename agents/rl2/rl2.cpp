@@ -1,5 +1,6 @@
 #include "rl2/rl2.h"
 
+#include "policy/linear_kernel.h"
 #include "policy/policy_head_kernel.h"
 #include "recurrence/packed_recurrence.h"
 
@@ -58,13 +59,14 @@ torch::Tensor RL2NetImpl::packed_states(const torch::Tensor& inputs, const Packe
 }
 
 void RL2NetImpl::heads(AgentOutput& out, const torch::Tensor& /*inputs*/) {
-  out.bottleneck = torch::tanh(bottleneck_->forward(out.recurrent));
-  if (out.bottleneck.dim() == 2) {  // packed rows (the update): one node with its own backward
+  if (out.recurrent.dim() == 2) {  // packed rows (the update): nodes with their own backward
+    out.bottleneck = torch::tanh(linear_rows_node(out.recurrent, bottleneck_->weight, bottleneck_->bias));
     const PolicyHeadOutput head = policy_head(out.bottleneck, policy_head_weights(hidden_, actor_, critic_));
     out.logits = head.logits;
     out.values = head.values;
     return;
   }
+  out.bottleneck = torch::tanh(bottleneck_->forward(out.recurrent));
   const torch::Tensor z = torch::tanh(hidden_->forward(out.bottleneck));
   out.logits = actor_->forward(z);
   out.values = critic_->forward(z).squeeze(-1);

@@ -3,10 +3,12 @@
 // it covers, over episodes of different lengths, one step (T = 1) and an empty episode.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <string>
 #include <tuple>
 #include <vector>
 
+#include "blas/gemm.h"
 #include "kinds/kind_registry.h"
 #include "metarl/registry.h"
 #include "policy/policy_head_kernel.h"
@@ -264,6 +266,43 @@ TEST(UpdateGradients, EveryKindAndCellEqualLibTorchAutogradInDouble) {
       expect_update_gradients_equal(kind, gru, {4, 1, 0, 3});  // different lengths, an empty episode
       expect_update_gradients_equal(kind, gru, {1, 1, 1});     // T = 1
     }
+}
+
+}  // namespace
+}  // namespace metarl
+
+namespace metarl {
+namespace {
+
+// ---- The products (blas/gemm.h): the small-product loops and the BLAS path agree ----
+
+TEST(Gemm, SmallAndBlasProductsEqualTheReference) {
+  torch::manual_seed(2);
+  for (auto [m, n, k] : {std::tuple{3, 4, 2}, std::tuple{16, 8, 3}, std::tuple{40, 64, 30}, std::tuple{5, 7, 0},
+                         std::tuple{200, 96, 64}})
+    for (double beta : {0.0, 1.0, 0.5}) {
+      SCOPED_TRACE(std::to_string(m) + "x" + std::to_string(n) + "x" + std::to_string(k) + " beta " +
+                   std::to_string(beta));
+      const auto d = torch::kDouble;
+      const torch::Tensor a = torch::randn({m, k}, d), b = torch::randn({k, n}, d), bt = b.t().contiguous();
+      const torch::Tensor at = a.t().contiguous(), c0 = torch::randn({m, n}, d);
+      const torch::Tensor expected = torch::mm(a, b) + beta * c0;
+      for (bool transposed : {false, true}) {
+        torch::Tensor c = c0.clone();
+        const torch::Tensor& w = transposed ? bt : b;
+        gemm_rows<double>(m, n, k, a.data_ptr<double>(), k, w.data_ptr<double>(), transposed ? k : n, transposed, beta,
+                          c.data_ptr<double>(), n);
+        EXPECT_TRUE(torch::allclose(c, expected, 1e-12, 1e-12)) << "gemm_rows transposed " << transposed;
+      }
+      torch::Tensor c = c0.clone();
+      gemm_at_b<double>(m, n, k, at.data_ptr<double>(), m, b.data_ptr<double>(), n, beta, c.data_ptr<double>(), n);
+      EXPECT_TRUE(torch::allclose(c, expected, 1e-12, 1e-12)) << "gemm_at_b";
+    }
+  // beta 0 overwrites whatever C held, NaN included.
+  torch::Tensor c = torch::full({2, 2}, std::numeric_limits<double>::quiet_NaN(), torch::kDouble);
+  const torch::Tensor a = torch::ones({2, 1}, torch::kDouble), b = torch::ones({1, 2}, torch::kDouble);
+  gemm_rows<double>(2, 2, 1, a.data_ptr<double>(), 1, b.data_ptr<double>(), 2, false, 0.0, c.data_ptr<double>(), 2);
+  EXPECT_TRUE(torch::equal(c, torch::ones({2, 2}, torch::kDouble)));
 }
 
 }  // namespace
