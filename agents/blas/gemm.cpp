@@ -25,53 +25,12 @@ void blas_gemm(const char* ta, const char* tb, const int* m, const int* n, const
   dgemm_(ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
 }
 
-// Products this small (multiply-adds) run as plain loops: a BLAS call's fixed cost (argument
-// checks, packing the operands into its panels) is then most of the time. The update and
-// the acting step have many: an embedding of a 1-3 wide stream, a 4-unit bottleneck, the
-// decoders' first layer over a latent of 2.
-constexpr int64_t kSmallProduct = 4096;
-
-template <typename T>
-void scale_rows(int64_t m, int64_t n, T beta, T* c, int64_t ldc) {
-  for (int64_t r = 0; r < m; ++r)
-    for (int64_t j = 0; j < n; ++j) c[r * ldc + j] = beta == T(0) ? T(0) : beta * c[r * ldc + j];
-}
-
-template <typename T>
-void small_gemm_rows(int64_t m, int64_t n, int64_t k, const T* a, int64_t lda, const T* b, int64_t ldb,
-                     bool b_transposed, T beta, T* c, int64_t ldc) {
-  scale_rows(m, n, beta, c, ldc);
-  for (int64_t r = 0; r < m; ++r) {
-    T* out = c + r * ldc;
-    for (int64_t q = 0; q < k; ++q) {
-      const T x = a[r * lda + q];
-      if (b_transposed)
-        for (int64_t j = 0; j < n; ++j) out[j] += x * b[j * ldb + q];
-      else
-        for (int64_t j = 0; j < n; ++j) out[j] += x * b[q * ldb + j];
-    }
-  }
-}
-
-template <typename T>
-void small_gemm_at_b(int64_t m, int64_t n, int64_t k, const T* a, int64_t lda, const T* b, int64_t ldb, T beta, T* c,
-                     int64_t ldc) {
-  scale_rows(m, n, beta, c, ldc);
-  for (int64_t q = 0; q < k; ++q)
-    for (int64_t r = 0; r < m; ++r) {
-      const T x = a[q * lda + r];
-      T* out = c + r * ldc;
-      for (int64_t j = 0; j < n; ++j) out[j] += x * b[q * ldb + j];
-    }
-}
-
 }  // namespace
 
 template <typename T>
 void gemm_rows(int64_t m, int64_t n, int64_t k, const T* a, int64_t lda, const T* b, int64_t ldb, bool b_transposed,
                T beta, T* c, int64_t ldc) {
   if (m == 0 || n == 0) return;
-  if (m * n * k <= kSmallProduct) return small_gemm_rows(m, n, k, a, lda, b, ldb, b_transposed, beta, c, ldc);
   // Column-major BLAS sees each row-major matrix transposed: C^T = op(B)^T A^T.
   const int M = static_cast<int>(n), N = static_cast<int>(m), K = static_cast<int>(k);
   const int la = static_cast<int>(lda), lb = static_cast<int>(ldb), lc = static_cast<int>(ldc);
@@ -90,8 +49,11 @@ template <typename T>
 void gemm_at_b(int64_t m, int64_t n, int64_t k, const T* a, int64_t lda, const T* b, int64_t ldb, T beta, T* c,
                int64_t ldc) {
   if (m == 0 || n == 0) return;
-  // (k = 0, an empty sum, also here: C = beta C, not left to the BLAS.)
-  if (m * n * k <= kSmallProduct) return small_gemm_at_b(m, n, k, a, lda, b, ldb, beta, c, ldc);
+  if (k == 0) {  // an empty sum (no rows): C = beta C, not left to the BLAS
+    for (int64_t r = 0; r < m; ++r)
+      for (int64_t j = 0; j < n; ++j) c[r * ldc + j] = beta == T(0) ? T(0) : beta * c[r * ldc + j];
+    return;
+  }
   // Column-major: C^T [n, m] = B^T [n, k] (B row-major as is) times A [k, m] (A^T column-major, transposed).
   const int M = static_cast<int>(n), N = static_cast<int>(m), K = static_cast<int>(k);
   const int la = static_cast<int>(lda), lb = static_cast<int>(ldb), lc = static_cast<int>(ldc);

@@ -6,11 +6,15 @@
 namespace metarl {
 
 const float* ActingStep::Transposed::get() {
-  if (source._version() != version || !data.defined()) {
-    data = source.detach().t().contiguous();
+  if (source._version() != version || data.empty()) {
+    const int64_t rows = source.size(0), cols = source.size(1);
+    const float* w = source.data_ptr<float>();  // contiguous (the constructor checks)
+    data.resize(static_cast<size_t>(rows * cols));
+    for (int64_t r = 0; r < rows; ++r)
+      for (int64_t c = 0; c < cols; ++c) data[static_cast<size_t>(c * rows + r)] = w[r * cols + c];
     version = source._version();
   }
-  return data.data_ptr<float>();
+  return data.data();
 }
 
 void ActingStep::affine(const Matrix& in, Transposed& w, const torch::Tensor& b, Matrix& out) {

@@ -55,7 +55,8 @@ class ActingStep {
   // A weight's transpose [in, out], the layout BLAS multiplies a few rows by fastest; copied
   // again whenever the weight changed in place (its version counter: optimizer steps, loads).
   struct Transposed {
-    torch::Tensor source, data;
+    torch::Tensor source;
+    std::vector<float> data;  // by hand: three LibTorch ops per weight and rollout were a tenth of acting
     int64_t version = -1;
     const float* get();
   };

@@ -21,7 +21,10 @@ double clip_flat_gradient(const FlatParameters& flat, double max_norm) {
   const double norm = std::sqrt(sum);
   // In float, as torch's tensor arithmetic: max_norm / (norm + 1e-6), clamped to at most 1.
   const float coef = static_cast<float>(max_norm) / (static_cast<float>(norm) + 1e-6F);
-  if (coef < 1.0F || std::isnan(coef)) g *= coef;
+  if (coef < 1.0F || std::isnan(coef)) {
+    g *= coef;
+    grad.unsafeGetTensorImpl()->bump_version();
+  }
   return norm;
 }
 
@@ -54,6 +57,10 @@ void adam_step_flat(torch::optim::Adam& optimizer, const FlatParameters& flat) {
   m = m * b1 + a1 * g;
   v = v * b2 + a2 * g * g;
   p += step_size * (m / (v.sqrt() / sqrt_bc2 + eps));
+  // Written through the data pointer: the version counter (shared with the parameters'
+  // views) moves as after torch's in-place step, so caches keyed by it (ActingStep's
+  // transposed weights) see the change.
+  flat.tensor().unsafeGetTensorImpl()->bump_version();
 }
 
 }  // namespace metarl

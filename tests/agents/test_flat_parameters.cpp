@@ -109,7 +109,9 @@ TEST(FlatAdam, ClipAndStepEqualTorchsToFloatRounding) {
     for (auto* o : {&opt_a, &opt_b})
       static_cast<torch::optim::AdamOptions&>(o->param_groups()[0].options()).lr(3e-3 / (1 + step));
     opt_a.step();
+    const int64_t version = b.tensor()._version();
     adam_step_flat(opt_b, b);
+    EXPECT_GT(b.tensor()._version(), version) << "the step must move the version counter";
     EXPECT_TRUE(torch::allclose(a.tensor(), b.tensor(), 1e-6, 1e-8)) << step;
     const auto& sa = static_cast<torch::optim::AdamParamState&>(*opt_a.state().begin()->second);
     const auto& sb = static_cast<torch::optim::AdamParamState&>(*opt_b.state().begin()->second);
