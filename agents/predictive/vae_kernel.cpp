@@ -111,15 +111,15 @@ double bernoulli_nll(T logit, T y, T scale, T* grad) {
   return soft - static_cast<double>(y) * l;
 }
 
+// In T (float in training, as LibTorch's log_softmax), the sum of exponentials once.
 template <typename T>
 double categorical_nll(const T* o, int64_t classes, int64_t target, T scale, T* grad) {
   const T top = *std::max_element(o, o + classes);
-  double sum = 0;
-  for (int64_t c = 0; c < classes; ++c) sum += std::exp(static_cast<double>(o[c] - top));
-  const double log_z = static_cast<double>(top) + std::log(sum);
-  for (int64_t c = 0; c < classes; ++c)
-    grad[c] = scale * static_cast<T>(std::exp(static_cast<double>(o[c]) - log_z) - (c == target ? 1.0 : 0.0));
-  return log_z - static_cast<double>(o[target]);
+  T sum = 0;
+  for (int64_t c = 0; c < classes; ++c) sum += (grad[c] = std::exp(o[c] - top));
+  const T inv = T(1) / sum;
+  for (int64_t c = 0; c < classes; ++c) grad[c] = scale * (grad[c] * inv - (c == target ? T(1) : T(0)));
+  return static_cast<double>(top - o[target]) + std::log(static_cast<double>(sum));
 }
 
 template <typename T>

@@ -44,7 +44,19 @@ torch::Tensor PackedSteps::gather(const torch::Tensor& padded, int64_t shift) co
   if (padded.size(1) != num_envs || padded.size(0) < steps() + shift)
     throw Error("PackedSteps::gather: the padded tensor does not cover the packed steps");
   const torch::Tensor flat = padded.flatten(0, 1);
-  return flat.index_select(0, shift == 0 ? index : index + shift * num_envs);
+  if (flat.scalar_type() != torch::kFloat || !flat.is_contiguous() || flat.requires_grad())
+    return flat.index_select(0, shift == 0 ? index : index + shift * num_envs);
+  // Float rows (inputs, states, noise: several per update) by row copies, without the
+  // index arithmetic and dispatch of index_select.
+  const int64_t width = flat.numel() / std::max<int64_t>(1, flat.size(0));
+  std::vector<int64_t> shape = flat.sizes().vec();
+  shape[0] = rows();
+  torch::Tensor out = torch::empty(shape, flat.options());
+  const float* from = flat.data_ptr<float>();
+  float* to = out.data_ptr<float>();
+  const int64_t* idx = index.data_ptr<int64_t>();
+  for (int64_t k = 0; k < rows(); ++k) std::copy_n(from + (idx[k] + shift * num_envs) * width, width, to + k * width);
+  return out;
 }
 
 torch::Tensor PackedSteps::scatter(const torch::Tensor& packed, double fill) const {
