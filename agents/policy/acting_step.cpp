@@ -1,5 +1,7 @@
 #include "policy/acting_step.h"
 
+#include <algorithm>
+
 #include "blas/gemm.h"
 #include "metarl/core/error.h"
 
@@ -10,8 +12,12 @@ const float* ActingStep::Transposed::get() {
     const int64_t rows = source.size(0), cols = source.size(1);
     const float* w = source.data_ptr<float>();  // contiguous (the constructor checks)
     data.resize(static_cast<size_t>(rows * cols));
-    for (int64_t r = 0; r < rows; ++r)
-      for (int64_t c = 0; c < cols; ++c) data[static_cast<size_t>(c * rows + r)] = w[r * cols + c];
+    constexpr int64_t kTile = 32;  // tiles: a plain loop's strided writes miss the cache at 256 units
+    for (int64_t r0 = 0; r0 < rows; r0 += kTile)
+      for (int64_t c0 = 0; c0 < cols; c0 += kTile)
+        for (int64_t r = r0; r < std::min(rows, r0 + kTile); ++r)
+          for (int64_t c = c0; c < std::min(cols, c0 + kTile); ++c)
+            data[static_cast<size_t>(c * rows + r)] = w[r * cols + c];
     version = source._version();
   }
   return data.data();

@@ -116,9 +116,12 @@ void cell_backward_rows(bool gru, const scalar_t* dh, const scalar_t* s, const s
 // The same from the gates the acting step recorded [n, 4 H] (r | z | n | W_hn h + b_hn):
 // no recomputation of the gates' products or of their sigmoids and tanh.
 template <typename scalar_t>
-void cell_backward_recorded(const scalar_t* dh, const scalar_t* gates, const scalar_t* hp, scalar_t* d_gx,
-                            scalar_t* d_gh, scalar_t* direct, int64_t n, int64_t H) {
-  const ConstRows<scalar_t> d(dh, n, H), g(gates, n, 4 * H), h(hp, n, H);
+void cell_backward_recorded(const scalar_t* dh, const scalar_t* gates, int64_t gates_stride, const scalar_t* hp,
+                            scalar_t* d_gx, scalar_t* d_gh, scalar_t* direct, int64_t n, int64_t H) {
+  const ConstRows<scalar_t> d(dh, n, H), h(hp, n, H);
+  const Eigen::Map<const Eigen::Array<scalar_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>, 0,
+                   Eigen::OuterStride<>>
+      g(gates, n, 4 * H, Eigen::OuterStride<>(gates_stride));
   const auto r = g.leftCols(H), z = g.middleCols(H, H), c = g.middleCols(2 * H, H), hn = g.rightCols(H);
   const auto da_n = (d * (1 - z) * (1 - c.square())).eval();
   const auto da_r = (da_n * hn * r * (1 - r)).eval();
@@ -143,9 +146,9 @@ void backward_steps(bool gru, const scalar_t* d_states, const scalar_t* states, 
     const int64_t row = l.offsets[t];
     std::copy(d_states + row * H, d_states + (row + n) * H, dh);
     for (int64_t k = 0; k < carried * H; ++k) dh[k] += carry[k];
-    if (recorded)
-      cell_backward_recorded<scalar_t>(dh, recorded + row * 4 * H, prev + row * H, d_gx + row * GH, d_gh + row * GH,
-                                       direct, n, H);
+    if (recorded)  // the record's rows: the state (H), then the gates (4 H)
+      cell_backward_recorded<scalar_t>(dh, recorded + row * 5 * H + H, 5 * H, prev + row * H, d_gx + row * GH,
+                                       d_gh + row * GH, direct, n, H);
     else
       cell_backward_rows<scalar_t>(gru, dh, states + row * H, gru ? gx + row * GH : nullptr,
                                    gru ? gh + row * GH : nullptr, prev + row * H, d_gx + row * GH, d_gh + row * GH,
@@ -156,11 +159,18 @@ void backward_steps(bool gru, const scalar_t* d_states, const scalar_t* states, 
   }
 }
 
+template <typename scalar_t>
+void column_sums(const scalar_t* a, int64_t rows, int64_t cols, scalar_t* sums) {
+  std::fill(sums, sums + cols, scalar_t(0));
+  for (int64_t r = 0; r < rows; ++r)
+    for (int64_t c = 0; c < cols; ++c) sums[c] += a[r * cols + c];
+}
+
 struct RecurrenceArgs {
   bool gru = false;
   std::vector<int64_t> batch_sizes;
   Tensor computed;
-  Tensor gates;  // a GRU's recorded gates [K, 4 H] beside `computed`, or undefined
+  Tensor record;  // a GRU's acting record [K, 5 H] (states and gates), or undefined
 };
 
 class PackedRecurrenceFunction : public torch::autograd::Function<PackedRecurrenceFunction> {
@@ -172,7 +182,7 @@ class PackedRecurrenceFunction : public torch::autograd::Function<PackedRecurren
         args.computed.defined() ? args.computed : forward_states(args.gru, x, h0, w_ih, w_hh, b_ih, b_hh, l);
     ctx->save_for_backward({x, h0, w_ih, w_hh, b_ih, b_hh, states});
     ctx->saved_data["gru"] = args.gru;
-    ctx->saved_data["gates"] = args.gates;
+    ctx->saved_data["record"] = args.record;
     ctx->saved_data["batch_sizes"] = args.batch_sizes;
     return states;
   }
@@ -192,7 +202,7 @@ class PackedRecurrenceFunction : public torch::autograd::Function<PackedRecurren
     });
     // The GRU's backward needs its gates: as the acting step recorded them, or recomputed for
     // all steps in two products.
-    const Tensor recorded = ctx->saved_data["gates"].isTensor() ? ctx->saved_data["gates"].toTensor() : Tensor();
+    const Tensor recorded = ctx->saved_data["record"].isTensor() ? ctx->saved_data["record"].toTensor() : Tensor();
     const bool recompute = gru && !recorded.defined();
     const Tensor gx = recompute ? torch::addmm(b_ih, x, w_ih.t()) : Tensor();
     const Tensor gh = recompute ? torch::addmm(b_hh, prev, w_hh.t()) : Tensor();
@@ -215,13 +225,26 @@ class PackedRecurrenceFunction : public torch::autograd::Function<PackedRecurren
       d_h0 = torch::zeros_like(h0);
       d_h0.narrow(0, 0, n0).copy_(carry);
     }
-    return {x.requires_grad() ? torch::mm(d_gx, w_ih) : Tensor(),
-            d_h0,
-            torch::mm(d_gx.t(), x),
-            torch::mm(d_gh.t(), prev),
-            d_gx.sum(0),
-            d_gh.sum(0),
-            Tensor()};
+    // The weights' gradients and the inputs': one product each over all steps, on raw buffers.
+    const int64_t in = x.size(1);
+    const auto opt = x.options().requires_grad(false);
+    Tensor d_x = x.requires_grad() ? torch::empty({l.rows, in}, opt) : Tensor();
+    Tensor d_w_ih = torch::empty({GH, in}, opt), d_w_hh = torch::empty({GH, H}, opt);
+    Tensor d_b_ih = torch::empty({GH}, opt), d_b_hh = torch::empty({GH}, opt);
+    const Tensor w_in = w_ih.contiguous();
+    AT_DISPATCH_FLOATING_TYPES(x.scalar_type(), "packed_recurrence_weights", [&] {
+      const scalar_t *gx_p = d_gx.data_ptr<scalar_t>(), *gh_p = d_gh.data_ptr<scalar_t>();
+      if (d_x.defined())
+        gemm_rows<scalar_t>(l.rows, in, GH, gx_p, GH, w_in.data_ptr<scalar_t>(), in, false, scalar_t(0),
+                            d_x.data_ptr<scalar_t>(), in);
+      gemm_at_b<scalar_t>(GH, in, l.rows, gx_p, GH, x.data_ptr<scalar_t>(), in, scalar_t(0),
+                          d_w_ih.data_ptr<scalar_t>(), in);
+      gemm_at_b<scalar_t>(GH, H, l.rows, gh_p, GH, prev.data_ptr<scalar_t>(), H, scalar_t(0),
+                          d_w_hh.data_ptr<scalar_t>(), H);
+      column_sums<scalar_t>(gx_p, l.rows, GH, d_b_ih.data_ptr<scalar_t>());
+      column_sums<scalar_t>(gh_p, l.rows, GH, d_b_hh.data_ptr<scalar_t>());
+    });
+    return {d_x, d_h0, d_w_ih, d_w_hh, d_b_ih, d_b_hh, Tensor()};
   }
 };
 
@@ -253,8 +276,8 @@ torch::Tensor packed_recurrence(const RecurrentWeights& w, const torch::Tensor& 
           "packed_recurrence: the computed states must be [K, H] (a GRU's also [K, 5 H], with its gates) of "
           "the inputs' type");
     if (with_gates) {
-      args.computed = computed.detach().narrow(1, 0, H).clone();
-      args.gates = computed.detach().narrow(1, H, 4 * H).contiguous();
+      args.record = computed.detach().contiguous();
+      args.computed = args.record.narrow(1, 0, H).clone();
     } else {
       // A fresh tensor: the function's output must not be a view or another graph's node.
       args.computed = computed.is_view() || computed.requires_grad() ? computed.detach().clone() : computed;
