@@ -2,14 +2,17 @@
 // for RL² and the predictive agent at the paper's size (256-unit RNN) and at 64 units,
 // 16 envs, from initial weights; and, in the same invocation, the frozen Python reference
 // (bench/python/rl2_tiger.py, Debian's python3-torch on the same BLAS and one thread) with
-// the ratio. FLOPs per env step are the matrix-multiply FLOPs of acting, the replayed forward
-// and the backward (an estimate: element-wise work is left out), against this core's peak.
+// the ratio. FLOPs per update are the matrix-multiply FLOPs of what runs (bench/flop_count.h:
+// acting, the update's pass and its backward, the VAE step per VAE batch; element-wise work
+// left out), against this core's peak. The plain rows train from initial weights (short
+// episodes of an untrained policy); the presets are the shipped configs.
 // Run:
 //   ./build/bench/bench_train [--updates N] [--repeats R] [--threads T] [--task tiger_s08] [--no-python]
 //                             [--no-presets]
-// After the RL²/predictive table, the presets: configs/paper/oracle/{rl2,predictive}.json (the
-// paper's size) and configs/tiger_s08/predictive.json (GRU) at 256 and 64 units, each for
-// --updates updates. Against another build, same machine and run: bench/compare_train.sh.
+// After the RL² table, the presets: configs/paper/oracle/{rl2,predictive}.json (the paper's
+// size), configs/tiger_s08/predictive.json (GRU) at 256 and 64 units and
+// configs/oracle/predictive.json (GRU, 64 units), each for --updates updates. Against another build, same machine and
+// run: bench/compare_train.sh.
 #include <sys/resource.h>
 #include <torch/torch.h>
 
@@ -21,30 +24,50 @@
 #include <string>
 #include <vector>
 
+#include "flop_count.h"
 #include "metarl/core/config.h"
 #include "metarl/core/system.h"
 #include "metarl/registry.h"
+#include "policy/reward_onehot.h"
+#include "predictive/predictive.h"
 #include "trainer/threads.h"
 #include "trainer/trainer.h"
 
 namespace {
 
-struct Sizes {
-  int input, hidden, bottleneck, mlp, actions, decoder_hidden, reward_outputs, obs_outputs;
-  bool gru;
-};
-
-// Multiply-adds x 2 of one step through each part of the network.
-double flops_per_env_step(const std::string& kind, const Sizes& s) {
-  const double gates = s.gru ? 3.0 : 1.0;
-  const double rnn = 2.0 * gates * (s.input * s.hidden + s.hidden * s.hidden);
-  const double head = 2.0 * (s.hidden * s.bottleneck + s.bottleneck * s.mlp + s.mlp * (s.actions + 1));
-  const double forward = rnn + head;
-  if (kind == "rl2") return forward /*acting*/ + forward /*replay*/ + 2 * forward /*backward*/;
-  const double latent = s.bottleneck / 2.0;
-  const double decoders =
-      2.0 * ((latent + s.actions) * s.decoder_hidden * 2 + s.decoder_hidden * (s.reward_outputs + s.obs_outputs));
-  return forward + forward + 2 * forward + 3 * decoders;  // + the decoders' forward and backward
+// The model of what one update multiplies (flop_count.h) for a run's config and task.
+metarl::FlopModel flop_model(const metarl::RunConfig& c, const metarl::TaskSpec& spec) {
+  metarl::FlopModel m;
+  m.predictive = c.agent_kind != "rl2";
+  m.gru = c.gru;
+  const metarl::RewardOneHot onehot = c.reward_onehot ? metarl::reward_onehot_for(spec) : metarl::RewardOneHot();
+  m.input = onehot.output_dim(spec.input_dim());
+  if (c.embed_dim > 0) {
+    for (int64_t w : {static_cast<int64_t>(spec.obs_dim), static_cast<int64_t>(spec.action.input_width()),
+                      static_cast<int64_t>(onehot.enabled() ? onehot.classes() : 1)})
+      if (w > 0) m.embed_streams.push_back(w);
+    m.embed = c.embed_dim;
+  }
+  m.hidden = c.hidden_size;
+  m.bottleneck = c.bottleneck;
+  m.mlp = c.mlp_hidden;
+  m.actions = spec.action.discrete ? spec.action.n : spec.action.dim();
+  m.policy_obs = m.predictive && c.policy_obs ? spec.obs_dim : 0;
+  m.latent = c.bottleneck / 2;
+  m.action_width = spec.action.input_width();
+  m.decoder_hidden = c.decoder_hidden;
+  m.reward_outputs = metarl::decoder_outputs(
+      spec.reward_likelihood,
+      spec.reward_likelihood == metarl::Likelihood::Categorical ? static_cast<int>(spec.reward_values.size()) : 1);
+  m.obs_outputs = metarl::decoder_outputs(
+      spec.obs_likelihood, spec.obs_likelihood == metarl::Likelihood::Categorical ? spec.obs_dim + 1 : spec.obs_dim);
+  m.reward_per_action = c.reward_per_action;
+  m.decode_episode = c.decode_episode;
+  m.num_envs = c.num_envs;
+  m.replay_batch = c.buffer_episodes > 0 ? c.batch_episodes : 0;
+  m.vae_steps = c.vae_steps_per_update;
+  m.joint = c.kind.policy_gradient_to_encoder;
+  return m;
 }
 
 // Single-precision FLOPs per cycle of one core: two 8-wide FMA pipes with AVX2/FMA.
@@ -112,9 +135,11 @@ int main(int argc, char** argv) {
   std::printf("BLAS: %s | threads %d | task %s | 16 envs | %lld updates per row | peak %.1f GFLOP/s (fp32)\n",
               metarl::loaded_blas().c_str(), threads, task.c_str(), static_cast<long long>(updates), peak / 1e9);
   std::printf("%-11s %-7s %12s %11s %9s %9s %13s %9s\n", "agent", "hidden", "env_steps/s", "updates/s", "seconds",
-              "steps/ep", "MFLOP/step", "of peak");
+              "steps/ep", "MFLOP/update", "of peak");
   struct CppResult {
-    double steps_per_s, updates_per_s, seconds, steps_per_episode, flops;
+    double steps_per_s, updates_per_s, seconds, steps_per_episode;
+    metarl::FlopModel model;
+    double flops_per_update() const { return metarl::flops_per_update(model, steps_per_episode); }
   };
   auto run_config = [&](const metarl::RunConfig& config) {
     const auto spec = metarl::make_task(config.task)->spec();
@@ -122,18 +147,9 @@ int main(int argc, char** argv) {
     std::filesystem::remove_all(dir);
     const auto s = metarl::train(config, dir);
     std::filesystem::remove_all(dir);
-    const Sizes sizes{spec.input_dim(),
-                      config.hidden_size,
-                      config.bottleneck,
-                      config.mlp_hidden,
-                      spec.action.input_width(),
-                      config.decoder_hidden,
-                      static_cast<int>(std::max<size_t>(1, spec.reward_values.size())),
-                      spec.obs_dim > 0 ? spec.obs_classes() : 0,
-                      config.gru};
     return CppResult{s.env_steps / s.wall_seconds, s.updates / s.wall_seconds, s.wall_seconds,
                      static_cast<double>(s.env_steps) / (static_cast<double>(config.num_envs) * s.updates),
-                     flops_per_env_step(config.agent_kind == "rl2" ? "rl2" : "predictive", sizes)};
+                     flop_model(config, spec)};
   };
   auto run_cpp = [&](const std::string& kind, int hidden) {
     metarl::json user = {
@@ -145,8 +161,8 @@ int main(int argc, char** argv) {
   };
   auto print_cpp = [&](const char* kind, int hidden, const CppResult& r, const char* note) {
     std::printf("%-11s %-7d %12.0f %11.1f %9.2f %9.2f %13.3f %8.2f%% %s\n", kind, hidden, r.steps_per_s,
-                r.updates_per_s, r.seconds, r.steps_per_episode, r.flops / 1e6, 100 * r.flops * r.steps_per_s / peak,
-                note);
+                r.updates_per_s, r.seconds, r.steps_per_episode, r.flops_per_update() / 1e6,
+                100 * r.flops_per_update() * r.updates_per_s / peak, note);
   };
   auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -175,8 +191,9 @@ int main(int argc, char** argv) {
     }
     std::sort(cpp.begin(), cpp.end(),
               [](const CppResult& a, const CppResult& b) { return a.updates_per_s < b.updates_per_s; });
+    // (No plain predictive row: from initial weights its episodes are an untrained policy's
+    // one or two steps, a workload no run has; the presets below are the predictive rows.)
     print_cpp("rl2", hidden, cpp[cpp.size() / 2], repeats > 1 ? "(median)" : "");
-    print_cpp("predictive", hidden, run_cpp("predictive", hidden), "");
     if (with_python) {
       std::sort(py.begin(), py.end(),
                 [](const PythonResult& a, const PythonResult& b) { return a.updates_per_s < b.updates_per_s; });
@@ -204,7 +221,8 @@ int main(int argc, char** argv) {
     for (const Preset& p : {Preset{"paper-oracle", "configs/paper/oracle/rl2.json", 0},
                             Preset{"paper-oracle", "configs/paper/oracle/predictive.json", 0},
                             Preset{"s08-gru", "configs/tiger_s08/predictive.json", 256},
-                            Preset{"s08-gru", "configs/tiger_s08/predictive.json", 64}}) {
+                            Preset{"s08-gru", "configs/tiger_s08/predictive.json", 64},
+                            Preset{"oracle-gru", "configs/oracle/predictive.json", 0}}) {
       metarl::json user = metarl::load_json_file(std::string(METARL_SOURCE_DIR) + "/" + p.config);
       user["train"]["updates"] = updates;
       user["train"]["log_interval"] = updates;

@@ -16,8 +16,9 @@ gtest_discover_tests(test_envs DISCOVERY_TIMEOUT 60)
 add_executable(test_agents agents/test_a2c.cpp agents/test_ppo.cpp agents/test_checkpoint.cpp agents/test_training.cpp agents/test_recipe_options.cpp
                            agents/test_predictive.cpp agents/test_flat_parameters.cpp agents/test_acting_step.cpp
                            agents/test_network_init.cpp agents/test_packed_recurrence.cpp
-                           agents/test_update_kernels.cpp)
+                           agents/test_update_kernels.cpp agents/test_flop_count.cpp)
 target_link_libraries(test_agents PRIVATE metarl_agents GTest::gtest_main)
+target_include_directories(test_agents PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 target_precompile_headers(test_agents REUSE_FROM metarl_agents)
 target_compile_definitions(test_agents PRIVATE METARL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_agents DISCOVERY_TIMEOUT 120)
