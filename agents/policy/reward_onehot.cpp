@@ -1,5 +1,6 @@
 #include "policy/reward_onehot.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -35,6 +36,16 @@ int RewardOneHot::nearest(float reward) const {
 }
 
 torch::Tensor RewardOneHot::encode(const torch::Tensor& inputs) const {
+  if (inputs.scalar_type() == torch::kFloat && !inputs.requires_grad()) {
+    // Row by row, as the acting step (no chain of tensor ops per update).
+    const torch::Tensor x = inputs.contiguous();
+    const int64_t D = x.size(-1), rows = x.numel() / std::max<int64_t>(1, D);
+    std::vector<int64_t> shape = x.sizes().vec();
+    shape.back() = output_dim(static_cast<int>(D));
+    torch::Tensor out = torch::empty(shape, x.options());
+    encode_rows(x.data_ptr<float>(), rows, D, out.data_ptr<float>(), shape.back());
+    return out;
+  }
   const int64_t prefix = obs_dim_ + action_width_;
   const torch::Tensor kept = inputs.narrow(-1, 0, prefix);
   const torch::Tensor reward = inputs.select(-1, prefix).unsqueeze(-1);

@@ -43,29 +43,56 @@ Pairs make_pairs(const PackedSteps& steps, bool episode) {
   return p;
 }
 
-// One decoder over the pairs: its input rows u = (m, action) (or m alone), hidden h after
-// the ReLU, outputs; then, from the outputs' gradient, the weights' and the latents'.
+// One decoder over the pairs. Its first layer is split by its inputs: u W1^T = m W1_m^T +
+// a W1_a^T, and the latent depends only on the pair's latent row and the action only on its
+// decoded row, so both parts are one product over the K rows, added per pair (under
+// vae.decode episode there are ~T times more pairs than rows). Hidden h after the ReLU,
+// outputs y; then, from the outputs' gradient, the weights' and the latents'.
 template <typename T>
 struct Decoder {
   const DecoderWeights& w;
-  int64_t P, in, hidden, out;
-  std::vector<T> u, h, y;  // [P, in], [P, hidden], [P, out]
+  const Pairs& pairs;
+  int64_t K, L, in, hidden, out;
+  bool with_action;
+  const T* actions;  // row k's action encoding at actions + k * action_stride
+  int64_t action_stride;
+  std::vector<T> h, y;  // [P, hidden], [P, out]
 
-  Decoder(const DecoderWeights& weights, int64_t pairs)
-      : w(weights), P(pairs), in(weights.w1.size(1)), hidden(weights.w1.size(0)), out(weights.w2.size(0)) {}
+  Decoder(const DecoderWeights& weights, const Pairs& p, int64_t rows, int64_t latent, const T* a, int64_t a_stride)
+      : w(weights),
+        pairs(p),
+        K(rows),
+        L(latent),
+        in(weights.w1.size(1)),
+        hidden(weights.w1.size(0)),
+        out(weights.w2.size(0)),
+        with_action(weights.w1.size(1) > latent),
+        actions(a),
+        action_stride(a_stride) {}
 
-  void forward() {
+  void forward(const T* m) {
+    const int64_t P = pairs.size();
+    const T* w1 = w.w1.data_ptr<T>();
+    std::vector<T> from_m(K * hidden), from_a(K * hidden);
+    gemm_rows<T>(K, hidden, L, m, L, w1, in, true, T(0), from_m.data(), hidden);
+    for (int64_t k = 0; k < K; ++k) std::copy_n(w.b1.data_ptr<T>(), hidden, from_a.data() + k * hidden);
+    if (with_action)
+      gemm_rows<T>(K, hidden, in - L, actions, action_stride, w1 + L, in, true, T(1), from_a.data(), hidden);
     h.resize(P * hidden);
     y.resize(P * out);
-    linear_rows<T>(P, hidden, in, u.data(), in, w.w1.data_ptr<T>(), w.b1.data_ptr<T>(), h.data(), hidden);
-    for (T& v : h) v = v > T(0) ? v : T(0);
+    for (int64_t p = 0; p < P; ++p) {
+      const T* a = from_m.data() + pairs.latent[p] * hidden;
+      const T* b = from_a.data() + pairs.target[p] * hidden;
+      T* row = h.data() + p * hidden;
+      for (int64_t j = 0; j < hidden; ++j) row[j] = std::max(a[j] + b[j], T(0));
+    }
     linear_rows<T>(P, out, hidden, h.data(), hidden, w.w2.data_ptr<T>(), w.b2.data_ptr<T>(), y.data(), out);
   }
 
-  // d_y [P, out] the loss's gradient at the outputs: fills the four weight gradients and adds
-  // each pair's gradient at its latent (u's first L columns) to d_m [K, L].
-  std::vector<Tensor> backward(const std::vector<T>& d_y, const std::vector<int64_t>& latent_rows, int64_t L,
-                               T* d_m) const {
+  // d_y [P, out] the loss's gradient at the outputs: returns the four weight gradients and
+  // adds the latents' gradient to d_m [K, L].
+  std::vector<Tensor> backward(const std::vector<T>& d_y, const T* m, T* d_m) const {
+    const int64_t P = pairs.size();
     const auto opt = w.w1.options().requires_grad(false);
     Tensor d_w1 = torch::empty({hidden, in}, opt), d_b1 = torch::empty({hidden}, opt);
     Tensor d_w2 = torch::empty({out, hidden}, opt), d_b2 = torch::empty({out}, opt);
@@ -73,14 +100,26 @@ struct Decoder {
     column_sums(d_y.data(), P, out, d_b2.data_ptr<T>());
     std::vector<T> d_h(P * hidden);
     gemm_rows<T>(P, hidden, out, d_y.data(), out, w.w2.data_ptr<T>(), hidden, false, T(0), d_h.data(), hidden);
-    for (int64_t k = 0; k < P * hidden; ++k)
-      if (!(h[k] > T(0))) d_h[k] = T(0);  // the ReLU passes gradient where its output is positive
-    gemm_at_b<T>(hidden, in, P, d_h.data(), hidden, u.data(), in, T(0), d_w1.data_ptr<T>(), in);
-    column_sums(d_h.data(), P, hidden, d_b1.data_ptr<T>());
-    std::vector<T> d_u(P * in);
-    gemm_rows<T>(P, in, hidden, d_h.data(), hidden, w.w1.data_ptr<T>(), in, false, T(0), d_u.data(), in);
-    for (int64_t p = 0; p < P; ++p)
-      for (int64_t i = 0; i < L; ++i) d_m[latent_rows[p] * L + i] += d_u[p * in + i];
+    // Through the ReLU (gradient where its output is positive), then summed per latent row
+    // and per decoded row: the two parts of the first layer.
+    std::vector<T> by_latent(K * hidden, T(0)), by_target(K * hidden, T(0));
+    for (int64_t p = 0; p < P; ++p) {
+      T* g = d_h.data() + p * hidden;
+      const T* hp = h.data() + p * hidden;
+      T* bl = by_latent.data() + pairs.latent[p] * hidden;
+      T* bt = by_target.data() + pairs.target[p] * hidden;
+      for (int64_t j = 0; j < hidden; ++j) {
+        if (!(hp[j] > T(0))) g[j] = T(0);
+        bl[j] += g[j];
+        bt[j] += g[j];
+      }
+    }
+    T* dw1 = d_w1.data_ptr<T>();
+    gemm_at_b<T>(hidden, L, K, by_latent.data(), hidden, m, L, T(0), dw1, in);
+    if (with_action)
+      gemm_at_b<T>(hidden, in - L, K, by_target.data(), hidden, actions, action_stride, T(0), dw1 + L, in);
+    column_sums(by_target.data(), K, hidden, d_b1.data_ptr<T>());
+    gemm_rows<T>(K, L, hidden, by_latent.data(), hidden, w.w1.data_ptr<T>(), in, false, T(1), d_m, L);
     return {d_w1, d_b1, d_w2, d_b2};
   }
 
@@ -190,19 +229,8 @@ KernelResult compute(const Tensor& bottleneck, const DecoderWeights& rw, const D
   KernelResult r;
   const int64_t Aw = s.action_width;
 
-  // A decoder's input rows: the pair's latent, then its decoded step's action unless per-action.
-  auto fill_inputs = [&](Decoder<T>& dec, bool with_action) {
-    dec.u.resize(P * dec.in);
-    for (int64_t p = 0; p < P; ++p) {
-      T* row = dec.u.data() + p * dec.in;
-      std::copy(m.data() + pairs.latent[p] * L, m.data() + (pairs.latent[p] + 1) * L, row);
-      if (with_action) std::copy_n(next + pairs.target[p] * D + s.obs_dim, Aw, row + L);
-    }
-  };
-
-  Decoder<T> rd(rw, P);
-  fill_inputs(rd, !a.reward_per_action);
-  rd.forward();
+  Decoder<T> rd(rw, pairs, K, L, next + s.obs_dim, D);
+  rd.forward(m.data());
   const int64_t heads = a.reward_per_action ? Aw : 1, Ro = rd.out / heads;
   std::vector<T> d_y(P * rd.out, T(0)), sel(Ro), d_sel(Ro);
   double reward_sum = 0;
@@ -239,12 +267,11 @@ KernelResult compute(const Tensor& bottleneck, const DecoderWeights& rw, const D
   }
   r.reward_nll = reward_sum / count;
   std::vector<Tensor> reward_grads, obs_grads;
-  if (want_grads) reward_grads = rd.backward(d_y, pairs.latent, L, d_m.data());
+  if (want_grads) reward_grads = rd.backward(d_y, m.data(), d_m.data());
 
   if (ow.defined()) {
-    Decoder<T> od(ow, P);
-    fill_inputs(od, true);
-    od.forward();
+    Decoder<T> od(ow, pairs, K, L, next + s.obs_dim, D);
+    od.forward(m.data());
     std::vector<T> d_o(P * od.out);
     double obs_sum = 0;
     for (int64_t p = 0; p < P; ++p) {
@@ -257,7 +284,7 @@ KernelResult compute(const Tensor& bottleneck, const DecoderWeights& rw, const D
       obs_sum += pairs.weight[p] * nll;
     }
     r.obs_nll = obs_sum / count;
-    if (want_grads) obs_grads = od.backward(d_o, pairs.latent, L, d_m.data());
+    if (want_grads) obs_grads = od.backward(d_o, m.data(), d_m.data());
   }
 
   // KL(q_k || q_prev) with q_prev the same episode's previous posterior, N(0, I) at its first

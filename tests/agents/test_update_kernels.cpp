@@ -12,6 +12,7 @@
 #include "kinds/kind_registry.h"
 #include "metarl/registry.h"
 #include "policy/policy_head_kernel.h"
+#include "policy/reward_onehot.h"
 #include "predictive/predictive.h"
 #include "predictive/vae_kernel.h"
 #include "predictive/vae_loss.h"
@@ -303,6 +304,27 @@ TEST(Gemm, SmallAndBlasProductsEqualTheReference) {
   const torch::Tensor a = torch::ones({2, 1}, torch::kDouble), b = torch::ones({1, 2}, torch::kDouble);
   gemm_rows<double>(2, 2, 1, a.data_ptr<double>(), 1, b.data_ptr<double>(), 2, false, 0.0, c.data_ptr<double>(), 2);
   EXPECT_TRUE(torch::equal(c, torch::ones({2, 2}, torch::kDouble)));
+}
+
+}  // namespace
+}  // namespace metarl
+
+namespace metarl {
+namespace {
+
+// The reward one-hot of the update's float rows (row by row) against its tensor form.
+TEST(RewardOneHotRows, EqualTheTensorForm) {
+  const TaskSpec spec = make_task("oracle")->spec();
+  const RewardOneHot onehot = reward_onehot_for(spec);
+  torch::manual_seed(4);
+  torch::Tensor x = torch::zeros({6, spec.input_dim()});
+  for (int64_t k = 1; k < 6; ++k) {
+    x[k][spec.obs_dim + (k % spec.action.input_width())] = 1.0F;  // an action taken
+    x[k][spec.input_dim() - 1] = static_cast<float>(spec.reward_values[k % spec.reward_values.size()]) + 0.01F;
+  }
+  const torch::Tensor rows = onehot.encode(x), ops = onehot.encode(x.to(torch::kDouble)).to(torch::kFloat);
+  EXPECT_TRUE(torch::equal(rows, ops));
+  EXPECT_EQ(rows[0].narrow(0, spec.obs_dim + spec.action.input_width(), onehot.classes()).sum().item<float>(), 0.0F);
 }
 
 }  // namespace
