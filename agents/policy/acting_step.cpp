@@ -92,7 +92,8 @@ const ActingStep::Matrix& ActingStep::operator()(const Matrix& raw, Matrix& h) {
   } else {
     // torch's GRU: r, z = sigmoid(.), n = tanh(x_n + r * h_n), h' = (1 - z) n + z h.
     // Into gates_ (r | z | n | W_hn h + b_hn): no temporaries, and the update reads them.
-    const auto sigmoid = [](const auto& a) { return (1.0F + (-a).exp()).inverse(); };
+    // sigmoid(a) = (1 + tanh(a / 2)) / 2: Eigen's vectorized tanh costs less than exp and a division.
+    const auto sigmoid = [](const auto& a) { return 0.5F + 0.5F * (0.5F * a).tanh(); };
     const int64_t m = x.rows();
     gates_.resize(m, 4 * H);
     auto r = gates_.leftCols(H).array();
