@@ -196,10 +196,11 @@ std::vector<ConfigField> vae_eval_analysis_fields() {
               "`metarl analyse`: seed of the reference tasks and the mapping MLPs; -1 uses the run's seed."),
       integer("analysis.workers", 2, 1, 256,
               "`metarl analyse`: mapping MLPs fitted at once, a thread each (results do not depend on it)."),
-      choice("analysis.bayes_state", "belief_and_steps_to_go", {"belief_and_steps_to_go", "belief"},
-             "`metarl analyse`: the Bayes machine's state that is mapped: its belief with the steps-to-go as a "
-             "fraction of the horizon (method §2), or the belief alone (the authors' code; the Bayes policy still "
-             "reads the steps-to-go from the reference)."),
+      choice("analysis.bayes_state", "belief", {"belief", "belief_and_steps_to_go"},
+             "`metarl analyse`: the Bayes machine's state that is mapped: the belief alone (method §2, the authors' "
+             "analysis; the Bayes policy still reads the steps-to-go from the reference), or the belief with the "
+             "steps-to-go as a fraction of the horizon (the default before 2026-12-24: on the oracle it made every "
+             "layer's D_s(B->M) ~0)."),
       integer("analysis.picture_points", 3000, 1, 1000000,
               "`metarl analyse`: points drawn per state-space picture (test steps, evenly subsampled)."),
   };

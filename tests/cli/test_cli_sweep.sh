@@ -41,15 +41,16 @@ assert len(r["sms"]) == 2 * 2 * 2 * 4  # variants x kinds x layers x dissimilari
 PY
 
 # Another analysis of the same runs, in a copy (scripts/reanalyse.sh): the sweep's own analysis
-# stays as it was, the copy's Bayes state is the belief alone; a second call skips every run.
-bash "$src/scripts/reanalyse.sh" "$tmp/small" "$tmp/belief" --bin "$bin" --set analysis.bayes_state=belief \
+# (the default Bayes state, the belief alone) stays as it was, the copy's Bayes state is the
+# belief with the steps-to-go; a second call skips every run.
+bash "$src/scripts/reanalyse.sh" "$tmp/small" "$tmp/belief" --bin "$bin" --set analysis.bayes_state=belief_and_steps_to_go \
   >"$tmp/reanalyse.out" 2>&1 || { cat "$tmp/reanalyse.out"; exit 1; }
 [ "$(grep -c '^analysed ' "$tmp/reanalyse.out")" -eq 8 ] || { cat "$tmp/reanalyse.out"; exit 1; }
-grep -q '"bayes_state": "belief (1 entries) alone"' "$tmp/belief/runs/tiger_s08-rl2-seed1/analysis/sms.json" || {
-  echo "the copy was not analysed with the belief alone"; exit 1; }
-grep -q '"bayes_state": "belief (1 entries), then steps-to-go' "$tmp/small/runs/tiger_s08-rl2-seed1/analysis/sms.json" || {
-  echo "the sweep's own analysis changed"; exit 1; }
-bash "$src/scripts/reanalyse.sh" "$tmp/small" "$tmp/belief" --bin "$bin" --set analysis.bayes_state=belief >"$tmp/again2.out"
+grep -q '"bayes_state": "belief (1 entries), then steps-to-go' "$tmp/belief/runs/tiger_s08-rl2-seed1/analysis/sms.json" || {
+  echo "the copy was not analysed with the belief and the steps-to-go"; exit 1; }
+grep -q '"bayes_state": "belief (1 entries) alone"' "$tmp/small/runs/tiger_s08-rl2-seed1/analysis/sms.json" || {
+  echo "the sweep's own analysis changed, or its default is not the belief alone"; exit 1; }
+bash "$src/scripts/reanalyse.sh" "$tmp/small" "$tmp/belief" --bin "$bin" --set analysis.bayes_state=belief_and_steps_to_go >"$tmp/again2.out"
 [ "$(grep -c '^skip .*analysed so already' "$tmp/again2.out")" -eq 8 ] || { cat "$tmp/again2.out"; exit 1; }
 "$bin" report --sweep "$tmp/belief" --out "$tmp/belief_report" >/dev/null 2>&1 || { echo "report of the copy"; exit 1; }
 
