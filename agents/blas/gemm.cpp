@@ -62,6 +62,13 @@ void gemm_at_b(int64_t m, int64_t n, int64_t k, const T* a, int64_t lda, const T
 }
 
 template <typename T>
+void column_sums(const T* a, int64_t rows, int64_t cols, int64_t lda, T* sums) {
+  std::fill(sums, sums + cols, T(0));
+  for (int64_t r = 0; r < rows; ++r)
+    for (int64_t c = 0; c < cols; ++c) sums[c] += a[r * lda + c];
+}
+
+template <typename T>
 void linear_rows(int64_t m, int64_t n, int64_t k, const T* in, int64_t lda, const T* w, const T* bias, T* out,
                  int64_t ldc) {
   for (int64_t r = 0; r < m; ++r) std::copy(bias, bias + n, out + r * ldc);
@@ -81,6 +88,8 @@ template void gemm_at_b<float>(int64_t, int64_t, int64_t, const float*, int64_t,
                                int64_t);
 template void gemm_at_b<double>(int64_t, int64_t, int64_t, const double*, int64_t, const double*, int64_t, double,
                                 double*, int64_t);
+template void column_sums<float>(const float*, int64_t, int64_t, int64_t, float*);
+template void column_sums<double>(const double*, int64_t, int64_t, int64_t, double*);
 template void linear_rows<float>(int64_t, int64_t, int64_t, const float*, int64_t, const float*, const float*, float*,
                                  int64_t);
 template void linear_rows<double>(int64_t, int64_t, int64_t, const double*, int64_t, const double*, const double*,

@@ -19,6 +19,11 @@ template <typename T>
 void gemm_at_b(int64_t m, int64_t n, int64_t k, const T* a, int64_t lda, const T* b, int64_t ldb, T beta, T* c,
                int64_t ldc);
 
+// sums[c] = sum over the rows of a[r, c] for a [rows, cols] with row stride lda (a bias's
+// gradient).
+template <typename T>
+void column_sums(const T* a, int64_t rows, int64_t cols, int64_t lda, T* sums);
+
 // out[m, n] = in[m, k] W^T + bias for W stored [n, k] (a Linear layer's own layout), over
 // many rows (the update's): BLAS's own transposition, no copy of W.
 template <typename T>

@@ -13,13 +13,6 @@ using torch::Tensor;
 using torch::autograd::AutogradContext;
 using torch::autograd::variable_list;
 
-template <typename T>
-void column_sums(const T* a, int64_t rows, int64_t cols, T* sums) {
-  std::fill(sums, sums + cols, T(0));
-  for (int64_t r = 0; r < rows; ++r)
-    for (int64_t c = 0; c < cols; ++c) sums[c] += a[r * cols + c];
-}
-
 class PolicyHeadFunction : public torch::autograd::Function<PolicyHeadFunction> {
  public:
   static variable_list forward(AutogradContext* ctx, const Tensor& x, const Tensor& w_h, const Tensor& b_h,
@@ -62,11 +55,11 @@ class PolicyHeadFunction : public torch::autograd::Function<PolicyHeadFunction> 
       gemm_rows<scalar_t>(K, M, 1, dv, 1, w_c.data_ptr<scalar_t>(), M, false, scalar_t(1), dp, M);
       for (int64_t k = 0; k < K * M; ++k) dp[k] *= scalar_t(1) - zp[k] * zp[k];
       gemm_at_b<scalar_t>(A, M, K, dl, A, zp, M, scalar_t(0), d_wa.data_ptr<scalar_t>(), M);
-      column_sums(dl, K, A, d_ba.data_ptr<scalar_t>());
+      column_sums(dl, K, A, A, d_ba.data_ptr<scalar_t>());
       gemm_at_b<scalar_t>(1, M, K, dv, 1, zp, M, scalar_t(0), d_wc.data_ptr<scalar_t>(), M);
-      column_sums(dv, K, 1, d_bc.data_ptr<scalar_t>());
+      column_sums(dv, K, 1, 1, d_bc.data_ptr<scalar_t>());
       gemm_at_b<scalar_t>(M, in, K, dp, M, x.data_ptr<scalar_t>(), in, scalar_t(0), d_wh.data_ptr<scalar_t>(), in);
-      column_sums(dp, K, M, d_bh.data_ptr<scalar_t>());
+      column_sums(dp, K, M, M, d_bh.data_ptr<scalar_t>());
       if (d_x.defined())
         gemm_rows<scalar_t>(K, in, M, dp, M, w_h.data_ptr<scalar_t>(), in, false, scalar_t(0), d_x.data_ptr<scalar_t>(),
                             in);

@@ -14,35 +14,6 @@ using torch::Tensor;
 using torch::autograd::AutogradContext;
 using torch::autograd::variable_list;
 
-// The (latent row, decoded row, weight) of each decoded outcome: the step's own outcome, or
-// under decode_episode every step of its episode, weighted 1 / (episode length).
-struct Pairs {
-  std::vector<int64_t> latent, target;
-  std::vector<double> weight;
-  int64_t size() const { return static_cast<int64_t>(latent.size()); }
-};
-
-Pairs make_pairs(const PackedSteps& steps, bool episode) {
-  Pairs p;
-  const int64_t K = steps.rows();
-  if (!episode) {
-    for (int64_t k = 0; k < K; ++k) p.latent.push_back(k), p.target.push_back(k), p.weight.push_back(1.0);
-    return p;
-  }
-  const int64_t ranks = steps.steps() > 0 ? steps.batch_sizes[0] : 0;
-  for (int64_t r = 0; r < ranks; ++r) {
-    int64_t length = 0;  // the episode of rank r is live while n_t > r
-    while (length < steps.steps() && steps.batch_sizes[length] > r) ++length;
-    for (int64_t t = 0; t < length; ++t)
-      for (int64_t j = 0; j < length; ++j) {
-        p.latent.push_back(steps.offsets[t] + r);
-        p.target.push_back(steps.offsets[j] + r);
-        p.weight.push_back(1.0F / static_cast<float>(length));  // float: the weights the reference uses
-      }
-  }
-  return p;
-}
-
 // One decoder over the pairs. Its first layer is split by its inputs: u W1^T = m W1_m^T +
 // a W1_a^T, and the latent depends only on the pair's latent row and the action only on its
 // decoded row, so both parts are one product over the K rows, added per pair (under
@@ -51,14 +22,15 @@ Pairs make_pairs(const PackedSteps& steps, bool episode) {
 template <typename T>
 struct Decoder {
   const DecoderWeights& w;
-  const Pairs& pairs;
+  const DecodePairs& pairs;
   int64_t K, L, in, hidden, out;
   bool with_action;
   const T* actions;  // row k's action encoding at actions + k * action_stride
   int64_t action_stride;
   std::vector<T> h, y;  // [P, hidden], [P, out]
 
-  Decoder(const DecoderWeights& weights, const Pairs& p, int64_t rows, int64_t latent, const T* a, int64_t a_stride)
+  Decoder(const DecoderWeights& weights, const DecodePairs& p, int64_t rows, int64_t latent, const T* a,
+          int64_t a_stride)
       : w(weights),
         pairs(p),
         K(rows),
@@ -97,7 +69,7 @@ struct Decoder {
     Tensor d_w1 = torch::empty({hidden, in}, opt), d_b1 = torch::empty({hidden}, opt);
     Tensor d_w2 = torch::empty({out, hidden}, opt), d_b2 = torch::empty({out}, opt);
     gemm_at_b<T>(out, hidden, P, d_y.data(), out, h.data(), hidden, T(0), d_w2.data_ptr<T>(), hidden);
-    column_sums(d_y.data(), P, out, d_b2.data_ptr<T>());
+    column_sums(d_y.data(), P, out, out, d_b2.data_ptr<T>());
     std::vector<T> d_h(P * hidden);
     gemm_rows<T>(P, hidden, out, d_y.data(), out, w.w2.data_ptr<T>(), hidden, false, T(0), d_h.data(), hidden);
     // Through the ReLU (gradient where its output is positive), then summed per latent row
@@ -118,15 +90,9 @@ struct Decoder {
     gemm_at_b<T>(hidden, L, K, by_latent.data(), hidden, m, L, T(0), dw1, in);
     if (with_action)
       gemm_at_b<T>(hidden, in - L, K, by_target.data(), hidden, actions, action_stride, T(0), dw1 + L, in);
-    column_sums(by_target.data(), K, hidden, d_b1.data_ptr<T>());
+    column_sums(by_target.data(), K, hidden, hidden, d_b1.data_ptr<T>());
     gemm_rows<T>(K, L, hidden, by_latent.data(), hidden, w.w1.data_ptr<T>(), in, false, T(1), d_m, L);
     return {d_w1, d_b1, d_w2, d_b2};
-  }
-
-  static void column_sums(const T* a, int64_t rows, int64_t cols, T* sums) {
-    std::fill(sums, sums + cols, T(0));
-    for (int64_t r = 0; r < rows; ++r)
-      for (int64_t c = 0; c < cols; ++c) sums[c] += a[r * cols + c];
   }
 };
 
@@ -214,7 +180,7 @@ KernelResult compute(const Tensor& bottleneck, const DecoderWeights& rw, const D
   const T* next = a.next.data_ptr<T>();
   const T* eps = a.eps.data_ptr<T>();
   const double count = std::max<double>(1.0, static_cast<double>(K));
-  const Pairs pairs = make_pairs(steps, s.decode_episode);
+  const DecodePairs pairs = decode_pairs(steps, s.decode_episode);
   const int64_t P = pairs.size();
 
   // The reparameterized latents m = mu + exp(logvar / 2) eps.

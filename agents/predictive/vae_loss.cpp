@@ -61,35 +61,25 @@ VAESettings make_vae_settings(const TaskSpec& spec, double kl_coef, double gauss
   return s;
 }
 
-namespace {
-
-// The (latent, decoded step) pairs of decode_episode: for every live step t of an episode and
-// every live step j of the same episode, the packed rows of t and of j, and the weight
-// 1 / (episode length) that makes each latent's decoded steps one mean.
-struct EpisodePairs {
-  torch::Tensor latent_rows, target_rows, weights;
-};
-
-EpisodePairs episode_pairs(const PackedSteps& steps) {
-  std::vector<int64_t> latent, target;
-  std::vector<float> weight;
+DecodePairs decode_pairs(const PackedSteps& steps, bool episode) {
+  DecodePairs p;
+  if (!episode) {
+    for (int64_t k = 0; k < steps.rows(); ++k) p.latent.push_back(k), p.target.push_back(k), p.weight.push_back(1.0F);
+    return p;
+  }
   const int64_t ranks = steps.steps() > 0 ? steps.batch_sizes[0] : 0;
   for (int64_t r = 0; r < ranks; ++r) {
     int64_t length = 0;  // the episode of rank r is live while n_t > r
     while (length < steps.steps() && steps.batch_sizes[length] > r) ++length;
     for (int64_t t = 0; t < length; ++t)
       for (int64_t j = 0; j < length; ++j) {
-        latent.push_back(steps.offsets[t] + r);
-        target.push_back(steps.offsets[j] + r);
-        weight.push_back(1.0F / static_cast<float>(length));
+        p.latent.push_back(steps.offsets[t] + r);
+        p.target.push_back(steps.offsets[j] + r);
+        p.weight.push_back(1.0F / static_cast<float>(length));
       }
   }
-  const auto n = static_cast<int64_t>(latent.size());
-  return {torch::from_blob(latent.data(), {n}, torch::kInt64).clone(),
-          torch::from_blob(target.data(), {n}, torch::kInt64).clone(), torch::from_blob(weight.data(), {n}).clone()};
+  return p;
 }
-
-}  // namespace
 
 VAELoss vae_loss(PredictiveNetImpl& net, const torch::Tensor& bottleneck, const torch::Tensor& next,
                  const PackedSteps& steps, const torch::Tensor& eps, const VAESettings& settings) {
@@ -106,10 +96,11 @@ VAELoss vae_loss_reference(PredictiveNetImpl& net, const torch::Tensor& bottlene
   torch::Tensor outcomes = next, weights;
   if (s.decode_episode) {
     // Each latent against every step of its episode: the pairs' latents and x_{j+1}'s.
-    const EpisodePairs pairs = episode_pairs(steps);
-    m = m.index_select(0, pairs.latent_rows);
-    outcomes = next.index_select(0, pairs.target_rows);
-    weights = pairs.weights;
+    DecodePairs pairs = decode_pairs(steps, true);
+    const int64_t n = pairs.size();
+    m = m.index_select(0, torch::from_blob(pairs.latent.data(), {n}, torch::kInt64).clone());  // kept for backward
+    outcomes = next.index_select(0, torch::from_blob(pairs.target.data(), {n}, torch::kInt64).clone());
+    weights = torch::from_blob(pairs.weight.data(), {n}).clone();
   }
   const torch::Tensor action = outcomes.narrow(-1, s.obs_dim, s.action_width);
   const torch::Tensor reward = outcomes.select(-1, s.obs_dim + s.action_width);

@@ -6,6 +6,8 @@
 // so the latent that chose a_t (from x_0..x_t) is the one that predicts its outcome.
 #include <torch/torch.h>
 
+#include <vector>
+
 #include "metarl/core/rng.h"
 #include "metarl/env.h"
 #include "predictive/predictive.h"
@@ -47,6 +49,17 @@ struct VAELoss {
   torch::Tensor obs_nll;  // per valid step (0 without observations)
   torch::Tensor kl;       // KL(q_t || q_{t-1}) per valid step, before beta_KL
 };
+
+// The decoded outcomes: for each, the packed row of the latent that decodes it, the packed
+// row of the step whose outcome it is, and its weight in the loss. A step's own outcome
+// (weight 1), or under `episode` (vae.decode "episode") every step of the latent's episode,
+// weighted 1 / (episode length) so that each latent's decoded steps make one mean.
+struct DecodePairs {
+  std::vector<int64_t> latent, target;
+  std::vector<float> weight;
+  int64_t size() const { return static_cast<int64_t>(latent.size()); }
+};
+DecodePairs decode_pairs(const PackedSteps& steps, bool episode);
 
 // Standard normal draws from the run's own stream (so a checkpoint holds all the VAE's randomness).
 torch::Tensor standard_normal(Rng& rng, at::IntArrayRef shape);

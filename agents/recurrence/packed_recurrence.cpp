@@ -159,13 +159,6 @@ void backward_steps(bool gru, const scalar_t* d_states, const scalar_t* states, 
   }
 }
 
-template <typename scalar_t>
-void column_sums(const scalar_t* a, int64_t rows, int64_t cols, scalar_t* sums) {
-  std::fill(sums, sums + cols, scalar_t(0));
-  for (int64_t r = 0; r < rows; ++r)
-    for (int64_t c = 0; c < cols; ++c) sums[c] += a[r * cols + c];
-}
-
 struct RecurrenceArgs {
   bool gru = false;
   std::vector<int64_t> batch_sizes;
@@ -241,8 +234,8 @@ class PackedRecurrenceFunction : public torch::autograd::Function<PackedRecurren
                           d_w_ih.data_ptr<scalar_t>(), in);
       gemm_at_b<scalar_t>(GH, H, l.rows, gh_p, GH, prev.data_ptr<scalar_t>(), H, scalar_t(0),
                           d_w_hh.data_ptr<scalar_t>(), H);
-      column_sums<scalar_t>(gx_p, l.rows, GH, d_b_ih.data_ptr<scalar_t>());
-      column_sums<scalar_t>(gh_p, l.rows, GH, d_b_hh.data_ptr<scalar_t>());
+      column_sums<scalar_t>(gx_p, l.rows, GH, GH, d_b_ih.data_ptr<scalar_t>());
+      column_sums<scalar_t>(gh_p, l.rows, GH, GH, d_b_hh.data_ptr<scalar_t>());
     });
     return {d_x, d_h0, d_w_ih, d_w_hh, d_b_ih, d_b_hh, Tensor()};
   }
