@@ -77,7 +77,7 @@ target_precompile_headers(metarl_sms REUSE_FROM metarl_agents)
 file(GLOB METARL_SWEEP_SOURCES CONFIGURE_DEPENDS src/sweep/*.cpp)
 add_library(metarl_sweep STATIC ${METARL_SWEEP_SOURCES})
 target_include_directories(metarl_sweep PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(metarl_sweep PUBLIC metarl_agents)
+target_link_libraries(metarl_sweep PUBLIC metarl_sms)
 
 file(GLOB METARL_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(metarl ${METARL_CLI_SOURCES})

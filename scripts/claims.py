@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""The paper's claims C1-C8 (issue [3/6]) decided from committed sweep reports.
+"""The paper's claims C1-C8 decided from committed sweep reports.
 
-Usage: python3 scripts/claims.py [SWEEPS_DIR]      (default docs/sweeps; prints Markdown)
+Usage: python3 scripts/claims.py [SWEEPS_DIR] [--json] [--bayes-state belief|belief_and_steps_to_go]
+(default docs/sweeps; prints Markdown, or with --json one object per claim and setting)
 
 Each claim names the sweeps (and, where a sweep's cells are override sets, the cell) whose
 report.json backs it; a report that does not exist yet makes its evidence "pending". The rules:
@@ -14,7 +15,11 @@ places have no report yet.
 Verdicts from fewer than 5 seeds carry "(provisional)".
 An SMS comparison that involves a layer holding no belief (VACUOUS_M2B) decides nothing: that
 place is counted as vacuous, not as evidence ("undecided" where every place is).
+The SMS claims (C3, C4, C7, C8) are decided in two settings, "paper" (the paper's settings) and
+"solved" (the recommended configs, on the cells that solve their variant), each on one Bayes
+state (each report names its own; reports are never compared across states).
 """
+import argparse
 import json
 import math
 import os
@@ -175,40 +180,6 @@ def claim_c2(reports):
     return verdict(results, provisional), lines
 
 
-def beliefless(report, variant, cells):
-    """The cells ("<agent> <layer>") among `cells` of `variant` whose mean trained D_s(M→B)
-    reaches VACUOUS_M2B, each with that mean."""
-    found = []
-    for r in report.get("sms", []):
-        cell, values = f"{r['agent']} {r['layer']}", r["trained"]["values"]
-        if (r["variant"] != variant or r["measure"] != "D_s" or r["direction"] != "meta_to_bayes"
-                or cell not in cells or not values):
-            continue
-        mean = sum(values) / len(values)
-        if mean >= VACUOUS_M2B:
-            found.append((cell, mean))
-    return found
-
-
-def sms_claim(reports, sweeps, pairs, sign):
-    """pairs: (a, b) cells of sms_compared whose D_s B→M difference a − b must have `sign`."""
-    lines, results, provisional = [], [], False
-    for sweep in sweeps:
-        rep = reports.get(sweep)
-        for a, b in pairs:
-            row = compared(rep, "sms_compared", "D_s B→M", a, b) if rep else None
-            empty = beliefless(rep, row["variant"], (a, b)) if row else []
-            line = f"{sweep}: {a} − {b} {p_text(row) if rep else 'pending'}"
-            if empty:
-                results.append(VACUOUS)
-                line += " — vacuous: " + ", ".join(f"{c} holds no belief (D_s M→B {m:.2f})" for c, m in empty)
-            else:
-                results.append(holds(row, sign))
-                provisional |= few_seeds(row)
-            lines.append(line)
-    return verdict(results, provisional), lines
-
-
 def claim_c5(reports):
     rep = reports.get("paper_tiger_d07")
     task = "tiger(accuracy=0.8,horizon=40,stay_prob=0.9)"
@@ -246,20 +217,6 @@ def claim_c6(reports):
                 diff, p = welch(a, b)
                 lines.append(f"{kind} pretrained − from scratch, {measure}: {diff:+.4g}, p {p:.4f} (n {len(a)}/{len(b)})")
     return v, lines
-
-
-def claim_c7(reports):
-    v, lines = sms_claim(reports, ["paper_bandit"], [("no_kl bottleneck", "predictive bottleneck")], +1)
-    rep = reports.get("paper_bandit")
-    row = compared(rep, "sms_compared", "D_s B→M", "joint_rl bottleneck", "predictive bottleneck") if rep else None
-    # "joint_rl does not improve it": no significant decrease against the predictive agent.
-    improves = holds(row, -1)
-    lines.append(f"paper_bandit: joint_rl bottleneck − predictive bottleneck {p_text(row) if rep else 'pending'}")
-    if v == "pending":
-        return "pending", lines
-    if improves is None:
-        return v + ", joint_rl pending", lines
-    return (v if not improves else v + "; but joint_rl does improve it"), lines
 
 
 def betainc(a, b, x):
@@ -302,94 +259,343 @@ def welch(a, b):
     return ma - mb, betainc(df / 2, 0.5, df / (df + t * t))
 
 
-# method §5.4 and the paper's appendix ("Sensitivity analysis"): the oracle bandit's belief
-# dimension counts as 2 and the predictive bottleneck of 2L units holds a latent of L. The
-# paper's figure: at L <= 2 all four dissimilarities are high, above 2 all are "similarly low".
-C8_BELIEF_DIMENSION = 2
+
+# ---- The SMS claims (C3, C4, C7, C8), in two settings ----------------------------------------
+# "paper": the paper's settings (configs/paper/, the paper's budget), whatever the agents reached.
+# "solved": the recommended configs' verdict runs (docs/results.md "Recommended configs"), only
+# cells that solve their variant by method §1.8 (5 seeds, seed mean at the threshold).
+# Each is decided on one Bayes state (method §2): SMS values against different states measure
+# different things, so nothing is compared across them.
+STATES = {"belief": "the belief alone", "belief_and_steps_to_go": "the belief, then the steps-to-go"}
+# A sweep analysed again on the belief alone (scripts/reanalyse.sh) is reported beside it as
+# docs/sweeps/<name>_sms_belief.
+BELIEF_SUFFIX = "_sms_belief"
+# The recommended configs' reports, in recommended_table.py's order: a later report's cell
+# replaces an earlier one's (tiger_d07's predictive cell: the bottleneck-8 config).
+SOLVED_SOURCES = ("recommended_rl2", "recommended_oracle_rl2", "recommended_predictive",
+                  "recommended_predictive_dynbandit", "recommended_predictive_bandit_anneal",
+                  "recommended_predictive_cart", "recommended_predictive_tiger_d07_bottleneck8",
+                  "recommended_oracle_predictive_decode")
+C7_SOURCES = {"paper": "paper_bandit", "solved": "solved_c7"}
+C8_SOURCES = {"paper": ("paper_sensitivity", "oracle"), "solved": ("solved_c8", "oracle")}
+# method §4.6: the number of numbers that fix the belief on the histories the analysis samples
+# (the paper's appendix names them per task). C8 asks the latents above it to stay aligned.
+BELIEF_DIMENSION = {
+    "bandit": 4,  # pulls and rewarded pulls of each arm
+    "dynbandit_sym": 2, "dynbandit_asym_reward": 2, "dynbandit_asym_transition": 2,  # P(arm a good)
+    "tiger_s07": 1, "tiger_s08": 1, "tiger_d07": 1, "tiger_d08": 1,  # P(tiger left)
+    "cart": 1,  # P(goal = +1)
+    "oracle": 2,  # whether the oracle has been read, and its reading (the paper's "> 2")
+}
 C8_DIRECTIONS = (("bayes_to_meta", "B→M"), ("meta_to_bayes", "M→B"))
 
 
-def bottleneck_ds(report):
-    """{(agent, L): {direction: the trained runs' D_s values}} of the bottleneck layer."""
-    cells = {}
-    for r in report.get("sms", []):
+class MixedStates(ValueError):
+    """Two reports' SMS values were computed against different Bayes states."""
+
+
+def bayes_state(name, report):
+    """The Bayes state of a report's SMS: its own "bayes_state"; in a report written before that
+    field, the belief alone for a `_sms_belief` copy and the belief with the steps-to-go else."""
+    return report.get("bayes_state") or ("belief" if name.endswith(BELIEF_SUFFIX) else "belief_and_steps_to_go")
+
+
+def on_state(reports, state):
+    """{sweep: (report name, report)} of the reports with SMS on `state`, a `_sms_belief` copy
+    under its sweep's name."""
+    out = {}
+    for name, report in sorted(reports.items()):
+        if report.get("sms") and bayes_state(name, report) == state:
+            out[name[: -len(BELIEF_SUFFIX)] if name.endswith(BELIEF_SUFFIX) else name] = (name, report)
+    return out
+
+
+def kind_of(agent):
+    """The agent kind of a report's agent label ("predictive (ppo)" → "predictive")."""
+    return agent.split(" (")[0]
+
+
+class Cell:
+    """The runs of one agent on one variant in one report."""
+
+    def __init__(self, source, variant, agent):
+        self.name, self.report = source
+        self.variant, self.agent = variant, agent
+
+    def ds(self, layer, direction="bayes_to_meta"):
+        """The trained runs' D_s values of `layer` in `direction`."""
+        for r in self.report.get("sms", []):
+            if (r["variant"], r["agent"], r["layer"], r["measure"], r["direction"]) == (
+                    self.variant, self.agent, layer, "D_s", direction):
+                return r["trained"]["values"]
+        return []
+
+    def holds_no_belief(self, layer):
+        """Its trained mean D_s(M→B) if that reaches VACUOUS_M2B, else None."""
+        values = self.ds(layer, "meta_to_bayes")
+        mean = sum(values) / len(values) if values else None
+        return mean if mean is not None and mean >= VACUOUS_M2B else None
+
+    def returns(self):
+        return pooled_row([self.report], self.variant, self.agent)
+
+
+def same_state(*cells):
+    states = {(c.name, bayes_state(c.name, c.report)) for c in cells}
+    if len({s for _, s in states}) > 1:
+        raise MixedStates("refusing to compare SMS values computed against different Bayes states: " +
+                          ", ".join(f"{n} ({s})" for n, s in sorted(states)))
+
+
+def compare(a, layer_a, b, layer_b, sign, rule="holds"):
+    """A row: D_s(B→M) of a's layer_a minus b's layer_b (Welch). Its result: with rule "holds",
+    whether the difference is significant with `sign`; with "not_against", whether it is not
+    significant against `sign` (joint_rl "does not improve"); VACUOUS if a layer holds no belief;
+    None without a p (a cell missing, or of one seed)."""
+    same_state(a, b)
+    va, vb = a.ds(layer_a), b.ds(layer_b)
+    row = {"place": a.variant, "a": f"{a.agent} {layer_a}", "b": f"{b.agent} {layer_b}",
+           "reports": sorted({a.name, b.name}), "kinds": [kind_of(a.agent), kind_of(b.agent)],
+           "n": [len(va), len(vb)], "difference": None, "p": None, "result": None}
+    if len(va) > 1 and len(vb) > 1:
+        row["difference"], row["p"] = welch(va, vb)
+        significant = row["p"] < ALPHA
+        row["result"] = (significant and sign * row["difference"] > 0) if rule == "holds" else \
+            not (significant and sign * row["difference"] < 0)
+    empty = [(f"{c.agent} {layer}", m) for c, layer in ((a, layer_a), (b, layer_b))
+             for m in [c.holds_no_belief(layer)] if m is not None]
+    if empty:
+        row["result"] = VACUOUS
+        row["vacuous"] = [f"{cell} holds no belief (D_s M→B {m:.2f})" for cell, m in empty]
+    return row
+
+
+def pending_row(place, a, b):
+    return {"place": place, "a": a, "b": b, "reports": [], "kinds": [], "n": [], "difference": None, "p": None,
+            "result": None}
+
+
+def row_text(row):
+    if row["difference"] is None:
+        text = f"{row['place']}: {row['a']} − {row['b']} " + ("pending" if not row["n"] else f"(n {row['n'][0]}/{row['n'][1]}, no p)")
+    else:
+        text = (f"{row['place']}: {row['a']} − {row['b']} {row['difference']:+.4g}, p {fmt(row['p'], 4)} "
+                f"(n {row['n'][0]}/{row['n'][1]})")
+    return text + ("" if "vacuous" not in row else " — vacuous: " + ", ".join(row["vacuous"]))
+
+
+def decide(claim, setting, state, text, rows, notes=()):
+    """A claim's entry: its verdict over the rows' results, the smallest n of each kind compared."""
+    provisional = any(r["p"] is not None and r["result"] is not VACUOUS and min(r["n"]) < 5 for r in rows)
+    detail = verdict([r["result"] for r in rows] or [None], provisional)
+    smallest = {}
+    for r in rows:
+        for kind, n in zip(r["kinds"], r["n"]):
+            smallest[kind] = min(n, smallest.get(kind, n))
+    return {"claim": claim, "setting": setting, "bayes_state": state, "text": text, "verdict": core_verdict(detail),
+            "detail": detail, "kinds": list(smallest), "n": list(smallest.values()), "rows": rows,
+            "lines": [row_text(r) for r in rows] + list(notes)}
+
+
+def core_verdict(detail):
+    for word in ("reproduced", "partly", "not reproduced"):
+        if detail.startswith(word):
+            return word
+    return "undecided"
+
+
+def paper_cells(sources, sweeps):
+    """{variant: {agent: Cell}} of each sweep's report on the state (None where it has none)."""
+    out = {}
+    for sweep in sweeps:
+        source = sources.get(sweep)
+        cells = {}
+        for r in (source[1].get("sms", []) if source else []):
+            cells.setdefault(r["variant"], {})[r["agent"]] = Cell(source, r["variant"], r["agent"])
+        out[sweep] = cells or None
+    return out
+
+
+def solved_cells(sources):
+    """({(variant, kind): Cell} of the recommended cells that solve their variant, notes on the
+    others), a later report's cell replacing an earlier one's."""
+    latest = {}
+    for sweep in SOLVED_SOURCES:
+        source = sources.get(sweep)
+        for r in (source[1].get("returns", []) if source else []):
+            latest[(r["variant"], kind_of(r["agent"]))] = Cell(source, r["variant"], r["agent"])
+    solved, notes = {}, []
+    for key, cell in sorted(latest.items()):
+        row = cell.returns()
+        if solves(row) is True:
+            solved[key] = cell
+        else:
+            notes.append(f"{key[0]} {cell.agent} ({cell.name}): not solved by §1.8 ({fmt(row and row['mean'])}, "
+                         f"n {row['n'] if row else 0}), left out")
+    missing = [s for s in SOLVED_SOURCES if s not in sources]
+    if missing:
+        notes.append("not analysed on this state yet: " + ", ".join(missing))
+    return solved, notes
+
+
+def claim_c3(setting, sources, state):
+    text = "the predictive bottleneck's D_s(B→M) below RL²'s on every task"
+    pair = ("predictive bottleneck", "rl2 bottleneck")
+    rows, notes = [], []
+    if setting == "paper":
+        for sweep, cells in paper_cells(sources, SMS_SWEEPS).items():
+            for variant, by_agent in (cells or {sweep: {}}).items():
+                if "predictive" in by_agent and "rl2" in by_agent:
+                    rows.append(compare(by_agent["predictive"], "bottleneck", by_agent["rl2"], "bottleneck", -1))
+                else:
+                    rows.append(pending_row(sweep, *pair))
+    else:
+        solved, notes = solved_cells(sources)
+        for variant in sorted({v for v, _ in solved}):
+            if (variant, "predictive") in solved and (variant, "rl2") in solved:
+                rows.append(compare(solved[(variant, "predictive")], "bottleneck", solved[(variant, "rl2")],
+                                    "bottleneck", -1))
+    return decide("C3", setting, state, text, rows, notes)
+
+
+def claim_c4(setting, sources, state):
+    text = "both kinds' recurrent layers fail D_s(B→M): above their bottlenecks"
+    rows, notes = [], []
+    if setting == "paper":
+        for sweep, cells in paper_cells(sources, SMS_SWEEPS).items():
+            for variant, by_agent in (cells or {sweep: {}}).items():
+                for kind in KINDS:
+                    rows.append(compare(by_agent[kind], "recurrent", by_agent[kind], "bottleneck", +1)
+                                if kind in by_agent else pending_row(sweep, f"{kind} recurrent", f"{kind} bottleneck"))
+    else:
+        solved, notes = solved_cells(sources)
+        for (variant, kind), cell in sorted(solved.items()):
+            rows.append(compare(cell, "recurrent", cell, "bottleneck", +1))
+    return decide("C4", setting, state, text, rows, notes)
+
+
+def claim_c7(setting, sources, state):
+    """no_kl's bottleneck significantly worse aligned than the predictive agent's; joint_rl's not
+    significantly better. Solved: on the variants where the predictive cell solves."""
+    text = "no_kl worsens the bottleneck's alignment; joint_rl does not improve it"
+    sweep = C7_SOURCES[setting]
+    rows, notes = [], []
+    for variant, by_agent in (paper_cells(sources, [sweep])[sweep] or {sweep: {}}).items():
+        base = by_agent.get("predictive")
+        if setting == "solved" and base is not None and solves(base.returns()) is not True:
+            notes.append(f"{variant}: the predictive cell does not solve it ({fmt(base.returns()['mean'])}), left out")
+            continue
+        for kind, rule in (("no_kl", "holds"), ("joint_rl", "not_against")):
+            other = by_agent.get(kind)
+            rows.append(compare(other, "bottleneck", base, "bottleneck", +1, rule) if other and base else
+                        pending_row(variant, f"{kind} bottleneck", "predictive bottleneck"))
+            if other and setting == "solved":
+                r = other.returns()
+                notes.append(f"{variant} {kind} return {fmt(r and r['mean'])} (solves: {solves(r)})")
+    return decide("C7", setting, state, text, rows, notes)
+
+
+def claim_c8(setting, sources, state):
+    """Per D_s direction and latent L above the task's belief dimension: the predictive
+    bottleneck's D_s significantly below that of the bottlenecks too small for it (pooled), as in
+    the paper's figure. The bottleneck of 2L units holds a latent of L (method §5.4)."""
+    sweep, task = C8_SOURCES[setting]
+    dim = BELIEF_DIMENSION[task]
+    text = f"the bottleneck stays aligned above the belief dimension ({task}: {dim})"
+    source = sources.get(sweep)
+    if source is None:
+        return decide("C8", setting, state, text, [pending_row(sweep, f"L > {dim}", f"L ≤ {dim}")])
+    sizes = {}
+    for r in source[1].get("sms", []):
         size = re.search(r"(\d+)$", r["variant"])
-        if size and r["measure"] == "D_s" and r["layer"] == "bottleneck":
-            cells.setdefault((r["agent"], int(size.group(1)) // 2), {})[r["direction"]] = r["trained"]["values"]
-    return cells
-
-
-def claim_c8(reports):
-    """Per D_s direction and latent L above the belief dimension: the predictive bottleneck's D_s
-    significantly below that of the too-small bottlenecks (L <= 2, pooled), as in the figure."""
-    rep = reports.get("paper_sensitivity")
-    if rep is None:
-        return "pending", ["pending"]
-    cells = bottleneck_ds(rep)
-    lines = []
-    for agent, L in sorted(cells, key=lambda c: (c[1], c[0])):
-        text = ", ".join(f"{name} {fmt(sum(v) / len(v), 3)}" for d, name in C8_DIRECTIONS
-                         for v in [cells[(agent, L)].get(d, [])] if v)
-        lines.append(f"L {L} (bottleneck {2 * L}) {agent}: D_s {text} (n {len(next(iter(cells[(agent, L)].values())))})")
-    pred = {L: v for (agent, L), v in cells.items() if agent == "predictive"}
-    small = [L for L in pred if L <= C8_BELIEF_DIMENSION]
-    large = sorted(L for L in pred if L > C8_BELIEF_DIMENSION)
-    if not small or not large:
-        return "pending", lines
-    results, n_min = [], min(len(v) for cells_L in pred.values() for v in cells_L.values())
+        if size and r["agent"] == "predictive":
+            sizes[int(size.group(1)) // 2] = Cell(source, r["variant"], "predictive")
+    notes = []
+    for L, cell in sorted(sizes.items()):
+        ret = cell.returns()
+        values = ", ".join(f"{name} {fmt(sum(v) / len(v), 3)}" for d, name in C8_DIRECTIONS
+                           for v in [cell.ds("bottleneck", d)] if v)
+        notes.append(f"L {L} (bottleneck {2 * L}): D_s {values}; return {fmt(ret and ret['mean'])} "
+                     f"(n {ret['n'] if ret else 0}, solves: {solves(ret)})")
+    small, large = [L for L in sizes if L <= dim], sorted(L for L in sizes if L > dim)
+    rows = []
     for d, name in C8_DIRECTIONS:
-        low = [x for L in small for x in pred[L].get(d, [])]
+        low = [x for L in small for x in sizes[L].ds("bottleneck", d)]
         for L in large:
-            values = pred[L].get(d, [])
-            if len(values) < 2 or len(low) < 2:
-                results.append(None)
-                continue
-            diff, p = welch(values, low)
-            results.append(p < ALPHA and diff < 0)
-            lines.append(f"predictive D_s {name}, L {L} − L ≤ {C8_BELIEF_DIMENSION}: {diff:+.4g}, p {p:.4f}")
-    return verdict(results, n_min < 5), lines
+            values = sizes[L].ds("bottleneck", d)
+            row = {"place": f"{task} D_s {name}", "a": f"L {L}", "b": f"L ≤ {dim}", "reports": [source[0]],
+                   "kinds": ["predictive"], "n": [len(values)], "difference": None, "p": None, "result": None}
+            if len(values) > 1 and len(low) > 1:
+                row["difference"], row["p"] = welch(values, low)
+                row["result"] = row["p"] < ALPHA and row["difference"] < 0
+                row["n"] = [len(values), len(low)]
+                row["kinds"] = ["predictive", "predictive"]
+            rows.append(row)
+    return decide("C8", setting, state, text, rows, notes)
 
 
-# A sweep re-analysed with the authors' Bayes state (analysis.bayes_state=belief: the belief
-# without the steps-to-go) is reported beside it as docs/sweeps/<name>_sms_belief.
-BELIEF_SUFFIX = "_sms_belief"
+SMS_CLAIMS = (claim_c3, claim_c4, claim_c7, claim_c8)
 
 
-def belief_reports(reports):
-    return {name[: -len(BELIEF_SUFFIX)]: r for name, r in reports.items() if name.endswith(BELIEF_SUFFIX)}
+def off_state(reports, state, sweeps):
+    """Notes on the sweeps among `sweeps` analysed on another Bayes state only."""
+    sources, notes = on_state(reports, state), []
+    for other in sorted(set(STATES) - {state}):
+        for sweep in sweeps:
+            if sweep not in sources and sweep in on_state(reports, other):
+                notes.append(f"{sweep}: analysed on {STATES[other]} only ({other})")
+    return notes
 
 
-def sms_claims(reports, state):
-    """C3, C4, C7 and C8, decided on the SMS of `reports`; `state` names its Bayes state."""
-    return [
-        ("C3", f"predictive bottleneck D_s(B→M) below RL²'s on every task ({state})",
-         sms_claim(reports, SMS_SWEEPS, [("predictive bottleneck", "rl2 bottleneck")], -1)),
-        ("C4", f"both kinds' recurrent layers fail D_s(B→M) ({state})",
-         sms_claim(reports, SMS_SWEEPS,
-                   [("rl2 recurrent", "rl2 bottleneck"), ("predictive recurrent", "predictive bottleneck")], +1)),
-        ("C7", f"no_kl worsens the bottleneck's alignment; joint_rl does not improve it ({state})", claim_c7(reports)),
-        ("C8", f"the bottleneck stays aligned above the belief dimension ({state})", claim_c8(reports)),
-    ]
+def sms_claims(reports, setting, state="belief"):
+    sources = on_state(reports, state)
+    entries = [decide_claim(setting, sources, state) for decide_claim in SMS_CLAIMS]
+    if setting == "paper":
+        for e in entries:
+            sweeps = {"C3": SMS_SWEEPS, "C4": SMS_SWEEPS, "C7": [C7_SOURCES["paper"]], "C8": [C8_SOURCES["paper"][0]]}
+            e["lines"] += off_state(reports, state, sweeps[e["claim"]])
+    return entries
+
+
+def other_claims(reports):
+    """C1, C2, C5, C6: returns and learning speed, in the paper's settings (no Bayes state)."""
+    out = []
+    for cid, text, decide_claim in (
+            ("C1", "both agents reach the Bayes-optimal return on C1's tasks", claim_c1),
+            ("C2", "only the predictive agent solves the oracle bandit and tiger_d07", claim_c2),
+            ("C5", "zero-shot tiger_d07 → accuracy 0.8: predictive ahead", claim_c5),
+            ("C6", "oracle transfer: the predictive agent adapts faster", claim_c6)):
+        detail, lines = decide_claim(reports)
+        out.append({"claim": cid, "setting": "paper", "bayes_state": None, "text": text,
+                    "verdict": core_verdict(detail), "detail": detail, "kinds": [], "n": [], "rows": [],
+                    "lines": lines})
+    return out
+
+
+def all_claims(reports, state="belief"):
+    by_id = {}
+    for entry in other_claims(reports) + sms_claims(reports, "paper", state) + sms_claims(reports, "solved", state):
+        by_id.setdefault(entry["claim"], []).append(entry)
+    return [e for cid in sorted(by_id) for e in by_id[cid]]
 
 
 def main():
-    root = sys.argv[1] if len(sys.argv) > 1 else "docs/sweeps"
-    reports = load_reports(root)
-    by_id = {cid: row for cid, *row in sms_claims(reports, "Bayes state: belief and steps-to-go, method §2")}
-    authors = sms_claims(belief_reports(reports), "Bayes state: the belief alone, the authors' code")
-    claims = [
-        ("C1", "both agents reach the Bayes-optimal return on C1's tasks", claim_c1(reports)),
-        ("C2", "only the predictive agent solves the oracle bandit and tiger_d07", claim_c2(reports)),
-        ("C3", *by_id["C3"]), ("C3′", *authors[0][1:]),
-        ("C4", *by_id["C4"]), ("C4′", *authors[1][1:]),
-        ("C5", "zero-shot tiger_d07 → accuracy 0.8: predictive ahead", claim_c5(reports)),
-        ("C6", "oracle transfer: the predictive agent adapts faster", claim_c6(reports)),
-        ("C7", *by_id["C7"]), ("C7′", *authors[2][1:]),
-        ("C8", *by_id["C8"]), ("C8′", *authors[3][1:]),
-    ]
-    print("| id | claim | verdict | evidence |\n|---|---|---|---|")
-    for cid, text, (v, lines) in claims:
-        print(f"| {cid} | {text} | **{v}** | " + "<br>".join(lines) + " |")
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("sweeps", nargs="?", default="docs/sweeps", help="the directory of committed reports")
+    parser.add_argument("--json", action="store_true", help="one JSON object per claim and setting")
+    parser.add_argument("--bayes-state", choices=sorted(STATES), default="belief",
+                        help="the Bayes state the SMS claims are decided on (method §2)")
+    args = parser.parse_args()
+    claims = all_claims(load_reports(args.sweeps), args.bayes_state)
+    if args.json:
+        print(json.dumps([{k: e[k] for k in ("claim", "setting", "bayes_state", "verdict", "detail", "kinds", "n",
+                                             "rows")} for e in claims], indent=2))
+        return
+    print("| id | setting | claim | Bayes state | verdict | evidence |\n|---|---|---|---|---|---|")
+    for e in claims:
+        state = STATES.get(e["bayes_state"], "–")
+        print(f"| {e['claim']} | {e['setting']} | {e['text']} | {state} | **{e['detail']}** | " +
+              "<br>".join(e["lines"]) + " |")
 
 
 if __name__ == "__main__":

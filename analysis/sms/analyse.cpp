@@ -283,8 +283,9 @@ json run_analysis(const AnalyseRequest& req) {
   sms["agent"] = config.agent_kind;
   sms["bayes_solver"] = solver->name();
   sms["settings"] = settings.as_json;
-  sms["bayes_state"] = "belief (" + std::to_string(train.belief_dim()) + " entries)" +
-                       (settings.bayes_steps_to_go ? ", then steps-to-go / horizon" : " alone");
+  sms["bayes_state"] = settings.bayes_steps_to_go ? "belief_and_steps_to_go" : "belief";
+  sms["bayes_state_columns"] = "belief (" + std::to_string(train.belief_dim()) + " entries)" +
+                               (settings.bayes_steps_to_go ? ", then steps-to-go / horizon" : " alone");
   sms["box_action_tolerance"] = kBoxActionTolerance;
   sms["samples"] = {{"train_episodes", train.episodes()},
                     {"train_steps", train.steps()},
@@ -305,6 +306,19 @@ json run_analysis(const AnalyseRequest& req) {
   sms["seconds"] = seconds_since(t_start);
   write_file_atomic(sms_path, sms.dump(2) + "\n");
   return sms;
+}
+
+std::string sms_bayes_state(const json& sms) {
+  if (!sms.is_object() || !sms.contains("bayes_state")) return "belief_and_steps_to_go";
+  const json& field = sms["bayes_state"];
+  if (!field.is_string()) throw Error("sms.json: key 'bayes_state': expected a string, got " + field.dump());
+  const std::string s = field.get<std::string>();
+  if (s == "belief" || s == "belief_and_steps_to_go") return s;
+  if (s.find("steps-to-go") != std::string::npos) return "belief_and_steps_to_go";
+  if (s.size() >= 5 && s.compare(s.size() - 5, 5, "alone") == 0) return "belief";
+  throw Error("sms.json: key 'bayes_state': \"" + s +
+              "\" names no Bayes state (expected \"belief\" or "
+              "\"belief_and_steps_to_go\")");
 }
 
 std::string format_sms_summary(const json& sms) {

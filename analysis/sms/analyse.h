@@ -21,6 +21,12 @@ constexpr int kSmsFormatVersion = 1;
 // settings and not analysed again are kept.
 nlohmann::json run_analysis(const AnalyseRequest& request);
 
+// The Bayes state an sms.json was computed with, as analysis.bayes_state names it: "belief" or
+// "belief_and_steps_to_go". Read from its "bayes_state" field; files written before that field
+// held the option's value describe the state in words ("…, then steps-to-go / horizon" or
+// "… alone"), and files written before the option existed used the steps-to-go.
+std::string sms_bayes_state(const nlohmann::json& sms);
+
 // A few lines per checkpoint: the 8 numbers, as a table.
 std::string format_sms_summary(const nlohmann::json& sms);
 

@@ -14,6 +14,7 @@
 #include "plot/run_plots.h"
 #include "plot/svg_charts.h"
 #include "report/welch.h"
+#include "sms/analyse.h"
 #include "sweep/sweep.h"
 #include "trainer/evaluation.h"
 
@@ -49,6 +50,7 @@ struct RunData {
   json eval;
   std::map<std::string, json> extra_evals;  // eval task label -> eval json
   json sms;                                 // null if not analysed
+  std::string bayes_state;                  // of its sms.json (sms_bayes_state), empty if not analysed
   std::vector<double> curve_updates, curve_steps, curve_return, curve_wall;
   double train_seconds = kNaN;
   json budget;                      // {"updates", "hidden_size"} from its config.json (null entries if absent)
@@ -458,6 +460,7 @@ struct ReportRuns {
   std::vector<std::string> missing, groups, kinds;
   json failed = json::array();  // runs whose last attempt failed: {run, stage, error}
   std::string name;
+  std::string bayes_state;  // the one Bayes state of every analysed run; empty if none is
   size_t total_runs = 0;
   std::vector<std::pair<std::string, std::string>> eval_tasks;  // over all the sweeps
   std::vector<const RunData*> select(const std::string& group, const std::string& kind) const {
@@ -467,6 +470,26 @@ struct ReportRuns {
     return out;
   }
 };
+
+// SMS values computed against different Bayes states measure different things: pooling or
+// comparing them would decide nothing, so a report holds runs of one state only.
+std::string common_bayes_state(const std::vector<RunData>& runs, const std::string& sweep) {
+  std::map<std::string, std::vector<std::string>> by_state;
+  for (const RunData& r : runs)
+    if (!r.bayes_state.empty()) by_state[r.bayes_state].push_back(r.name);
+  if (by_state.size() <= 1) return by_state.empty() ? std::string() : by_state.begin()->first;
+  std::string listing;
+  for (const auto& [state, names] : by_state) {
+    listing += "\n  " + state + " (" + std::to_string(names.size()) + "): " + names.front();
+    if (names.size() > 1) listing += ", " + names[1] + (names.size() > 2 ? ", ..." : "");
+  }
+  throw Error("report: sweep " + sweep +
+              ": its runs were analysed against different Bayes states, whose SMS "
+              "values cannot be pooled or compared:" +
+              listing +
+              "\nanalyse them again with one analysis.bayes_state (scripts/reanalyse.sh SWEEP COPY --set "
+              "analysis.bayes_state=belief) and report that copy");
+}
 
 ReportRuns load_report_runs(const std::vector<fs::path>& sweep_dirs) {
   ReportRuns d;
@@ -525,7 +548,15 @@ ReportRuns load_report_runs(const std::vector<fs::path>& sweep_dirs) {
         const fs::path f = dir / eval_file_name("final", task);
         if (fs::exists(f)) r.extra_evals[label] = load_json_file(f.string());
       }
-      if (fs::exists(dir / "analysis" / "sms.json")) r.sms = load_json_file((dir / "analysis" / "sms.json").string());
+      if (fs::exists(dir / "analysis" / "sms.json")) {
+        const std::string file = (dir / "analysis" / "sms.json").string();
+        r.sms = load_json_file(file);
+        try {
+          r.bayes_state = sms_bayes_state(r.sms);
+        } catch (const Error& e) {
+          throw Error(file + ": " + e.what());
+        }
+      }
       read_curve(dir / "metrics.csv", r);
       r.builds = read_builds(dir / "provenance.json");
       r.evaluated = true;
@@ -535,6 +566,7 @@ ReportRuns load_report_runs(const std::vector<fs::path>& sweep_dirs) {
   }
   if (runs.empty()) throw Error("report: no run of " + name + " has been evaluated yet");
   d.kinds = kinds_in(runs);
+  d.bayes_state = common_bayes_state(runs, name);
   return d;
 }
 
@@ -883,6 +915,9 @@ SweepReport write_sweep_report(const std::vector<fs::path>& sweep_dirs, const fs
        << "Final checkpoints. **Bold**: the trained model's dissimilarity is lower than its untrained model's "
           "(Welch's t-test, p < 0.05) and not significantly higher than the best trained kind's in that row "
           "(p ≥ 0.05 against it, or it is the best).\n";
+    md << "Bayes state: " << (d.bayes_state == "belief" ? "the belief alone" : "the belief, then the steps-to-go")
+       << " (`analysis.bayes_state` " << d.bayes_state << ", method §2).\n";
+    sum["bayes_state"] = d.bayes_state;
     tex << "% metarl report: SMS tables of sweep " << name << " (units of 1e-2; bold as in report.md)\n";
     sum["sms"] = json::array();
     for (const auto& g : d.groups) write_sms_table(d, g, md, tex, sum);

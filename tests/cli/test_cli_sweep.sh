@@ -46,13 +46,15 @@ PY
 bash "$src/scripts/reanalyse.sh" "$tmp/small" "$tmp/belief" --bin "$bin" --set analysis.bayes_state=belief_and_steps_to_go \
   >"$tmp/reanalyse.out" 2>&1 || { cat "$tmp/reanalyse.out"; exit 1; }
 [ "$(grep -c '^analysed ' "$tmp/reanalyse.out")" -eq 8 ] || { cat "$tmp/reanalyse.out"; exit 1; }
-grep -q '"bayes_state": "belief (1 entries), then steps-to-go' "$tmp/belief/runs/tiger_s08-rl2-seed1/analysis/sms.json" || {
+grep -q '"bayes_state": "belief_and_steps_to_go"' "$tmp/belief/runs/tiger_s08-rl2-seed1/analysis/sms.json" || {
   echo "the copy was not analysed with the belief and the steps-to-go"; exit 1; }
-grep -q '"bayes_state": "belief (1 entries) alone"' "$tmp/small/runs/tiger_s08-rl2-seed1/analysis/sms.json" || {
+grep -q '"bayes_state": "belief"' "$tmp/small/runs/tiger_s08-rl2-seed1/analysis/sms.json" || {
   echo "the sweep's own analysis changed, or its default is not the belief alone"; exit 1; }
 bash "$src/scripts/reanalyse.sh" "$tmp/small" "$tmp/belief" --bin "$bin" --set analysis.bayes_state=belief_and_steps_to_go >"$tmp/again2.out"
 [ "$(grep -c '^skip .*analysed so already' "$tmp/again2.out")" -eq 8 ] || { cat "$tmp/again2.out"; exit 1; }
 "$bin" report --sweep "$tmp/belief" --out "$tmp/belief_report" >/dev/null 2>&1 || { echo "report of the copy"; exit 1; }
+grep -q '"bayes_state": "belief_and_steps_to_go"' "$tmp/belief_report/report.json" || { echo "the copy's report names no state"; exit 1; }
+grep -q '"bayes_state": "belief"' "$tmp/small/report/report.json" || { echo "the sweep's report names no state"; exit 1; }
 
 # The results kept beside a report (no checkpoints): the report made from them is the same,
 # and the sweep restored from them into another directory trains and evaluates nothing again.

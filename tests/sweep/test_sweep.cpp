@@ -230,13 +230,11 @@ TEST(Sweep, BadSpecsNameTheFileAndKey) {
   fs::remove_all(dir);
 }
 
-// A sweep directory written by hand, with numbers whose aggregates are known.
-TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
-  const fs::path dir = fresh_dir("report");
-  const SweepSpec spec = kinds_by_seeds_sweep(dir, "syn", "tiger_s08", "[1, 2, 3]");
-  const fs::path sweep = dir / "out";
-  // Returns: rl2 1, 2, 3; predictive 2, 3, 4. SMS D_s M->B (bottleneck): predictive trained
-  // ~0.01 against ~0.5 untrained (bold); rl2 trained ~0.2 (worse than predictive: not bold).
+// Runs of a kinds-by-seeds sweep written by hand, with numbers whose aggregates are known.
+// Returns: rl2 1, 2, 3; predictive 2, 3, 4. SMS D_s M->B (bottleneck): predictive trained
+// ~0.01 against ~0.5 untrained (bold); rl2 trained ~0.2 (worse than predictive: not bold).
+// Their sms.json has no "bayes_state", as files written before the option existed.
+void write_synthetic_runs(const SweepSpec& spec, const fs::path& sweep) {
   for (const SweepRun& run : spec.runs) {
     const fs::path r = run_dir_of(sweep, run);
     fs::create_directories(r / "analysis");
@@ -265,7 +263,15 @@ TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
       provenance.push_back({{"build", "metarl t (commit b)"}, {"from_update", 10}});
     if (!(kind == "rl2" && seed == 1)) write_file_atomic(r / "provenance.json", provenance.dump());
   }
+}
+
+TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
+  const fs::path dir = fresh_dir("report");
+  const SweepSpec spec = kinds_by_seeds_sweep(dir, "syn", "tiger_s08", "[1, 2, 3]");
+  const fs::path sweep = dir / "out";
+  write_synthetic_runs(spec, sweep);
   const SweepReport rep = write_sweep_report({sweep}, sweep / "report");
+  EXPECT_EQ(rep.summary["bayes_state"], "belief_and_steps_to_go");  // the default before the option
   EXPECT_EQ(
       rep.summary["builds"],
       json::parse(R"J([{"build": "metarl t (commit a)", "runs": 5}, {"build": "metarl t (commit b)", "runs": 1}])J"));
@@ -348,6 +354,50 @@ TEST(SweepReport, AggregatesSyntheticRunsAsExpected) {
   ASSERT_EQ(two.summary["returns"].size(), 4u);
   EXPECT_EQ(two.summary["returns"][0]["agent"], "rl2 [syn]");
   EXPECT_NE(two.summary["returns"][2]["agent"].get<std::string>().find(sweep.filename().string()), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// The report names the Bayes state its SMS values were computed against (sms.json's field, or
+// the words older files used) and refuses to pool or compare runs analysed against two.
+TEST(SweepReport, RefusesToPoolSmsAcrossBayesStates) {
+  const fs::path dir = fresh_dir("report_states");
+  const SweepSpec spec = kinds_by_seeds_sweep(dir, "states", "tiger_s08", "[1, 2, 3]");
+  const fs::path sweep = dir / "out";
+  write_synthetic_runs(spec, sweep);
+  auto set_state = [&](const SweepRun& run, const json& state) {
+    const fs::path f = run_dir_of(sweep, run) / "analysis" / "sms.json";
+    json sms = load_json_file(f.string());
+    sms["bayes_state"] = state;
+    write_file_atomic(f, sms.dump());
+  };
+  for (const SweepRun& run : spec.runs) set_state(run, "belief (2 entries) alone");  // as de84aba wrote it
+  EXPECT_EQ(write_sweep_report({sweep}, dir / "r1").summary["bayes_state"], "belief");
+  set_state(spec.runs[0], "belief");
+  const SweepReport rep = write_sweep_report({sweep}, dir / "r2");
+  EXPECT_EQ(rep.summary["bayes_state"], "belief");
+  EXPECT_NE(rep.markdown.find("Bayes state: the belief alone (`analysis.bayes_state` belief"), std::string::npos);
+  set_state(spec.runs[1], "belief (2 entries), then steps-to-go / horizon");
+  try {
+    write_sweep_report({sweep}, dir / "r3");
+    ADD_FAILURE() << "a report pooled two Bayes states";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("analysed against different Bayes states"), std::string::npos) << m;
+    EXPECT_NE(m.find("belief_and_steps_to_go (1): " + spec.runs[1].name), std::string::npos) << m;
+    EXPECT_NE(m.find("belief (" + std::to_string(spec.runs.size() - 1) + "): "), std::string::npos) << m;
+  }
+  EXPECT_FALSE(fs::exists(dir / "r3" / "report.json"));  // nothing half-written
+  // Every run on the belief again, in either spelling: reported; a field of another type: an error.
+  set_state(spec.runs[1], "belief");
+  EXPECT_NO_THROW(write_sweep_report({sweep}, dir / "r4"));
+  set_state(spec.runs[2], 7);
+  try {
+    write_sweep_report({sweep}, dir / "r5");
+    ADD_FAILURE() << "a number accepted as a Bayes state";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("sms.json: key 'bayes_state': expected a string"), std::string::npos)
+        << e.what();
+  }
   fs::remove_all(dir);
 }
 
