@@ -278,8 +278,8 @@ SOLVED_SOURCES = ("recommended_rl2", "recommended_oracle_rl2", "recommended_pred
                   "recommended_oracle_predictive_decode")
 C7_SOURCES = {"paper": "paper_bandit", "solved": "solved_c7"}
 C8_SOURCES = {"paper": ("paper_sensitivity", "oracle"), "solved": ("solved_c8", "oracle")}
-# method §4.6: the number of numbers that fix the belief on the histories the analysis samples
-# (the paper's appendix names them per task). C8 asks the latents above it to stay aligned.
+# method §4.7 (with the reasons): how many numbers fix the belief on the histories the analysis
+# samples. C8 asks the latents above it to stay aligned.
 BELIEF_DIMENSION = {
     "bandit": 4,  # pulls and rewarded pulls of each arm
     "dynbandit_sym": 2, "dynbandit_asym_reward": 2, "dynbandit_asym_transition": 2,  # P(arm a good)
@@ -388,9 +388,9 @@ def decide(claim, setting, state, text, rows, notes=()):
     """A claim's entry: its verdict over the rows' results, the smallest n of each kind compared."""
     provisional = any(r["p"] is not None and r["result"] is not VACUOUS and min(r["n"]) < 5 for r in rows)
     detail = verdict([r["result"] for r in rows] or [None], provisional)
-    smallest = {}
+    smallest = {}  # over the rows compared (a p): a cell without SMS yet is pending, not compared
     for r in rows:
-        for kind, n in zip(r["kinds"], r["n"]):
+        for kind, n in zip(r["kinds"], r["n"] if r["p"] is not None else []):
             smallest[kind] = min(n, smallest.get(kind, n))
     return {"claim": claim, "setting": setting, "bayes_state": state, "text": text, "verdict": core_verdict(detail),
             "detail": detail, "kinds": list(smallest), "n": list(smallest.values()), "rows": rows,

@@ -229,6 +229,21 @@ void analyse_checkpoint(const std::string& which, const AnalysisContext& c, json
   }
 }
 
+// What the reference sets and the agent's states hold at once, from the sizes alone: per step
+// the Bayes state (doubles), the inputs, both layers of a checkpoint (floats), and the mapping
+// data made of them (about as much again).
+ResourceEstimate analysis_memory(const AnalysisSettings& s, const RunConfig& config, const Task& task) {
+  const TaskSpec& spec = task.spec();
+  const double steps = static_cast<double>(s.train_episodes + s.test_episodes) * spec.horizon;
+  const double belief = static_cast<double>(task.make_filter()->belief().size()) + 2;
+  const double inputs = spec.obs_dim + std::max(spec.action.n, spec.action.dim()) + 2.0;
+  const double layers = 2.0 * (config.hidden_size + 2.0 * config.bottleneck);
+  const double per_step = 2 * (8 * belief + 4 * inputs + 4 * layers);
+  return {steps * per_step, 0,
+          "(" + std::to_string(s.train_episodes) + " + " + std::to_string(s.test_episodes) + " episodes) x " +
+              std::to_string(spec.horizon) + " steps x " + format_bytes(per_step) + " a step"};
+}
+
 }  // namespace
 
 json run_analysis(const AnalyseRequest& req) {
@@ -255,6 +270,7 @@ json run_analysis(const AnalyseRequest& req) {
     return {{"skipped", why}};
   }
   std::shared_ptr<BayesSolver> solver = std::move(solvers.front());
+  check_resources(analysis_memory(settings, config, *task), "the analysis of " + req.run_dir.string());
   solve_within_limits(*solver, spec.id);
   const ReferenceSet train = collect_reference(*task, solver, settings.train_episodes, settings.seed, "sms_train");
   const ReferenceSet test = collect_reference(*task, solver, settings.test_episodes, settings.seed, "sms_test");

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "metarl/core/resources.h"
+
 namespace metarl {
 
 void BayesSolver::act_continuous(const Eigen::VectorXd& /*belief*/, int /*steps_to_go*/, float* /*action*/) const {
@@ -16,6 +18,13 @@ void solve_within_limits(BayesSolver& solver, const std::string& task) {
 EvalStats evaluate(BatchPolicy& policy, const Task& task, int64_t episodes, int num_envs, uint64_t seed,
                    const std::string& stream, bool greedy) {
   EvalStats stats;
+  // Each episode's return is kept (for paired comparisons); a command holds a few evaluations
+  // at once (the agent sampled and greedy, the Bayes agent, the random one).
+  constexpr double kHeld = 4;
+  check_resources({kHeld * sizeof(double) * static_cast<double>(episodes), 0,
+                   std::to_string(episodes) + " episode returns x 8 bytes x " + std::to_string(int(kHeld)) +
+                       " evaluations held at once"},
+                  "evaluating " + policy.name() + " on " + task.spec().id);
   stats.returns.reserve(static_cast<size_t>(std::max<int64_t>(episodes, 0)));
   const int n = static_cast<int>(std::min<int64_t>(num_envs, std::max<int64_t>(episodes, 1)));
   VecEnv vec(task, n, seed, stream);

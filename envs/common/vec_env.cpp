@@ -3,12 +3,20 @@
 #include <algorithm>
 
 #include "metarl/core/error.h"
+#include "metarl/core/resources.h"
 
 namespace metarl {
 
 VecEnv::VecEnv(const Task& task, int num_envs, uint64_t run_seed, const std::string& stream)
     : spec_(task.spec()), input_dim_(task.spec().input_dim()) {
   if (num_envs < 1) throw Error("VecEnv: num_envs must be >= 1");
+  // Checked before the first allocation: a count past the memory would otherwise be killed by
+  // the kernel part-way (the env object and its stream, then the per-env buffers).
+  const double per_env = 512.0 + sizeof(Rng) + 4.0 * input_dim_ + 48.0;
+  check_resources({per_env * num_envs, 0, std::to_string(num_envs) + " envs x " + format_bytes(per_env)},
+                  std::to_string(num_envs) + " environments of " + spec_.id);
+  envs_.reserve(static_cast<size_t>(num_envs));
+  rngs_.reserve(static_cast<size_t>(num_envs));
   for (int i = 0; i < num_envs; ++i) {
     envs_.push_back(task.make_env());
     rngs_.emplace_back(run_seed, stream, static_cast<uint64_t>(i));

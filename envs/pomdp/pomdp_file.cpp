@@ -459,19 +459,8 @@ Eigen::MatrixXd PomdpModel::expected_reward() const {
 PomdpModel parse_pomdp(const std::string& text, const std::string& name) { return Parser(text, name).parse(); }
 
 PomdpModel load_pomdp_file(const std::string& path) {
-  // Checked before reading: /dev/zero or a FIFO would be read forever, a huge file whole.
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status))
-    throw Error("POMDP file " + path + ": cannot open (missing or unreadable)");
-  if (!std::filesystem::is_regular_file(status))
-    throw Error("POMDP file " + path + ": not a regular file (a device, FIFO or directory cannot be a model)");
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) throw Error("POMDP file " + path + ": cannot read its size (" + ec.message() + ")");
-  if (size > kPomdpMaxFileBytes)
-    throw Error("POMDP file " + path + ": " + std::to_string(size) + " bytes, more than the reader's limit of " +
-                std::to_string(kPomdpMaxFileBytes) + " (a model past it is past the dense solvers too)");
-  return parse_pomdp(read_file(path, "POMDP file"), path);
+  // A model past the size limit is past the dense solvers too.
+  return parse_pomdp(read_file(path, "POMDP file", kPomdpMaxFileBytes), path);
 }
 
 }  // namespace metarl

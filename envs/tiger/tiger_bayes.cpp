@@ -18,7 +18,10 @@ double TigerFilter::prob_heard_left(const TigerParams& p, double p_left) {
 double TigerFilter::listen_update(const TigerParams& p, double p_left, bool heard_left) {
   const double like_left = heard_left ? p.accuracy : 1 - p.accuracy;
   const double like_right = 1 - like_left;
-  const double post = p_left * like_left / (p_left * like_left + (1 - p_left) * like_right);
+  const double evidence = p_left * like_left + (1 - p_left) * like_right;
+  // At accuracy 1 a belief of certainty makes the other observation impossible: it never occurs
+  // (the solvers weight that branch by its probability, 0), and it must not become 0 / 0.
+  const double post = evidence > 0 ? p_left * like_left / evidence : p_left;
   return p.stay_prob * post + (1 - p.stay_prob) * (1 - post);
 }
 

@@ -126,6 +126,8 @@ class TrainCommand {
     } else {
       source = config_path;
       user = metarl::load_json_file(config_path);
+      if (!user.is_object())
+        throw metarl::Error(config_path + ": a config must be a JSON object, got " + std::string(user.type_name()));
       for (const auto& o : overrides) metarl::run_config_schema().apply_override(user, o);
     }
     const auto cfg = metarl::RunConfig::from_json(user, source);
@@ -543,6 +545,19 @@ int main(int argc, char** argv) {
     if (config.chosen()) return config.run();
   } catch (const metarl::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const fs::filesystem_error& e) {
+    // A path that cannot be made or written (under a file, in /proc, no permission): the
+    // user's to change. Its message names the operation and the path.
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr,
+                 "error: out of memory: the sizes asked for (episodes, environments, analysis or evaluation "
+                 "sizes) cannot be allocated on this machine; ask for fewer\n");
+    return 2;
+  } catch (const std::length_error& e) {
+    std::fprintf(stderr, "error: a size asked for is past what can be allocated (%s); ask for fewer\n", e.what());
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "internal error: %s\n", e.what());

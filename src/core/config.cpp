@@ -163,7 +163,7 @@ void ConfigSchema::check_keys(const json& obj, const std::string& prefix, const 
 }
 
 json ConfigSchema::resolve(const json& user, const std::string& source) const {
-  if (!user.is_object()) throw Error(source + ": a config must be a JSON object, got " + user.dump());
+  if (!user.is_object()) throw Error(source + ": a config must be a JSON object, got " + std::string(user.type_name()));
   check_keys(user, "", source);
   json out = defaults();
   out.merge_patch(user);
@@ -176,6 +176,7 @@ void ConfigSchema::apply_override(json& user, const std::string& assignment) con
   const std::string path = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
   json value;
+  check_json_depth(text, "--set " + path);
   try {
     value = json::parse(text);
   } catch (const json::exception&) {
@@ -198,6 +199,9 @@ void ConfigSchema::apply_override(json& user, const std::string& path, const jso
     throw Error(source + ": unknown key '" + path + "' (known keys: " + list + ")");
   }
   validate_value(*field, value, source);
+  if (!user.is_object())
+    throw Error(source + ": the config it would change is not a JSON object but " + std::string(user.type_name()) +
+                " (a config is an object of sections)");
   json* node = &user;
   const auto parts = split_path(path);
   for (size_t i = 0; i + 1 < parts.size(); ++i) {
@@ -220,7 +224,33 @@ std::string ConfigSchema::markdown() const {
   return ss.str();
 }
 
+void check_json_depth(const std::string& text, const std::string& source) {
+  // nlohmann's parser and destructor recurse per level, and a path per level is kept below: a
+  // few hundred kB of brackets would take minutes and gigabytes, then the stack. No config,
+  // spec or result of ours nests past a handful of levels.
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '{' || c == '[') {
+      if (++depth > kMaxJsonDepth)
+        throw Error(source + ": JSON nested more than " + std::to_string(kMaxJsonDepth) + " levels deep (at byte " +
+                    std::to_string(i) + "); no config or result nests so deep");
+    } else if (c == '}' || c == ']') {
+      --depth;
+    }
+  }
+}
+
 void reject_duplicate_keys(const std::string& text, const std::string& source) {
+  check_json_depth(text, source);
   // JSON allows a repeated key and the parser keeps the last: a config then silently loses
   // the first value. A parse with a callback walks every object's keys.
   struct Frame {
@@ -268,7 +298,7 @@ void reject_duplicate_keys(const std::string& text, const std::string& source) {
 }
 
 json load_json_file(const std::string& path) {
-  const std::string text = read_file(path, "config");
+  const std::string text = read_file(path, "JSON file", kJsonMaxFileBytes);
   reject_duplicate_keys(text, path);
   try {
     return json::parse(text);

@@ -63,7 +63,18 @@ void write_file_atomic(const fs::path& path, std::string_view contents) {
   }
 }
 
-std::string read_file(const fs::path& path, const std::string& what) {
+std::string read_file(const fs::path& path, const std::string& what, uintmax_t max_bytes) {
+  std::error_code ec;
+  const auto status = fs::status(path, ec);
+  if (ec || !fs::exists(status)) throw Error(what + " " + path.string() + ": cannot open (missing or unreadable)");
+  if (!fs::is_regular_file(status))
+    throw Error(what + " " + path.string() +
+                ": not a regular file (a directory, device or FIFO cannot be read as one)");
+  const auto size = fs::file_size(path, ec);
+  if (ec) throw Error(what + " " + path.string() + ": cannot read its size (" + ec.message() + ")");
+  if (size > max_bytes)
+    throw Error(what + " " + path.string() + ": " + std::to_string(size) + " bytes, more than the limit of " +
+                std::to_string(max_bytes) + " for a " + what);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(what + " " + path.string() + ": cannot open (missing or unreadable)");
   std::ostringstream ss;

@@ -88,7 +88,8 @@ void check_resources(const ResourceEstimate& e, const std::string& what) {
   const double time = solve_time_limit_seconds();
   if (e.seconds > time)
     throw Error(what + " would take about " + format_seconds(e.seconds) + detail + ", more than the limit of " +
-                format_seconds(time) + "; choose smaller parameters, or raise the limit with METARL_SOLVE_TIME_LIMIT "
+                format_seconds(time) +
+                "; choose smaller parameters, or raise the limit with METARL_SOLVE_TIME_LIMIT "
                 "(e.g. METARL_SOLVE_TIME_LIMIT=4h)");
 }
 

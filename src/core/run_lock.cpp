@@ -82,8 +82,8 @@ RunLock::RunLock(const fs::path& dir, const std::string& command) {
   h.count = 1;
   h.dir = dir;
   try {
-    write_file_atomic(dir / kHolderFile, "pid " + std::to_string(::getpid()) + " (metarl " + command +
-                                             ", since " + now_text() + ")\n");
+    write_file_atomic(dir / kHolderFile,
+                      "pid " + std::to_string(::getpid()) + " (metarl " + command + ", since " + now_text() + ")\n");
   } catch (const Error&) {
     // Naming the holder is a courtesy; the lock itself holds without it (e.g. on a full disk).
   }

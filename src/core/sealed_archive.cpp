@@ -9,7 +9,7 @@
 namespace metarl {
 namespace {
 
-constexpr size_t kEndRecord = 22;            // zip end-of-central-directory record without its comment
+constexpr size_t kEndRecord = 22;  // zip end-of-central-directory record without its comment
 constexpr size_t kMaxComment = 0xFFFF;
 constexpr const char* kSealPrefix = "metarl-checkpoint ";
 
@@ -82,7 +82,8 @@ bool directory_is_sound(std::string_view b, size_t end, std::string* problem) {
     if (p + entry > stop) return *problem = "zip directory entry " + std::to_string(i) + " overruns it", false;
     if (local != 0xFFFFFFFF && (local + 30 > offset || !has_signature(b, static_cast<size_t>(local), 0x04034b50)))
       return *problem = "zip entry " + std::to_string(i) + " points outside the archive", false;
-    if (local != 0xFFFFFFFF && !entry_data_is_intact(b, p, static_cast<size_t>(local), offset, i, problem)) return false;
+    if (local != 0xFFFFFFFF && !entry_data_is_intact(b, p, static_cast<size_t>(local), offset, i, problem))
+      return false;
     p += entry;
   }
   return true;

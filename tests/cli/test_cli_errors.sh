@@ -85,5 +85,41 @@ expect_error "training diverged at update 1" "$bin" train --config "$tmp/tiny.js
   --set a2c.max_grad_norm=0 --set a2c.reward_scale=1e300 --out "$tmp/nan"
 [ -e "$tmp/nan/checkpoints/untrained.pt" ] || { echo "FAIL: no checkpoint kept"; failures=$((failures + 1)); }
 
+# Ordinary mistakes end in the CLI's error format (exit 2), never "internal error" or a crash.
+expect_user_error() {  # expect_user_error "<text>" cmd args...: exit 2 and the text
+  local want=$1
+  shift
+  local out code
+  out=$(timeout 120 "$@" 2>&1)
+  code=$?
+  if [ $code -ne 2 ] || grep -q "internal error" <<<"$out" || ! grep -qF -- "$want" <<<"$out"; then
+    local cmd="$*"
+    echo "FAIL (exit $code, want 2 and '$want'): ${cmd:0:300}"; echo "  got: ${out:0:400}"; failures=$((failures + 1))
+  else
+    echo "ok: $* -> exit 2"
+  fi
+}
+python3 -c "print('{\"a\": ' * 100000 + '1' + '}' * 100000)" > "$tmp/deep.json"
+expect_user_error "nested more than 64 levels" "$bin" train --config "$tmp/deep.json" --out "$tmp/d1"
+expect_user_error "nested more than 64 levels" "$bin" train --config "$tmp/tiny.json" \
+  --set "train.updates=$(python3 -c "print('[' * 5000 + ']' * 5000)")" --out "$tmp/d2"
+echo '[{"train": {"updates": 3}}]' > "$tmp/array.json"
+expect_user_error "a config must be a JSON object, got array" "$bin" train --config "$tmp/array.json" \
+  --set train.updates=5 --out "$tmp/d3"
+expect_user_error "not a regular file" "$bin" train --config /dev/zero --out "$tmp/d4"
+expect_user_error "not a regular file" "$bin" train --config "$tmp" --out "$tmp/d5"
+echo x > "$tmp/a_file"
+expect_user_error "$tmp/a_file/run" "$bin" train --config "$tmp/tiny.json" --out "$tmp/a_file/run"
+expect_user_error "/proc/metarl_run" "$bin" train --config "$tmp/tiny.json" --out /proc/metarl_run
+# Sizes past the memory are refused before allocating, by every command, naming the estimate.
+expect_user_error "episode returns x 8 bytes" env METARL_MEMORY_LIMIT=1M "$bin" eval --run "$tmp/run" --episodes 100000
+expect_user_error "episode returns x 8 bytes" env METARL_MEMORY_LIMIT=1M "$bin" bayes --task tiger_s08 --episodes 100000
+expect_user_error "the analysis of $tmp/run needs about" env METARL_MEMORY_LIMIT=1M "$bin" analyse --run "$tmp/run" \
+  --set analysis.train_episodes=100000
+expect_user_error "$tmp/a_file/plots" "$bin" plot --run "$tmp/run" --out "$tmp/a_file/plots"
+# A perfectly informative listen (accuracy 1, the schema's bound) is a task like any other.
+out=$("$bin" bayes --task "tiger(accuracy=1)" --episodes 200 2>&1) && grep -q "finite_horizon_alpha  *8.5000" <<<"$out" ||
+  { echo "FAIL: tiger(accuracy=1): $out"; failures=$((failures + 1)); }
+
 echo "$failures failures"
 [ $failures -eq 0 ]

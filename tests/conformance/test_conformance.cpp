@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 #include "metarl/belief.h"
+#include "metarl/core/error.h"
 #include "metarl/core/stats.h"
 #include "metarl/registry.h"
 
@@ -26,6 +28,39 @@ std::vector<std::string> all_tasks() {
   out.push_back("pomdp(file=" + source + "/tests/data/pomdp/tiger.POMDP,horizon=25)");
   for (const char* f : {"tiger.95", "1d", "parr95.95", "4x3.95", "cheese.95", "shuttle.95"}) {
     out.push_back("pomdp(file=" + source + "/data/pomdp/" + f + ".POMDP,horizon=30)");
+  }
+  return out;
+}
+
+// Every family (but .POMDP files, which the list above covers) with one parameter at a finite
+// bound the schema accepts, the others at their defaults: a number at an inclusive bound, an
+// integer at its least value (its largest, a horizon's, would only be slow). Such values are
+// where a filter divides by a zero likelihood.
+std::vector<std::string> boundary_tasks() {
+  std::vector<std::string> out;
+  for (const auto& f : task_families()) {
+    if (f.name == "pomdp") continue;
+    for (const auto& p : f.params) {
+      std::vector<double> bounds;
+      if (p.type == TaskParam::Type::Number) {
+        if (std::isfinite(p.min) && !p.min_exclusive) bounds.push_back(p.min);
+        if (std::isfinite(p.max) && !p.max_exclusive) bounds.push_back(p.max);
+      } else if (p.type == TaskParam::Type::Int && std::isfinite(p.min)) {
+        bounds.push_back(p.min);
+      }
+      for (double b : bounds) {
+        if (p.default_value.is_number() && p.default_value.get<double>() == b) continue;
+        std::ostringstream value;
+        value << b;
+        const std::string task = f.name + "(" + p.name + "=" + value.str() + ")";
+        try {
+          make_task(task);
+        } catch (const Error&) {
+          continue;  // refused with a message (another parameter's constraint): the registry's tests
+        }
+        out.push_back(task);
+      }
+    }
   }
   return out;
 }
@@ -291,13 +326,54 @@ TEST_P(Conformance, TheTasksFilterIsTheOneItsSolversPlanOn) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(AllTasks, Conformance, ::testing::ValuesIn(all_tasks()), [](const auto& info) {
+// Every solver solves and plays episodes on its own filter's beliefs with finite values: at a
+// parameter's bound an observation can have likelihood 0 under a belief (a perfectly informative
+// listen), which a filter must not turn into 0 / 0.
+TEST_P(Conformance, EverySolverSolvesAndPlaysWithFiniteValues) {
+  const auto task = make_task(GetParam());
+  const TaskSpec& spec = task->spec();
+  auto env = task->make_env();
+  Rng rng(9, "conformance", 0);
+  std::vector<float> obs(std::max(spec.obs_dim, 1)), action(std::max(spec.action.dim(), 1));
+  for (const auto& solver : task->make_solvers()) {
+    SCOPED_TRACE(solver->name());
+    solve_within_limits(*solver, GetParam());
+    EXPECT_TRUE(std::isfinite(solver->initial_value()));
+    auto filter = solver->make_filter();
+    for (int episode = 0; episode < 5; ++episode) {
+      env->reset(rng, obs.data());
+      filter->reset();
+      filter->observe_initial(obs.data());
+      for (int t = 0; t < spec.horizon; ++t) {
+        ASSERT_TRUE(filter->belief().allFinite()) << "t " << t << ": " << filter->belief().transpose();
+        Action a{0, nullptr};
+        if (spec.action.discrete) {
+          a.index = solver->act(filter->belief(), spec.horizon - t);
+          ASSERT_GE(a.index, 0);
+          ASSERT_LT(a.index, spec.action.n);
+        } else {
+          solver->act_continuous(filter->belief(), spec.horizon - t, action.data());
+          a.values = action.data();
+        }
+        const StepResult r = env->step(a, rng, obs.data());
+        ASSERT_TRUE(std::isfinite(r.reward));
+        filter->update(a, obs.data(), r.reward);
+        if (r.terminated || r.truncated) break;
+      }
+    }
+  }
+}
+
+std::string test_name(const ::testing::TestParamInfo<std::string>& info) {
   std::string n = info.param;
   // A task read from a file is named by the file, not its whole path.
   if (n.rfind("pomdp(", 0) == 0) n = "pomdp_" + n.substr(n.rfind('/') + 1);
   for (auto& c : n)
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
   return n;
-});
+}
+
+INSTANTIATE_TEST_SUITE_P(AllTasks, Conformance, ::testing::ValuesIn(all_tasks()), test_name);
+INSTANTIATE_TEST_SUITE_P(AtTheirBounds, Conformance, ::testing::ValuesIn(boundary_tasks()), test_name);
 
 }  // namespace metarl

@@ -88,6 +88,25 @@ TEST(Config, AnOverrideIsCheckedAtOnceAndNamesItself) {
   }
 }
 
+// Brackets a few hundred kB deep once took minutes and gigabytes, then the stack: refused at
+// once, brackets inside strings not counted, and a depth our files use accepted.
+TEST(Config, JsonNestedPastTheLimitIsRefusedAtOnce) {
+  const std::string deep = std::string(200000, '[') + std::string(200000, ']');
+  try {
+    reject_duplicate_keys(deep, "deep.json");
+    ADD_FAILURE() << "200000 levels accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("deep.json: JSON nested more than 64 levels deep (at byte 64)"),
+              std::string::npos)
+        << e.what();
+  }
+  std::string ok = "{\"a\": \"[[[[\\\"{{{{\", \"n\": ";  // brackets in a string, an escaped quote among them
+  for (int i = 1; i < kMaxJsonDepth; ++i) ok += "{\"k\": ";
+  ok += "1" + std::string(kMaxJsonDepth, '}');  // kMaxJsonDepth levels in all
+  EXPECT_NO_THROW(reject_duplicate_keys(ok, "ok.json"));
+  EXPECT_THROW(check_json_depth("[" + ok + "]", "one more"), Error);
+}
+
 TEST(Config, RepeatedKeysAreRefusedWithTheirPath) {
   EXPECT_NO_THROW(reject_duplicate_keys(R"({"a": {"b": 1, "c": [{"b": 2}, {"b": 3}]}, "b": 4})", "ok.json"));
   for (const auto& [text, path] : std::vector<std::pair<std::string, std::string>>{
@@ -98,8 +117,7 @@ TEST(Config, RepeatedKeysAreRefusedWithTheirPath) {
       reject_duplicate_keys(text, "dup.json");
       ADD_FAILURE() << text;
     } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("dup.json: key " + path + " appears twice"), std::string::npos)
-          << e.what();
+      EXPECT_NE(std::string(e.what()).find("dup.json: key " + path + " appears twice"), std::string::npos) << e.what();
     }
   }
 }

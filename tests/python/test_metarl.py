@@ -74,6 +74,18 @@ class Envs(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, "box action"):
             cart.step(np.zeros(5, np.float32))
 
+    def test_sizes_past_the_memory_are_refused_before_allocating(self):
+        # The kernel would kill the process part-way; the estimate refuses first, naming itself.
+        with self.assertRaisesRegex(metarl.Error, r"2000000000 environments of .* needs about .* of memory"):
+            metarl.make_vec("tiger_s08", num_envs=2_000_000_000)
+        with self.assertRaisesRegex(metarl.Error, r"10000000000 episode returns"):
+            metarl.bayes("tiger_s08", episodes=10_000_000_000)
+
+    def test_a_perfectly_informative_listen_is_solved(self):
+        # tiger(accuracy=1) is at the schema's bound: it once divided by a zero likelihood.
+        result = metarl.bayes("tiger(accuracy=1)", episodes=200)
+        self.assertAlmostEqual(result["solvers"][0]["value"], 8.5, places=6)
+
     def test_task_strings_and_box_actions(self):
         env = metarl.make("tiger(accuracy=0.7,horizon=5)")
         self.assertEqual(env.spec["horizon"], 5)

@@ -4,6 +4,7 @@ Usage: test_claims.py PATH/TO/claims.py"""
 import importlib.util
 import json
 import os
+import re
 import sys
 import tempfile
 import unittest
@@ -267,6 +268,13 @@ class Claims(unittest.TestCase):
                     if os.path.isfile(os.path.join(configs, d, "rl2.json")) and not d.startswith("pomdp")}
         self.assertEqual(set(claims.BELIEF_DIMENSION), variants)
         self.assertEqual(claims.BELIEF_DIMENSION["oracle"], 2)  # the paper's appendix: "> 2 for the oracle"
+        # docs/method.md §4.7 states each with its reason: the same numbers.
+        with open(os.path.join(os.path.dirname(configs), "docs", "method.md")) as f:
+            table = dict(re.findall(r"^   \| `([a-z_0-9*]+)` \| (\d+) \|", f.read(), re.M))
+        self.assertTrue(table)
+        for variant, dim in claims.BELIEF_DIMENSION.items():
+            key = next(k for k in table if k == variant or (k.endswith("*") and variant.startswith(k[:-1])))
+            self.assertEqual(int(table[key]), dim, variant)
 
     def test_json_has_one_object_per_claim_and_setting(self):
         entries = claims.all_claims({})

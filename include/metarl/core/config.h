@@ -2,6 +2,7 @@
 // Configs are JSON, validated against a schema: every key path has a type, a default, a
 // documented meaning and (for numbers) an allowed range. Defaults live only in the schema;
 // `resolve` merges a user's file over them and names the file and key path in every error.
+#include <cstdint>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -57,8 +58,13 @@ bool number_in_range(double x, double min, double max, bool min_exclusive, bool 
 // "[1, inf)", "(0.5, 1]"
 std::string range_text(double min, double max, bool min_exclusive, bool max_exclusive);
 
-// Reads and parses a JSON file; errors name the file (and the line of a syntax error).
+// Reads and parses a JSON file; errors name the file (and the line of a syntax error). A file
+// that is not regular, past kJsonMaxFileBytes or nested past kMaxJsonDepth is refused.
+constexpr uintmax_t kJsonMaxFileBytes = 256ull << 20;
+constexpr int kMaxJsonDepth = 64;
 json load_json_file(const std::string& path);
+// Throws Error (naming `source`) when `text` nests objects and arrays past kMaxJsonDepth.
+void check_json_depth(const std::string& text, const std::string& source);
 // Throws Error (naming `source` and the key path) when an object repeats a key, which JSON
 // parsers accept by keeping the last value.
 void reject_duplicate_keys(const std::string& text, const std::string& source);
