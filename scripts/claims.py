@@ -485,6 +485,8 @@ def claim_c7(setting, sources, state):
         if setting == "solved" and base is not None and solves(base.returns()) is not True:
             notes.append(f"{variant}: the predictive cell does not solve it ({fmt(base.returns()['mean'])}), left out")
             continue
+        if base is not None and setting == "solved":
+            notes.append(f"{variant} predictive return {fmt(base.returns()['mean'])} (solves: True)")
         for kind, rule in (("no_kl", "holds"), ("joint_rl", "not_against")):
             other = by_agent.get(kind)
             rows.append(compare(other, "bottleneck", base, "bottleneck", +1, rule) if other and base else
