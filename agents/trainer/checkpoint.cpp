@@ -51,6 +51,7 @@ void save_checkpoint(const std::filesystem::path& path, torch::nn::Module& model
   torch::serialize::OutputArchive archive;
   archive.write("format_version", torch::tensor(kFormatVersion));
   archive.write("run_config", c10::IValue(state.run_config));
+  archive.write("config_digest", c10::IValue(state.config_digest));
   torch::serialize::OutputArchive model_archive;
   model.save(model_archive);
   archive.write("model", model_archive);
@@ -108,6 +109,8 @@ TrainingState load_checkpoint(const std::filesystem::path& path, torch::nn::Modu
                   ", this metarl reads 1 to " + std::to_string(kFormatVersion));
     if (c10::IValue config; archive.try_read("run_config", config) && config.isString())
       state.run_config = config.toStringRef();
+    if (c10::IValue digest; archive.try_read("config_digest", digest) && digest.isString())
+      state.config_digest = digest.toStringRef();
     torch::serialize::InputArchive model_archive;
     archive.read("model", model_archive);
     // InputArchive::read resizes tensors to what the file holds, so a checkpoint of another
@@ -221,6 +224,20 @@ int64_t checkpoint_update(const std::filesystem::path& path) {
     torch::Tensor t;
     archive.read("update", t);
     return t.item<int64_t>();
+  } catch (const c10::Error& e) {
+    throw Error("checkpoint " + path.string() + ": cannot read (corrupt?): " + first_line(e));
+  }
+}
+
+std::pair<std::string, std::string> checkpoint_config(const std::filesystem::path& path) {
+  const std::string bytes = read_checked(path);
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(bytes.data(), bytes.size());
+    std::pair<std::string, std::string> out;
+    if (c10::IValue v; archive.try_read("run_config", v) && v.isString()) out.first = v.toStringRef();
+    if (c10::IValue v; archive.try_read("config_digest", v) && v.isString()) out.second = v.toStringRef();
+    return out;
   } catch (const c10::Error& e) {
     throw Error("checkpoint " + path.string() + ": cannot read (corrupt?): " + first_line(e));
   }

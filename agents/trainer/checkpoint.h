@@ -35,6 +35,9 @@ struct TrainingState {
   // The resolved config (JSON) of the run that wrote the checkpoint; empty in checkpoints
   // written before format 2.
   std::string run_config;
+  // config_digest(canonical_config(run config)): resume compares it with the run's config.json;
+  // empty in checkpoints written before it existed (they resume as before, unchecked).
+  std::string config_digest;
 };
 
 // The optimizers a checkpoint holds; either may be null (not saved / not loaded).
@@ -56,5 +59,8 @@ void require_checkpoint_of(const std::filesystem::path& path, const TrainingStat
                            const nlohmann::json& resolved, torch::nn::Module& model);
 // The update count a checkpoint was written at (reads the file; names it in errors).
 int64_t checkpoint_update(const std::filesystem::path& path);
+// The run config and config digest a checkpoint records (TrainingState's), read without a
+// model; both empty in checkpoints written before them.
+std::pair<std::string, std::string> checkpoint_config(const std::filesystem::path& path);
 
 }  // namespace metarl

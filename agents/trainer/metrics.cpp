@@ -1,5 +1,6 @@
 #include "trainer/metrics.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -69,27 +70,64 @@ MetricsWriter::MetricsWriter(std::filesystem::path path, std::vector<std::string
   write_file_atomic(path_, text_);
 }
 
-MetricsWriter MetricsWriter::resume(std::filesystem::path path, std::vector<std::string> columns,
-                                    int64_t up_to_update) {
+namespace {
+
+// The numbers of one metrics row; empty if a field is not a number or the count is wrong.
+std::vector<double> parse_row(const std::string& line, size_t columns) {
+  std::vector<double> values;
+  const char* p = line.c_str();
+  for (size_t k = 0; k < columns; ++k) {
+    char* end = nullptr;
+    values.push_back(std::strtod(p, &end));
+    if (end == p || (*end != ',' && *end != '\0') || (*end == '\0') != (k + 1 == columns)) return {};
+    p = *end == ',' ? end + 1 : end;
+  }
+  return values;
+}
+
+}  // namespace
+
+MetricsWriter MetricsWriter::resume(std::filesystem::path path, std::vector<std::string> columns, int64_t up_to_update,
+                                    int64_t log_interval, int64_t* dropped) {
   MetricsWriter w;
   w.path_ = std::move(path);
   w.columns_ = std::move(columns);
+  const std::string where = "metrics file " + w.path_.string();
   std::string header;
   for (size_t i = 0; i < w.columns_.size(); ++i) header += (i ? "," : "") + w.columns_[i];
   const std::string text = read_file(w.path_, "metrics file");
   std::istringstream lines(text);
   std::string line;
   if (!std::getline(lines, line) || line != header)
-    throw Error("metrics file " + w.path_.string() + ": its header is not this run's columns; cannot resume");
+    throw Error(where + ": its header is not this run's columns; cannot resume");
   w.text_ = header + "\n";
+  int64_t expected = log_interval, kept_last = 0, number = 1;
+  *dropped = 0;
   while (std::getline(lines, line)) {
+    ++number;
     if (line.empty()) continue;
-    char* end = nullptr;
-    const double update = std::strtod(line.c_str(), &end);
-    if (end == line.c_str()) throw Error("metrics file " + w.path_.string() + ": a row without an update number");
-    if (update > static_cast<double>(up_to_update)) break;
+    const std::vector<double> row = parse_row(line, w.columns_.size());
+    if (!row.empty() && row[0] > static_cast<double>(up_to_update)) {
+      ++*dropped;  // written after the checkpoint: trained again
+      continue;
+    }
+    if (row.empty() || row[0] != std::floor(row[0]) || row[0] <= static_cast<double>(kept_last))
+      throw Error(where + ": line " + std::to_string(number) + " is damaged (expected " +
+                  std::to_string(w.columns_.size()) + " numbers, the update after " + std::to_string(kept_last) +
+                  " first); the rows cannot be resumed: restore the file from a copy, or train the run again");
+    const auto update = static_cast<int64_t>(row[0]);
+    if (update > expected)
+      throw Error(where + ": holds no row for update " + std::to_string(expected) + " (one every " +
+                  std::to_string(log_interval) + " updates up to the checkpoint's " + std::to_string(up_to_update) +
+                  "); those rows were lost: restore the file from a copy, or train the run again");
+    if (update == expected) expected += log_interval;
+    kept_last = update;
     w.text_ += line + "\n";
   }
+  if (expected <= up_to_update)
+    throw Error(where + ": holds no row for update " + std::to_string(expected) + " (one every " +
+                std::to_string(log_interval) + " updates up to the checkpoint's " + std::to_string(up_to_update) +
+                "); those rows were lost: restore the file from a copy, or train the run again");
   write_file_atomic(w.path_, w.text_);
   return w;
 }

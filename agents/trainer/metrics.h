@@ -47,9 +47,12 @@ class MetricsWriter {
  public:
   MetricsWriter(std::filesystem::path path, std::vector<std::string> columns);
   // A resumed run's writer: keeps the rows of `path` up to update `up_to_update` (a later
-  // row was written after the checkpoint the run resumes from) and drops the rest. Throws if
-  // the file is missing or its header is not `columns`.
-  static MetricsWriter resume(std::filesystem::path path, std::vector<std::string> columns, int64_t up_to_update);
+  // row was written after the checkpoint the run resumes from) and drops the rest, counting
+  // them in *dropped. Throws, naming the file and the row, if the header is not `columns`, a
+  // kept row is damaged (not a number per column), or a row every `log_interval` updates up
+  // to the checkpoint is missing: those rows were lost and resuming would not bring them back.
+  static MetricsWriter resume(std::filesystem::path path, std::vector<std::string> columns, int64_t up_to_update,
+                              int64_t log_interval, int64_t* dropped);
   void add_row(const std::vector<double>& values);
   const std::vector<std::string>& columns() const { return columns_; }
 

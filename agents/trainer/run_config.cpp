@@ -1,5 +1,8 @@
 #include "trainer/run_config.h"
 
+#include <cstdio>
+#include <set>
+
 #include "kinds/kind_registry.h"
 #include "metarl/core/error.h"
 #include "metarl/registry.h"
@@ -221,6 +224,10 @@ const ConfigSchema& run_config_schema() {
 json load_saved_config(const std::string& path) {
   json saved = load_json_file(path);
   if (!saved.is_object()) throw Error(path + ": expected a JSON object (a run's resolved config)");
+  return with_keys_added_since(std::move(saved));
+}
+
+json with_keys_added_since(json saved) {
   // Keys added since run directories were first written, with their value before.
   static const std::vector<std::pair<std::string, json>> added = {
       {"agent.init", "torch"},
@@ -252,6 +259,38 @@ json load_saved_config(const std::string& path) {
     if (group.is_object() && !group.contains(key.substr(dot + 1))) group[key.substr(dot + 1)] = before;
   }
   return saved;
+}
+
+json canonical_config(const json& config, const std::string& source) {
+  json canonical = run_config_schema().resolve(with_keys_added_since(config), source);
+  canonical["train"].erase("updates");  // extending a run is allowed (train --resume --set train.updates)
+  return canonical;
+}
+
+std::string config_digest(const json& canonical) {
+  // FNV-1a over the dump (nlohmann's objects are sorted by key): stable across builds.
+  uint64_t h = 1469598103934665603ull;
+  for (const unsigned char c : canonical.dump()) h = (h ^ c) * 1099511628211ull;
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+std::vector<std::string> differing_keys(const json& a, const json& b, const std::string& prefix) {
+  std::vector<std::string> out;
+  if (a.is_object() && b.is_object()) {
+    std::set<std::string> keys;
+    for (auto it = a.begin(); it != a.end(); ++it) keys.insert(it.key());
+    for (auto it = b.begin(); it != b.end(); ++it) keys.insert(it.key());
+    for (const auto& k : keys) {
+      const std::string path = prefix.empty() ? k : prefix + "." + k;
+      const auto sub = differing_keys(a.value(k, json()), b.value(k, json()), path);
+      out.insert(out.end(), sub.begin(), sub.end());
+    }
+  } else if (a != b) {
+    out.push_back(prefix + ": " + a.dump() + " -> " + b.dump());
+  }
+  return out;
 }
 
 json effective_coefficients(const RunConfig& c) {

@@ -16,6 +16,16 @@ const ConfigSchema& run_config_schema();
 // what that run did (e.g. agent.embed_dim 0), so older runs evaluate, analyse and resume as
 // they trained. Errors name the file.
 json load_saved_config(const std::string& path);
+// A saved config with the keys added since it was written, at their value before them.
+json with_keys_added_since(json saved);
+// The config a resumed run is compared by: older key names mapped, keys added since at their
+// value before, absent keys at their defaults, and without train.updates (which extending a
+// run changes). `source` names it in errors.
+json canonical_config(const json& config, const std::string& source);
+// A short digest of a canonical config (16 hex digits), recorded in each checkpoint.
+std::string config_digest(const json& canonical);
+// "key.path: a -> b" for every leaf where two configs differ.
+std::vector<std::string> differing_keys(const json& a, const json& b, const std::string& prefix = "");
 
 struct RunConfig {
   json resolved;  // the whole resolved config, as saved in the run directory

@@ -164,6 +164,46 @@ void prepare_extension(const RunConfig& config, const fs::path& run_dir) {
   write_file_atomic(config_path, config.resolved.dump(2) + "\n");
 }
 
+// What differs between a run's config and the one its checkpoint was trained with, as
+// "key: then -> now"; empty when the checkpoint records no digest (written before it existed:
+// resumed as before) or the same settings.
+std::vector<std::string> config_changes(const RunConfig& config, const std::string& run_config,
+                                        const std::string& digest, const std::string& checkpoint) {
+  if (digest.empty() || digest == config_digest(canonical_config(config.resolved, config.source))) return {};
+  const json then = canonical_config(json::parse(run_config), "checkpoint " + checkpoint);
+  return differing_keys(then, canonical_config(config.resolved, config.source));
+}
+
+Error config_change_refusal(const fs::path& run_dir, const fs::path& checkpoint, const std::vector<std::string>& keys) {
+  std::string list;
+  for (const auto& k : keys) list += "\n  " + k;
+  return Error("cannot resume " + run_dir.string() + ": its config.json differs from the config checkpoint " +
+               checkpoint.string() + " was trained with:" + list +
+               "\nrestore those values, or resume with --allow-config-change to continue with the edited config");
+}
+
+// An edited config.json would continue the run with other settings than its checkpoint's
+// without a word (an edited seed not even used): refused before the run directory changes
+// (an extension renames final.pt), against the newest checkpoint resume would take.
+void refuse_config_change(const RunConfig& config, const fs::path& run_dir, const TrainOptions& options) {
+  if (options.allow_config_change) return;
+  const fs::path final_pt = run_dir / "checkpoints" / "final.pt";
+  std::vector<std::string> skipped;
+  const std::vector<fs::path> newest =
+      fs::exists(final_pt) ? std::vector<fs::path>{final_pt} : resume_candidates(run_dir, &skipped);
+  for (const fs::path& checkpoint : newest) {
+    std::pair<std::string, std::string> recorded;
+    try {
+      recorded = checkpoint_config(checkpoint);
+    } catch (const Error&) {
+      continue;  // unreadable: resume skips it and says so
+    }
+    const auto changes = config_changes(config, recorded.first, recorded.second, checkpoint.string());
+    if (!changes.empty()) throw config_change_refusal(run_dir, checkpoint, changes);
+    return;
+  }
+}
+
 // Checks the directory and the config before anything is written; a fresh run gets its
 // config.json. Returns the checkpoints a resumed run may continue from.
 std::vector<fs::path> prepare_run_dir(const RunConfig& config, const fs::path& run_dir, const TrainOptions& options,
@@ -172,6 +212,7 @@ std::vector<fs::path> prepare_run_dir(const RunConfig& config, const fs::path& r
     const fs::path config_path = run_dir / "config.json";
     if (!fs::exists(config_path))
       throw Error("cannot resume " + run_dir.string() + ": it holds no run (no config.json)");
+    refuse_config_change(config, run_dir, options);
     if (options.extend) prepare_extension(config, run_dir);
     if (load_saved_config(config_path.string()) != config.resolved)
       throw Error("cannot resume " + run_dir.string() + ": its config.json differs from the config given");
@@ -192,6 +233,7 @@ class Trainer {
  public:
   Trainer(const RunConfig& config, const fs::path& run_dir, const TrainOptions& options, const Task& task)
       : config_(config),
+        config_digest_(config_digest(canonical_config(config.resolved, config.source))),
         run_dir_(run_dir),
         options_(options),
         spec_(task.spec()),
@@ -232,6 +274,7 @@ class Trainer {
   }
 
   const RunConfig& config_;
+  const std::string config_digest_;  // of the canonical config, recorded in each checkpoint
   const fs::path run_dir_;
   const TrainOptions& options_;
   const TaskSpec& spec_;
@@ -297,6 +340,7 @@ void Trainer::checkpoint(const std::string& name) {
   kind_->save_state(state_, name == "resume.pt");
   if (normalizer_) state_.return_stats = normalizer_->stats();
   state_.run_config = config_.resolved.dump();
+  state_.config_digest = config_digest_;
   save_checkpoint(run_dir_ / "checkpoints" / name, *kind_->net(), kind_->optimizers(), state_);
   last_checkpoint_ = (run_dir_ / "checkpoints" / name).string();
 }
@@ -339,6 +383,16 @@ void Trainer::resume(const std::vector<fs::path>& candidates, std::vector<std::s
   if (resumed_from.empty())
     throw Error("cannot resume " + run_dir_.string() + ": no checkpoint can be continued from (" +
                 std::to_string(skipped.size()) + " tried; the newest: " + skipped.front() + ")");
+  // Refused before anything was written (prepare_run_dir) unless allowed; here it is logged.
+  const std::vector<std::string> changes =
+      config_changes(config_, state_.run_config, state_.config_digest, resumed_from.string());
+  if (!changes.empty()) {
+    if (!options_.allow_config_change) throw config_change_refusal(run_dir_, resumed_from, changes);
+    std::string list;
+    for (const auto& k : changes) list += "\n  " + k;
+    log_->warn("resuming with a config changed since checkpoint {} (--allow-config-change):{}", resumed_from.string(),
+               list);
+  }
   wall_before_ = state_.wall_seconds;
   last_row_wall_ = state_.last_row_wall_seconds;
   last_row_steps_ = state_.last_row_env_steps;
@@ -431,9 +485,14 @@ TrainSummary Trainer::run(const std::vector<fs::path>& candidates, std::vector<s
     checkpoint("untrained.pt");
   }
   record_provenance();
-  writer_ = std::make_unique<MetricsWriter>(
-      options_.resume ? MetricsWriter::resume(run_dir_ / "metrics.csv", metrics_.names(), state_.update)
-                      : MetricsWriter(run_dir_ / "metrics.csv", metrics_.names()));
+  int64_t dropped = 0;
+  writer_ = std::make_unique<MetricsWriter>(options_.resume
+                                                ? MetricsWriter::resume(run_dir_ / "metrics.csv", metrics_.names(),
+                                                                        state_.update, config_.log_interval, &dropped)
+                                                : MetricsWriter(run_dir_ / "metrics.csv", metrics_.names()));
+  if (dropped > 0)
+    log_->info("metrics.csv: dropped {} row(s) written after update {} (the checkpoint's): they are trained again",
+               dropped, state_.update);
   const EpisodeStats episode_stats = {&metrics_.stats("charts/episode_return"),
                                       &metrics_.stats("charts/discounted_return"),
                                       &metrics_.stats("charts/episode_length")};

@@ -43,6 +43,9 @@ struct TrainOptions {
   // starts from, to RUN/provenance.json at every start and resume, so a run says which
   // binaries made it (a long run may be resumed by another). Empty: recorded as "unknown".
   std::string build;
+  // With resume: continue although config.json was edited since the checkpoint was written
+  // (the keys are logged). Without it such a resume is refused, naming the keys.
+  bool allow_config_change = false;
   int64_t stop_after_update = 0;  // > 0: behave as if stopped after this update (tests)
   int64_t kill_after_update = 0;  // > 0: return after this update writing nothing, as a SIGKILL (tests)
 };

@@ -99,6 +99,8 @@ class TrainCommand {
     cmd_->add_option("--set", overrides,
                      "Override a config key: key.path=value (repeatable; with --resume only train.updates=N)");
     resume_opt->excludes(out_opt);
+    cmd_->add_flag("--allow-config-change", allow_config_change,
+                   "With --resume: continue although config.json was edited since the checkpoint (refused otherwise)");
   }
   bool chosen() const { return cmd_->parsed(); }
   int run() const {
@@ -106,6 +108,9 @@ class TrainCommand {
       throw metarl::Error("train: give exactly one of --config FILE or --resume RUN_DIR");
     metarl::TrainOptions options;
     options.build = metarl::build_identity();
+    if (allow_config_change && resume_dir.empty())
+      throw metarl::Error("train: --allow-config-change goes with --resume RUN_DIR");
+    options.allow_config_change = allow_config_change;
     fs::path dir;
     json user;
     std::string source;
@@ -155,6 +160,7 @@ class TrainCommand {
   std::string config_path, out_dir;
   std::vector<std::string> overrides;
   std::string resume_dir;
+  bool allow_config_change = false;
 };
 
 // `metarl eval`: a run's checkpoint, or a reference agent, against the references.

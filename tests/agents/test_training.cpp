@@ -753,3 +753,102 @@ TEST(BeforeSplit, ShortRunsTrainAsBefore) {
 }
 
 }  // namespace metarl
+
+// ---- A resumed run continues the run its checkpoint was trained as ----
+
+namespace metarl {
+namespace {
+
+fs::path stopped_run(const std::string& name, int64_t after) {
+  const fs::path dir = fresh_dir(name);
+  TrainOptions stop;
+  stop.stop_after_update = after;
+  train(small_config(1), dir, stop);
+  return dir;
+}
+
+void edit_config(const fs::path& run, const std::string& section, const std::string& key, const json& value) {
+  json saved = load_json_file((run / "config.json").string());
+  if (section.empty())
+    saved[key] = value;
+  else
+    saved[section][key] = value;
+  write_file_atomic(run / "config.json", saved.dump(2));
+}
+
+std::string resume_error(const fs::path& run) {
+  TrainOptions resume;
+  resume.resume = true;
+  try {
+    train(saved_config(run), run, resume);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "resumed";
+}
+
+}  // namespace
+
+TEST(Resume, AConfigEditedSinceTheCheckpointIsRefusedNamingTheKeysUnlessAllowed) {
+  const fs::path run = stopped_run("resume_edited", 23);
+  edit_config(run, "train", "lr", 0.01);
+  edit_config(run, "", "seed", 7);
+  const std::string refused = resume_error(run);
+  EXPECT_NE(refused.find("its config.json differs from the config checkpoint"), std::string::npos) << refused;
+  EXPECT_NE(refused.find("train.lr: 0.0007 -> 0.01"), std::string::npos) << refused;
+  EXPECT_NE(refused.find("seed: 1 -> 7"), std::string::npos) << refused;
+  EXPECT_NE(refused.find("--allow-config-change"), std::string::npos) << refused;
+  // Extending the run is not an edit: train.updates is outside the comparison.
+  edit_config(run, "train", "lr", 0.0007);
+  edit_config(run, "", "seed", 1);
+  edit_config(run, "train", "updates", 70);
+  TrainOptions stop;
+  stop.resume = true;
+  stop.stop_after_update = 40;
+  EXPECT_TRUE(train(saved_config(run), run, stop).interrupted);
+  // Asked for, an edit is continued with, and the log names it.
+  edit_config(run, "a2c", "entropy_coef", 0.05);
+  TrainOptions allowed;
+  allowed.resume = true;
+  allowed.allow_config_change = true;
+  const TrainSummary s = train(saved_config(run), run, allowed);
+  EXPECT_EQ(s.updates, 70);
+  std::ifstream log(run / "train.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("a2c.entropy_coef: 0.01 -> 0.05"), std::string::npos);
+  fs::remove_all(run);
+}
+
+TEST(Resume, LostMetricsRowsAreRefusedAndRowsAfterTheCheckpointDropped) {
+  const fs::path run = stopped_run("resume_metrics", 23);  // rows at 10 and 20, resume point 23
+  const std::string kept = read_file(run / "metrics.csv");
+  auto lines = [&](const std::string& text) {
+    std::vector<std::string> out;
+    std::istringstream in(text);
+    for (std::string l; std::getline(in, l);) out.push_back(l);
+    return out;
+  };
+  const std::vector<std::string> rows = lines(kept);
+  ASSERT_EQ(rows.size(), 3u);
+  write_file_atomic(run / "metrics.csv", rows[0] + "\n" + rows[2] + "\n");  // update 10's row lost
+  EXPECT_NE(resume_error(run).find("holds no row for update 10 (one every 10 updates up to the checkpoint's 23)"),
+            std::string::npos)
+      << resume_error(run);
+  write_file_atomic(run / "metrics.csv", rows[0] + "\n" + rows[1] + "\n");  // truncated after update 10
+  EXPECT_NE(resume_error(run).find("holds no row for update 20"), std::string::npos) << resume_error(run);
+  write_file_atomic(run / "metrics.csv",
+                    rows[0] + "\n" + rows[1].substr(0, rows[1].size() / 2) + "\n" + rows[2] + "\n");
+  EXPECT_NE(resume_error(run).find("line 2 is damaged"), std::string::npos) << resume_error(run);
+  // A row after the checkpoint's update (written before a kill) is dropped, with a word.
+  std::string later = rows[2];
+  later.replace(0, later.find(','), "30");
+  write_file_atomic(run / "metrics.csv", kept + later + "\n");
+  EXPECT_EQ(resume_error(run), "resumed");
+  std::ifstream log(run / "train.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("metrics.csv: dropped 1 row(s) written after update 23"), std::string::npos);
+  EXPECT_EQ(lines(read_file(run / "metrics.csv")).size(), 7u);  // the header and updates 10 ... 60
+  fs::remove_all(run);
+}
+
+}  // namespace metarl

@@ -117,6 +117,20 @@ expect_user_error "episode returns x 8 bytes" env METARL_MEMORY_LIMIT=1M "$bin" 
 expect_user_error "the analysis of $tmp/run needs about" env METARL_MEMORY_LIMIT=1M "$bin" analyse --run "$tmp/run" \
   --set analysis.train_episodes=100000
 expect_user_error "$tmp/a_file/plots" "$bin" plot --run "$tmp/run" --out "$tmp/a_file/plots"
+# An edited config.json does not silently change a resumed run (here extended by 2 updates).
+cp -r "$tmp/run" "$tmp/edited"
+python3 - "$tmp/edited/config.json" <<'PY'
+import json, sys
+c = json.load(open(sys.argv[1])); c["train"]["lr"] = 0.5
+json.dump(c, open(sys.argv[1], "w"))
+PY
+expect_user_error "train.lr: 0.0007 -> 0.5" "$bin" train --resume "$tmp/edited" --set train.updates=4
+[ -f "$tmp/edited/checkpoints/final.pt" ] && grep -q '"updates": 2' "$tmp/edited/config.json" ||
+  { echo "FAIL: the refused extension changed the run directory"; failures=$((failures + 1)); }
+expect_user_error "--allow-config-change goes with --resume" "$bin" train --config "$tmp/tiny.json" --allow-config-change \
+  --out "$tmp/d6"
+"$bin" train --resume "$tmp/edited" --set train.updates=4 --allow-config-change >/dev/null 2>&1 ||
+  { echo "FAIL: --allow-config-change did not resume"; failures=$((failures + 1)); }
 # A perfectly informative listen (accuracy 1, the schema's bound) is a task like any other.
 out=$("$bin" bayes --task "tiger(accuracy=1)" --episodes 200 2>&1) && grep -q "finite_horizon_alpha  *8.5000" <<<"$out" ||
   { echo "FAIL: tiger(accuracy=1): $out"; failures=$((failures + 1)); }
