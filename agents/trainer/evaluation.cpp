@@ -13,6 +13,24 @@
 namespace metarl {
 namespace fs = std::filesystem;
 
+namespace {
+
+// A quick check must not overwrite a long evaluation: checked before evaluating.
+void refuse_smaller_replacement(const fs::path& out, int64_t episodes, bool force) {
+  if (force || !fs::exists(out)) return;
+  int64_t had = 0;
+  try {
+    had = load_json_file(out.string()).value("episodes", int64_t{0});
+  } catch (const Error&) {
+    return;  // unreadable: nothing worth keeping
+  }
+  if (had > episodes)
+    throw Error(out.string() + " holds an evaluation of " + std::to_string(had) + " episodes; one of " +
+                std::to_string(episodes) + " would replace it: add --force to replace it");
+}
+
+}  // namespace
+
 nlohmann::json run_evaluation(const EvalRequest& req, fs::path* written) {
   nlohmann::json result;
   std::shared_ptr<const Task> task;
@@ -21,6 +39,7 @@ nlohmann::json run_evaluation(const EvalRequest& req, fs::path* written) {
   int64_t episodes = req.episodes.value_or(50000);
   int num_envs = req.num_envs;
   std::unique_ptr<RunLock> lock;  // eval writes its result into the run directory
+  fs::path out;                   // the result's file in it
   if (!req.run_dir.empty()) {
     lock = std::make_unique<RunLock>(req.run_dir, "eval");
     const RunConfig config =
@@ -28,6 +47,9 @@ nlohmann::json run_evaluation(const EvalRequest& req, fs::path* written) {
     seed = config.seed;
     episodes = req.episodes.value_or(config.eval_episodes);
     num_envs = config.eval_num_envs;
+    out = req.run_dir / eval_file_name(req.checkpoint, req.task,
+                                       episodes == config.eval_episodes ? std::nullopt : std::optional(episodes));
+    refuse_smaller_replacement(out, episodes, req.force);
     task = make_task(req.task ? nlohmann::json(*req.task) : config.task);
     const auto trained_task = make_task(config.task);
     if (task->spec().input_dim() != trained_task->spec().input_dim() ||
@@ -74,8 +96,7 @@ nlohmann::json run_evaluation(const EvalRequest& req, fs::path* written) {
   result["seed"] = seed;
   result.update(cmp);
 
-  if (!req.run_dir.empty()) {
-    const fs::path out = req.run_dir / eval_file_name(req.checkpoint, req.task);
+  if (!out.empty()) {
     write_file_atomic(out, result.dump(2) + "\n");
     if (written) *written = out;
   }

@@ -16,14 +16,19 @@ struct EvalRequest {
   std::string reference_agent;       // "bayes" or "random" when run_dir is empty
   uint64_t seed = 1;                 // reference agents only; a run uses its own seed
   int num_envs = 1000;
+  bool force = false;  // replace an earlier result of more episodes in the same file
 };
 
 // Returns the eval.json object; for a run it is also written (atomically) to the run dir:
-// eval.json for the final checkpoint on the training task, else eval_<checkpoint>[_<task>].json.
+// eval.json for the final checkpoint on the training task at the config's eval.episodes, else
+// eval_<checkpoint>[_<task>][_e<N>].json (_e<N> for another episode count than the config's).
+// An earlier result of more episodes in that file is never replaced unless request.force.
 nlohmann::json run_evaluation(const EvalRequest& request, std::filesystem::path* written = nullptr);
 
-// The file run_evaluation writes into the run directory for this checkpoint and task.
-std::string eval_file_name(const std::string& checkpoint, const std::optional<std::string>& task);
+// The file run_evaluation writes into the run directory for this checkpoint and task, and
+// `other_episodes` when the episode count is not the config's eval.episodes.
+std::string eval_file_name(const std::string& checkpoint, const std::optional<std::string>& task,
+                           std::optional<int64_t> other_episodes = std::nullopt);
 
 // `s` with every character but letters, digits, '.' and '-' replaced by '_', for file names.
 std::string file_safe(const std::string& s);

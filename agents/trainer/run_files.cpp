@@ -39,9 +39,11 @@ std::string file_safe(const std::string& s) {
   return out;
 }
 
-std::string eval_file_name(const std::string& checkpoint, const std::optional<std::string>& task) {
-  if (checkpoint == "final" && !task) return "eval.json";
-  return "eval_" + file_safe(fs::path(checkpoint).stem().string()) + (task ? "_" + file_safe(*task) : "") + ".json";
+std::string eval_file_name(const std::string& checkpoint, const std::optional<std::string>& task,
+                           std::optional<int64_t> other_episodes) {
+  if (checkpoint == "final" && !task && !other_episodes) return "eval.json";
+  return "eval_" + file_safe(fs::path(checkpoint).stem().string()) + (task ? "_" + file_safe(*task) : "") +
+         (other_episodes ? "_e" + std::to_string(*other_episodes) : "") + ".json";
 }
 
 }  // namespace metarl

@@ -177,10 +177,12 @@ class EvalCommand {
         ->check(CLI::IsMember({"bayes", "random"}));
     cmd_->add_option("--seed", eval_seed, "Seed for a reference agent's evaluation (a run uses its own)");
     cmd_->add_flag("--json", eval_json, "Print the result as one JSON object");
+    cmd_->add_flag("--force", eval_force, "Replace an earlier result of more episodes in the same file");
   }
   bool chosen() const { return cmd_->parsed(); }
   int run() const {
     metarl::EvalRequest req;
+    req.force = eval_force;
     if (run_dir.empty() == agent.empty())
       throw metarl::Error("eval: give exactly one of --run DIR or --agent bayes|random");
     req.run_dir = run_dir;
@@ -210,7 +212,7 @@ class EvalCommand {
   std::string run_dir, checkpoint = "final", eval_task, agent;
   int64_t episodes = 0;
   uint64_t eval_seed = 1;
-  bool eval_json = false;
+  bool eval_json = false, eval_force = false;
 };
 
 // `metarl analyse`: state machine simulation of a run.

@@ -62,7 +62,6 @@ int run_stages(const SweepSpec& spec, const fs::path& sweep_dir, int index, cons
     EvalRequest req;
     req.run_dir = dir;
     req.task = task;
-    if (spec.eval_episodes > 0) req.episodes = spec.eval_episodes;
     fs::path written;
     const json r = run_evaluation(req, &written);
     const json& norm = r["normalized_score"];  // null without a Bayes reference

@@ -255,6 +255,10 @@ void expand_runs(const fs::path& spec_path, const std::string& where, const std:
           run_config_schema().apply_override(run.config, axis.name, axis.values[index[a]], "axes." + axis.name);
         }
       }
+      // The sweep's evaluation size is its runs' eval.episodes: eval.json is always the
+      // evaluation at the config's own size (run_evaluation names other sizes apart).
+      if (spec.eval_episodes > 0)
+        run_config_schema().apply_override(run.config, "eval.episodes", spec.eval_episodes, "eval.episodes");
       (void)RunConfig::from_json(run.config, run_where);  // every run's config is valid before any starts
     } catch (const Error& e) {
       throw Error(std::string(e.what()).find(run_where) == 0 ? std::string(e.what()) : run_where + ": " + e.what());

@@ -53,7 +53,7 @@ for d in r1 r2 r3 r4 r5 r6 r7; do
 done
 
 # A corrupt checkpoint in a real run directory.
-echo '{"train": {"updates": 2, "num_envs": 2}, "agent": {"hidden_size": 8}}' > "$tmp/tiny.json"
+echo '{"train": {"updates": 2, "num_envs": 2}, "agent": {"hidden_size": 8}, "eval": {"episodes": 10}}' > "$tmp/tiny.json"
 "$bin" train --config "$tmp/tiny.json" --out "$tmp/run" >/dev/null 2>&1 || { echo "FAIL: tiny train"; failures=$((failures + 1)); }
 echo garbage > "$tmp/bad.pt"
 expect_error "bad.pt" "$bin" eval --run "$tmp/run" --checkpoint "$tmp/bad.pt" --episodes 10
@@ -131,6 +131,21 @@ expect_user_error "--allow-config-change goes with --resume" "$bin" train --conf
   --out "$tmp/d6"
 "$bin" train --resume "$tmp/edited" --set train.updates=4 --allow-config-change >/dev/null 2>&1 ||
   { echo "FAIL: --allow-config-change did not resume"; failures=$((failures + 1)); }
+# eval never silently replaces a larger evaluation: another count goes to a file of its own;
+# an eval.json of more episodes is kept unless --force.
+"$bin" eval --run "$tmp/run" >/dev/null 2>&1
+"$bin" eval --run "$tmp/run" --episodes 7 >/dev/null 2>&1 && [ -f "$tmp/run/eval_final_e7.json" ] ||
+  { echo "FAIL: eval --episodes 7 wrote no eval_final_e7.json"; failures=$((failures + 1)); }
+python3 - "$tmp/run/eval.json" <<'PY'
+import json, sys
+e = json.load(open(sys.argv[1])); e["episodes"] = 50000
+json.dump(e, open(sys.argv[1], "w"))
+PY
+expect_user_error "holds an evaluation of 50000 episodes; one of 10 would replace it: add --force" \
+  "$bin" eval --run "$tmp/run"
+grep -q '"episodes": 50000' "$tmp/run/eval.json" || { echo "FAIL: eval.json replaced"; failures=$((failures + 1)); }
+"$bin" eval --run "$tmp/run" --force >/dev/null 2>&1 && grep -q '"episodes": 10' "$tmp/run/eval.json" ||
+  { echo "FAIL: eval --force did not replace it"; failures=$((failures + 1)); }
 # A perfectly informative listen (accuracy 1, the schema's bound) is a task like any other.
 out=$("$bin" bayes --task "tiger(accuracy=1)" --episodes 200 2>&1) && grep -q "finite_horizon_alpha  *8.5000" <<<"$out" ||
   { echo "FAIL: tiger(accuracy=1): $out"; failures=$((failures + 1)); }
