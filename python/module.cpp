@@ -13,6 +13,15 @@ PYBIND11_MODULE(metarl, m) {
   m.attr("__commit__") = METARL_GIT_COMMIT;
   // metarl's own errors (bad task strings, missing runs, ...) arrive as ValueError.
   py::register_exception<metarl::Error>(m, "Error", PyExc_ValueError);
+  // A value of the wrong type that pybind could not convert is the caller's TypeError, as
+  // Python's own functions raise, not a RuntimeError.
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const py::cast_error& e) {
+      PyErr_SetString(PyExc_TypeError, (std::string("metarl: wrong type: ") + e.what()).c_str());
+    }
+  });
   metarl::python::bind_tasks(m);
   metarl::python::bind_bayes(m);
   metarl::python::bind_policies(m);

@@ -38,19 +38,45 @@ uint64_t entropy_seed() { return (static_cast<uint64_t>(std::random_device{}()) 
 
 }  // namespace
 
+// A discrete action from Python: an int or a numpy integer (a bool, a float, even 2.0, a
+// string is a TypeError, as Gymnasium's Discrete.contains refuses them); the range is
+// check_action's, in C++, for the CLI and Python alike.
+int discrete_action(const TaskSpec& spec, const py::handle& a) {
+  const bool integer = (py::isinstance<py::int_>(a) && !py::isinstance<py::bool_>(a)) ||
+                       (py::isinstance<py::array>(a) && py::array::ensure(a).ndim() == 0 &&
+                        py::array::ensure(a).dtype().kind() == 'i') ||
+                       py::isinstance(a, py::module_::import("numpy").attr("integer"));
+  if (!integer)
+    throw py::type_error(spec.id + ": a discrete action is an integer in [0, " + std::to_string(spec.action.n) +
+                         "), got " + py::repr(a).cast<std::string>() + " (" +
+                         py::str(a.get_type().attr("__name__")).cast<std::string>() + ")");
+  const auto value = a.attr("__int__")().cast<long long>();
+  if (value < 0 || value >= spec.action.n)
+    throw Error(spec.id + ": action " + std::to_string(value) + " is not in [0, " + std::to_string(spec.action.n) +
+                ")");
+  return static_cast<int>(value);
+}
+
 Action to_action(const TaskSpec& spec, const py::handle& a, std::vector<float>& values) {
-  if (spec.action.discrete) {
-    const int index = py::cast<int>(a);
-    if (index < 0 || index >= spec.action.n)
-      throw Error(spec.id + ": action " + std::to_string(index) + " is not in [0, " + std::to_string(spec.action.n) +
-                  ")");
-    return {index, nullptr};
+  if (spec.action.discrete) return {discrete_action(spec, a), nullptr};
+  if (py::isinstance<py::str>(a) || py::isinstance<py::bytes>(a))
+    throw py::type_error(spec.id + ": a box action is " + std::to_string(spec.action.dim()) + " numbers, got a string");
+  py::array array;
+  try {
+    array = FloatArray::ensure(a);
+  } catch (const py::error_already_set&) {
   }
-  const auto array = FloatArray::ensure(a);
-  if (!array || array.size() != spec.action.dim())
-    throw Error(spec.id + ": a box action is " + std::to_string(spec.action.dim()) + " numbers");
-  values.assign(array.data(), array.data() + array.size());
-  return {0, values.data()};
+  if (!array)
+    throw py::type_error(spec.id + ": a box action is " + std::to_string(spec.action.dim()) + " numbers, got " +
+                         py::repr(a).cast<std::string>());
+  if (array.size() != spec.action.dim())
+    throw Error(spec.id + ": a box action is " + std::to_string(spec.action.dim()) + " numbers, got " +
+                std::to_string(array.size()));
+  const auto* data = static_cast<const float*>(array.data());
+  values.assign(data, data + array.size());
+  const Action action{0, values.data()};
+  check_action(spec, action);
+  return action;
 }
 
 namespace {
@@ -127,17 +153,27 @@ class PyVecEnv {
   void read_actions(const py::handle& actions) {
     const int dim = spec().action.dim();
     if (spec().action.discrete) {
-      const auto a = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(actions);
-      if (!a || a.size() != num_envs_)
+      // Integers only: forcing floats or strings to int would truncate 2.9 to 2 in silence.
+      const py::array given = py::array::ensure(actions);
+      if (!given || given.dtype().kind() != 'i' && given.dtype().kind() != 'u')
+        throw py::type_error(spec().id + ": step needs one integer action per env (" + std::to_string(num_envs_) +
+                             "), got " +
+                             (given ? "an array of dtype " + py::str(given.dtype()).cast<std::string>()
+                                    : py::repr(actions).cast<std::string>()));
+      const auto a = py::array_t<int64_t, py::array::c_style | py::array::forcecast>::ensure(given);
+      if (a.size() != num_envs_)
         throw Error(spec().id + ": step needs one action per env (" + std::to_string(num_envs_) + ")");
       for (int i = 0; i < num_envs_; ++i) {
-        if (vec_->active()[i] && (a.data()[i] < 0 || a.data()[i] >= spec().action.n))
-          throw Error(spec().id + ": env " + std::to_string(i) + "'s action " + std::to_string(a.data()[i]) +
-                      " is not in [0, " + std::to_string(spec().action.n) + ")");
-        batch_.index[i] = a.data()[i];
+        const int64_t v = a.data()[i];
+        batch_.index[i] = v < 0 || v >= spec().action.n ? -1 : static_cast<int>(v);  // -1: check_action names it
+        if (vec_->active()[i] && batch_.index[i] < 0)
+          throw Error(spec().id + ": env " + std::to_string(i) + "'s action " + std::to_string(v) + " is not in [0, " +
+                      std::to_string(spec().action.n) + ")");
       }
       return;
     }
+    if (py::isinstance<py::str>(actions))
+      throw py::type_error(spec().id + ": step needs [num_envs, " + std::to_string(dim) + "] numbers, got a string");
     const auto a = FloatArray::ensure(actions);
     if (!a || a.size() != static_cast<py::ssize_t>(num_envs_) * dim)
       throw Error(spec().id + ": step needs [num_envs, " + std::to_string(dim) + "] action values");

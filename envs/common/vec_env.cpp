@@ -58,17 +58,21 @@ void VecEnv::step(const ActionBatch& actions) {
   const bool discrete = spec_.action.discrete;
   const int width = spec_.action.input_width();
   const int dim = spec_.action.dim();
+  auto action_of = [&](int i) {
+    Action action;
+    if (discrete)
+      action.index = actions.index[i];
+    else
+      action.values = actions.values.data() + static_cast<size_t>(i) * dim;
+    return action;
+  };
+  // Every action checked before any env steps: a bad one leaves no env half a step ahead.
+  for (int i = 0; i < size(); ++i)
+    if (active_[i]) check_action(spec_, action_of(i), i);
   for (int i = 0; i < size(); ++i) {
     if (!active_[i]) continue;
     float* row = inputs_.data() + static_cast<size_t>(i) * input_dim_;
-    Action action;
-    if (discrete) {
-      action.index = actions.index[i];
-      if (action.index < 0 || action.index >= spec_.action.n)
-        throw Error("VecEnv: action " + std::to_string(action.index) + " out of range");
-    } else {
-      action.values = actions.values.data() + static_cast<size_t>(i) * dim;
-    }
+    const Action action = action_of(i);
     const StepResult r = envs_[i]->step(action, rngs_[i], row);
     // x_{t+1} = (o_{t+1}, one-hot a_t or raw a_t, r_t): the env wrote o_{t+1} above.
     float* encoded = row + spec_.obs_dim;

@@ -62,6 +62,12 @@ struct Action {
   const float* values = nullptr;  // box action, spec.action.dim() values
 };
 
+struct TaskSpec;
+// The one check of every step (VecEnv, the Python module's Env): throws Error naming the task
+// (and env i if >= 0) unless `action` is in the task's space — an index in [0, n), or dim()
+// finite numbers (a NaN or infinite velocity would make every later observation NaN).
+void check_action(const TaskSpec& spec, const Action& action, int env = -1);
+
 struct StepResult {
   double reward = 0.0;
   // The episode ended: by the task (a door was opened) or by reaching the horizon T, which is

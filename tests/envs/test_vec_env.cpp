@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
+#include "metarl/core/error.h"
 #include "metarl/registry.h"
 #include "metarl/vec_env.h"
 
@@ -30,6 +33,36 @@ TEST(VecEnv, InputRowsHoldObservationPreviousActionAndReward) {
     }
   }
   EXPECT_EQ(vec.num_active(), 2);
+}
+
+// check_action at the env boundary: an index out of range or a non-finite box value is
+// refused, naming the env, before any env steps.
+TEST(VecEnv, ActionsOutsideTheSpaceAreRefusedBeforeAnyEnvSteps) {
+  const auto cart = make_task("cart");
+  VecEnv vec(*cart, 3, 1, "train");
+  vec.reset_all();
+  ActionBatch batch = vec.make_actions();
+  batch.values = {0.1F, std::numeric_limits<float>::quiet_NaN(), 0.3F};
+  try {
+    vec.step(batch);
+    ADD_FAILURE() << "a NaN velocity was stepped";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("env 1's action has a non-finite value"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(vec.t(), 0);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(vec.episode_length(i), 0) << "env " << i << " was stepped";
+  batch.values[1] = std::numeric_limits<float>::infinity();
+  EXPECT_THROW(vec.step(batch), Error);
+  batch.values[1] = 0.2F;
+  vec.step(batch);
+  EXPECT_EQ(vec.t(), 1);
+  const auto tiger = make_task("tiger_s08");
+  VecEnv doors(*tiger, 2, 1, "train");
+  doors.reset_all();
+  ActionBatch a = doors.make_actions();
+  a.index = {2, 3};
+  EXPECT_THROW(doors.step(a), Error);
+  EXPECT_EQ(doors.episode_length(0), 0);
 }
 
 TEST(VecEnv, FinishedEnvsAreNotStepped) {

@@ -74,6 +74,36 @@ class Envs(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, "box action"):
             cart.step(np.zeros(5, np.float32))
 
+    def test_actions_outside_the_space_are_refused_not_truncated(self):
+        env = metarl.make("tiger_s08")
+        for bad in (np.float64(2.9), 2.9, float("nan"), "2", True):
+            env.reset(seed=1)
+            with self.assertRaisesRegex(TypeError, r"a discrete action is an integer in \[0, 3\)"):
+                env.step(bad)
+        env.reset(seed=1)
+        for good in (2, np.int64(2), np.array(2)):
+            env.reset(seed=1)
+            self.assertEqual(env.step(good)[1], -1.0)  # a listen
+        vec = metarl.make_vec("tiger_s08", num_envs=3, seed=1)
+        vec.reset()
+        for bad in (np.array([2.9, 1, 1]), ["a", "b", "c"], [0.0, 1.0, 1.0]):
+            with self.assertRaisesRegex(TypeError, "one integer action per env"):
+                vec.step(bad)
+        self.assertEqual(list(vec.step(np.array([2, 2, 2]))[1]), [-1.0, -1.0, -1.0])
+        cart = metarl.make("cart")
+        for bad in (np.array([np.nan], np.float32), np.array([np.inf])):
+            cart.reset(seed=1)
+            with self.assertRaisesRegex(metarl.Error, "non-finite value"):
+                cart.step(bad)
+        with self.assertRaisesRegex(TypeError, "got a string"):
+            cart.step("0.5")
+        carts = metarl.make_vec("cart", num_envs=2, seed=1)
+        carts.reset()
+        with self.assertRaisesRegex(metarl.Error, "env 1's action has a non-finite value"):
+            carts.step(np.array([[0.1], [np.nan]], np.float32))
+        obs = carts.step(np.array([[0.1], [0.2]], np.float32))[0]  # nothing stepped by the refused call
+        self.assertTrue(np.isfinite(obs).all())
+
     def test_sizes_past_the_memory_are_refused_before_allocating(self):
         # The kernel would kill the process part-way; the estimate refuses first, naming itself.
         with self.assertRaisesRegex(metarl.Error, r"2000000000 environments of .* needs about .* of memory"):
