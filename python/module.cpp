@@ -1,9 +1,11 @@
 // `import metarl`: the tasks, their exact belief filters and Bayes-optimal agents, and trained
 // runs' policies, from Python. docs/python.md documents it.
+#include <pybind11/eval.h>
 #include <pybind11/stl.h>
 
 #include "bindings.h"
 #include "metarl/core/error.h"
+#include "gym_api_source.h"  // generated from gym_api.py
 #include "metarl_version.h"  // generated: METARL_VERSION, METARL_GIT_COMMIT
 
 PYBIND11_MODULE(metarl, m) {
@@ -25,4 +27,5 @@ PYBIND11_MODULE(metarl, m) {
   metarl::python::bind_tasks(m);
   metarl::python::bind_bayes(m);
   metarl::python::bind_policies(m);
+  py::exec(kGymApiSource, m.attr("__dict__"));  // spaces, reset(seed, options), close(), ...
 }

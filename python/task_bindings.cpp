@@ -123,13 +123,14 @@ class PyEnv {
 
 class PyVecEnv {
  public:
-  PyVecEnv(std::shared_ptr<const Task> task, int num_envs, uint64_t seed)
-      : task_(std::move(task)), num_envs_(num_envs) {
+  PyVecEnv(std::shared_ptr<const Task> task, int num_envs, uint64_t seed, bool autoreset)
+      : task_(std::move(task)), num_envs_(num_envs), autoreset_(autoreset) {
     if (num_envs < 1) throw Error("make_vec: num_envs must be at least 1 (got " + std::to_string(num_envs) + ")");
     make(seed);
   }
   const TaskSpec& spec() const { return task_->spec(); }
   int size() const { return num_envs_; }
+  bool autoreset() const { return autoreset_; }
 
   py::tuple reset(std::optional<uint64_t> seed) {
     if (seed) make(*seed);
@@ -138,6 +139,7 @@ class PyVecEnv {
   }
 
   py::tuple step(const py::handle& actions) {
+    if (autoreset_) return step_autoreset(actions);
     if (vec_->num_active() == 0) throw Error(spec().id + ": every env's episode has ended: call reset()");
     read_actions(actions);
     vec_->step(batch_);
@@ -149,6 +151,23 @@ class PyVecEnv {
   void make(uint64_t seed) {
     vec_ = std::make_unique<VecEnv>(*task_, num_envs_, seed, "python_vec");
     batch_ = vec_->make_actions();
+  }
+  // Gymnasium's next-step autoreset: an env whose episode ended at the previous step is reset
+  // by this one (its action ignored) and reports its first observation, reward 0 and neither
+  // flag; the others step.
+  py::tuple step_autoreset(const py::handle& actions) {
+    read_actions(actions);  // checks the envs that step
+    const std::vector<uint8_t> stepped(vec_->active(), vec_->active() + num_envs_);
+    if (vec_->num_active() > 0) vec_->step(batch_);
+    py::array_t<float> rewards(num_envs_);
+    py::array_t<bool> terminated(num_envs_), truncated(num_envs_);
+    for (int i = 0; i < num_envs_; ++i) {
+      rewards.mutable_data()[i] = stepped[i] ? vec_->rewards()[i] : 0.0F;
+      terminated.mutable_data()[i] = stepped[i] && vec_->terminated()[i] != 0;
+      truncated.mutable_data()[i] = stepped[i] && vec_->truncated()[i] != 0;
+      if (!stepped[i]) vec_->reset_one(i);
+    }
+    return py::make_tuple(obs(), rewards, terminated, truncated, info());
   }
   void read_actions(const py::handle& actions) {
     const int dim = spec().action.dim();
@@ -202,6 +221,7 @@ class PyVecEnv {
 
   std::shared_ptr<const Task> task_;
   int num_envs_;
+  bool autoreset_;
   std::unique_ptr<VecEnv> vec_;
   ActionBatch batch_;
 };
@@ -209,20 +229,28 @@ class PyVecEnv {
 }  // namespace
 
 void bind_tasks(py::module_& m) {
-  py::class_<PyEnv>(m, "Env", "One env of a task: a new hidden task sample at every reset (Gymnasium's shape)")
-      .def("reset", &PyEnv::reset, py::arg("seed") = py::none(),
+  // reset(seed=None, options=None), the spaces and the rest of Gymnasium's surface are added in
+  // Python (gym_api.py) over _reset; dynamic_attr lets them keep per-env state.
+  py::class_<PyEnv>(m, "Env", "One env of a task: a new hidden task sample at every reset (Gymnasium's shape)",
+                    py::dynamic_attr())
+      .def("_reset", &PyEnv::reset, py::arg("seed") = py::none(),
            "-> (obs, info). A seed starts a new stream; None continues it (fresh entropy the first time)")
       .def("step", &PyEnv::step, py::arg("action"),
            "-> (obs, reward, terminated, truncated, info). The horizon ends the episode (terminated)")
       .def_property_readonly("spec", [](const PyEnv& e) { return to_python(spec_json(e.spec())); })
       .def_property_readonly("id", [](const PyEnv& e) { return e.spec().id; })
       .def("__repr__", [](const PyEnv& e) { return "<metarl.Env " + e.spec().id + ">"; });
-  py::class_<PyVecEnv>(m, "VecEnv", "N envs of a task stepped in lockstep, one episode each between resets")
-      .def("reset", &PyVecEnv::reset, py::arg("seed") = py::none(),
+  py::class_<PyVecEnv>(m, "VecEnv",
+                       "N envs of a task stepped in lockstep: one episode each between resets, or (autoreset) "
+                       "each env reset at the step after its episode ends, as Gymnasium's next-step autoreset",
+                       py::dynamic_attr())
+      .def("_reset", &PyVecEnv::reset, py::arg("seed") = py::none(),
            "-> (obs [N, obs_dim], info). A seed restarts every env's stream")
       .def("step", &PyVecEnv::step, py::arg("actions"),
-           "-> (obs, rewards [N], terminated [N], truncated [N], info); envs already ended are not stepped")
+           "-> (obs, rewards [N], terminated [N], truncated [N], info); without autoreset, envs already ended "
+           "are not stepped")
       .def_property_readonly("num_envs", &PyVecEnv::size)
+      .def_property_readonly("autoreset", &PyVecEnv::autoreset)
       .def_property_readonly("spec", [](const PyVecEnv& e) { return to_python(spec_json(e.spec())); })
       .def("__len__", &PyVecEnv::size);
   m.def(
@@ -230,9 +258,12 @@ void bind_tasks(py::module_& m) {
       "An env of a variant id ('tiger_s08') or task string ('tiger(accuracy=0.7)')");
   m.def(
       "make_vec",
-      [](const std::string& task, int num_envs, uint64_t seed) { return PyVecEnv(make_task(task), num_envs, seed); },
-      py::arg("task"), py::arg("num_envs"), py::arg("seed") = 1,
-      "num_envs envs of a task; env i draws from stream_seed(seed, 'python_vec', i)");
+      [](const std::string& task, int num_envs, uint64_t seed, bool autoreset) {
+        return PyVecEnv(make_task(task), num_envs, seed, autoreset);
+      },
+      py::arg("task"), py::arg("num_envs"), py::arg("seed") = 1, py::arg("autoreset") = false,
+      "num_envs envs of a task; env i draws from stream_seed(seed, 'python_vec', i). autoreset: Gymnasium's "
+      "next-step autoreset (default off: each env plays one episode between resets)");
   m.def(
       "tasks",
       [] {

@@ -94,6 +94,9 @@ if(METARL_BUILD_PYTHON)
   target_link_libraries(policy_trace PRIVATE metarl_agents)
   target_precompile_headers(policy_trace REUSE_FROM metarl_agents)
   add_test(NAME python.module COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_metarl.py)
+  # Gymnasium's environment checks on every task, and the vector env's autoreset.
+  add_test(NAME python.gym_api COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_gym_api.py)
+  set_tests_properties(python.gym_api PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;OPENBLAS_NUM_THREADS=1")
   set_tests_properties(python.module PROPERTIES ENVIRONMENT
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;METARL_CLI=$<TARGET_FILE:metarl>;METARL_POLICY_TRACE=$<TARGET_FILE:policy_trace>;METARL_SOURCE_DIR=${PROJECT_SOURCE_DIR};OPENBLAS_NUM_THREADS=1")
 endif()

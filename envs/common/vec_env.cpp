@@ -30,6 +30,7 @@ VecEnv::VecEnv(const Task& task, int num_envs, uint64_t run_seed, const std::str
   returns_.assign(n, 0.0);
   discounted_.assign(n, 0.0);
   lengths_.assign(n, 0);
+  discounts_.assign(n, 1.0);
 }
 
 void VecEnv::reset_all() {
@@ -42,9 +43,23 @@ void VecEnv::reset_all() {
   std::fill(returns_.begin(), returns_.end(), 0.0);
   std::fill(discounted_.begin(), discounted_.end(), 0.0);
   std::fill(lengths_.begin(), lengths_.end(), 0);
+  discounts_.assign(static_cast<size_t>(size()), 1.0);
   num_active_ = size();
   t_ = 0;
-  discount_ = 1.0;
+}
+
+void VecEnv::reset_one(int i) {
+  if (i < 0 || i >= size()) throw Error("VecEnv: no env " + std::to_string(i));
+  float* row = inputs_.data() + static_cast<size_t>(i) * input_dim_;
+  std::fill(row, row + input_dim_, 0.0F);
+  envs_[i]->reset(rngs_[i], row);
+  if (!active_[i]) ++num_active_;
+  active_[i] = 1;
+  rewards_[i] = 0.0F;
+  terminated_[i] = truncated_[i] = 0;
+  returns_[i] = discounted_[i] = 0.0;
+  lengths_[i] = 0;
+  discounts_[i] = 1.0;
 }
 
 ActionBatch VecEnv::make_actions() const {
@@ -85,7 +100,8 @@ void VecEnv::step(const ActionBatch& actions) {
     encoded[width] = static_cast<float>(r.reward);
     rewards_[i] = static_cast<float>(r.reward);
     returns_[i] += r.reward;
-    discounted_[i] += discount_ * r.reward;
+    discounted_[i] += discounts_[i] * r.reward;
+    discounts_[i] *= spec_.discount;
     lengths_[i] += 1;
     terminated_[i] = r.terminated ? 1 : 0;
     truncated_[i] = r.truncated ? 1 : 0;
@@ -95,7 +111,6 @@ void VecEnv::step(const ActionBatch& actions) {
     }
   }
   ++t_;
-  discount_ *= spec_.discount;
 }
 
 std::vector<Rng::State> VecEnv::rng_states() const {

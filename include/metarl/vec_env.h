@@ -30,6 +30,8 @@ class VecEnv {
 
   // Starts a new episode (a new task sample) in every env; inputs become (o_0, 0, 0).
   void reset_all();
+  // The same for env i alone, its stream continuing (a vector env's autoreset).
+  void reset_one(int i);
   ActionBatch make_actions() const;
   // Steps the active envs; finished envs are not stepped.
   void step(const ActionBatch& actions);
@@ -63,7 +65,7 @@ class VecEnv {
   std::vector<int> lengths_;
   int num_active_ = 0;
   int t_ = 0;
-  double discount_ = 1.0;  // gamma^t
+  std::vector<double> discounts_;  // gamma^(steps of its episode so far), per env
 };
 
 // Anything that acts on a VecEnv: a learner, the Bayes-optimal agent, the random policy.
