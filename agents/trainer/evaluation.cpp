@@ -85,9 +85,12 @@ nlohmann::json run_evaluation(const EvalRequest& req, fs::path* written) {
   }
 
   // The agent and the references play the same evaluation stream of tasks.
-  const EvalStats sampled = evaluate(*policy, *task, episodes, num_envs, seed, "eval", false);
-  const EvalStats greedy = evaluate(*policy, *task, episodes, num_envs, seed, "eval", true);
-  const References refs = compute_references(*task, episodes, seed, num_envs);
+  // One progress line for the four stages (sampled, greedy, the random agent, the Bayes agent).
+  const double n = static_cast<double>(episodes);
+  Progress overall("evaluating " + policy->name() + " and the references on " + task->spec().id, 4 * n);
+  const EvalStats sampled = evaluate(*policy, *task, episodes, num_envs, seed, "eval", false, &overall, 0);
+  const EvalStats greedy = evaluate(*policy, *task, episodes, num_envs, seed, "eval", true, &overall, n);
+  const References refs = compute_references(*task, episodes, seed, num_envs, &overall, 2 * n);
   const TaskVariant* variant = find_variant(*task);
   nlohmann::json cmp =
       compare_with_references(sampled, &greedy, refs, variant ? variant->solved_return : std::optional<double>());

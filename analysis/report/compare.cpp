@@ -5,10 +5,11 @@
 
 namespace metarl {
 
-References compute_references(const Task& task, int64_t episodes, uint64_t seed, int num_envs) {
+References compute_references(const Task& task, int64_t episodes, uint64_t seed, int num_envs, Progress* overall,
+                              double offset) {
   References refs;
   RandomPolicy random(seed);
-  refs.random = evaluate(random, task, episodes, num_envs, seed, "eval", false);
+  refs.random = evaluate(random, task, episodes, num_envs, seed, "eval", false, overall, offset);
   auto solvers = task.make_solvers();
   if (solvers.empty()) {
     refs.has_bayes = false;
@@ -22,7 +23,8 @@ References compute_references(const Task& task, int64_t episodes, uint64_t seed,
   refs.bayes_value = reference->initial_value();
   refs.bayes_expected_return = reference->expected_episode_return();
   BayesPolicy bayes(reference);
-  refs.bayes = evaluate(bayes, task, episodes, num_envs, seed, "eval", true);
+  refs.bayes =
+      evaluate(bayes, task, episodes, num_envs, seed, "eval", true, overall, offset + static_cast<double>(episodes));
   return refs;
 }
 

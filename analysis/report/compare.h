@@ -23,7 +23,9 @@ struct References {
 
 // Solves the reference solver and plays it and the random policy for `episodes` episodes
 // on the evaluation stream of `seed` (the random policy alone when the task has no solver).
-References compute_references(const Task& task, int64_t episodes, uint64_t seed, int num_envs = 1000);
+// overall/offset: as evaluate's (the random agent's episodes from offset, the Bayes agent's after).
+References compute_references(const Task& task, int64_t episodes, uint64_t seed, int num_envs = 1000,
+                              Progress* overall = nullptr, double offset = 0);
 
 // Normalized score (R - R_random) / (R_bayes - R_random) on episode returns.
 double normalized_score(double agent_return, double bayes_return, double random_return);

@@ -130,6 +130,18 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 // What every checkpoint's analysis shares: the run, its settings and the Bayes reference.
+// The analysis's maps done of all it will fit, for "map k of N, ETA ..." on each map's line.
+struct MapProgress {
+  size_t total = 0;
+  std::atomic<size_t> done{0};
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  std::string finished_one() {
+    const size_t k = ++done;
+    const double eta = seconds_since(start) / static_cast<double>(k) * static_cast<double>(total - k);
+    return "map " + std::to_string(k) + " of " + std::to_string(total) + ", ETA " + format_seconds(eta);
+  }
+};
+
 struct AnalysisContext {
   const AnalyseRequest& req;
   const RunConfig& config;
@@ -138,6 +150,7 @@ struct AnalysisContext {
   const ReferenceSet &train, &test;
   const MachineView& bayes;
   const fs::path& out_dir;
+  MapProgress& progress;
 };
 
 // One checkpoint's four simulations (layer x direction) and its state-space pictures, into
@@ -204,9 +217,10 @@ void analyse_checkpoint(const std::string& which, const AnalysisContext& c, json
         const MachineView& m = meta[job.layer == AgentLayer::Bottleneck ? 0 : 1];
         job.result = job.to_bayes ? simulate(m, bayes, train, test, sim) : simulate(bayes, m, train, test, sim);
         const DirectionResult& r = job.result;
-        spdlog::info("  {} {} {}: D_s {:.4f} (raw {:.4g}) D_o {:.4f} disagreement {:.3f} | {} epochs, {:.1f} s", key,
-                     layer_name(job.layer), job.to_bayes ? "meta_to_bayes" : "bayes_to_meta", r.state.normalized,
-                     r.state.mse, r.output.D_o, r.output.disagreement, r.fit.epochs, seconds_since(t0));
+        spdlog::info("  {} {} {}: D_s {:.4f} (raw {:.4g}) D_o {:.4f} disagreement {:.3f} | {} epochs, {:.1f} s | {}",
+                     key, layer_name(job.layer), job.to_bayes ? "meta_to_bayes" : "bayes_to_meta", r.state.normalized,
+                     r.state.mse, r.output.D_o, r.output.disagreement, r.fit.epochs, seconds_since(t0),
+                     c.progress.finished_one());
       } catch (const std::exception& e) {
         failures[j] = e.what();
       }
@@ -317,7 +331,9 @@ json run_analysis(const AnalyseRequest& req) {
                     test.bayes_states.cast<float>(), test, nullptr, test.bayes_actions, settings.picture_points);
   sms["pictures"]["bayes"] = fs::relative(bayes_picture, req.run_dir).string();
 
-  const AnalysisContext context{req, config, spec, settings, train, test, bayes, out_dir};
+  MapProgress progress;
+  progress.total = 4 * req.checkpoints.size();  // layer x direction per checkpoint
+  const AnalysisContext context{req, config, spec, settings, train, test, bayes, out_dir, progress};
   for (const std::string& which : req.checkpoints) analyse_checkpoint(which, context, sms);
   sms["seconds"] = seconds_since(t_start);
   write_file_atomic(sms_path, sms.dump(2) + "\n");

@@ -16,7 +16,7 @@ void solve_within_limits(BayesSolver& solver, const std::string& task) {
 }
 
 EvalStats evaluate(BatchPolicy& policy, const Task& task, int64_t episodes, int num_envs, uint64_t seed,
-                   const std::string& stream, bool greedy) {
+                   const std::string& stream, bool greedy, Progress* overall, double offset) {
   EvalStats stats;
   // Each episode's return is kept (for paired comparisons); a command holds a few evaluations
   // at once (the agent sampled and greedy, the Bayes agent, the random one).
@@ -32,10 +32,12 @@ EvalStats evaluate(BatchPolicy& policy, const Task& task, int64_t episodes, int 
   int64_t remaining = episodes;
   // A large model's belief filter can make this the slowest part of eval and bayes: it
   // reports its progress like a long solve does.
-  Progress progress("evaluating " + policy.name() + (greedy ? " (greedy)" : "") + " on " + task.spec().id,
-                    static_cast<double>(episodes));
+  Progress own("evaluating " + policy.name() + (greedy ? " (greedy)" : "") + " on " + task.spec().id,
+               static_cast<double>(episodes));
+  Progress& progress = overall ? *overall : own;
+  if (!overall) offset = 0;
   while (remaining > 0) {
-    progress.update(static_cast<double>(episodes - remaining));
+    progress.update(offset + static_cast<double>(episodes - remaining));
     vec.reset_all();
     policy.begin(vec);
     while (vec.num_active() > 0) {

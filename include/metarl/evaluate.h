@@ -22,9 +22,10 @@ struct EvalStats {
 };
 
 // Plays `episodes` fresh episodes in batches of `num_envs`, env i of the batch stepping on
-// stream (seed, stream, i).
+// stream (seed, stream, i). A long one reports its progress; one stage of a longer command
+// reports on the command's `overall` progress instead, its episodes counted from `offset`.
 EvalStats evaluate(BatchPolicy& policy, const Task& task, int64_t episodes, int num_envs, uint64_t seed,
-                   const std::string& stream, bool greedy);
+                   const std::string& stream, bool greedy, Progress* overall = nullptr, double offset = 0);
 
 class RandomPolicy final : public BatchPolicy {
  public:

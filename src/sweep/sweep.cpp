@@ -6,7 +6,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -14,6 +16,7 @@
 
 #include "metarl/core/error.h"
 #include "metarl/core/files.h"
+#include "metarl/core/resources.h"
 #include "metarl/core/system.h"
 #include "trainer/evaluation.h"
 #include "trainer/run_config.h"
@@ -218,7 +221,11 @@ void expand_runs(const fs::path& spec_path, const std::string& where, const std:
   // The cartesian product, the last axis varying fastest.
   std::vector<size_t> index(axes.size(), 0);
   std::set<std::string> names;
+  double total = 1;
+  for (const Axis& a : axes) total *= static_cast<double>(a.values.size());
+  Progress progress("expanding " + where + " (each run's config read and checked)", total);  // silent if short
   for (bool more = true; more;) {
+    progress.update(static_cast<double>(spec.runs.size()));
     SweepRun run;
     std::map<std::string, std::string> values;
     std::vector<std::string> parts;
@@ -454,6 +461,16 @@ PoolResult run_local(const SweepSpec& spec, const fs::path& sweep_dir, int jobs,
   std::map<pid_t, size_t> running;
   size_t next = 0;
   bool forwarded = false;
+  const auto started = std::chrono::steady_clock::now();
+  // "k/N done here, m/M in all, ETA ...": the rate of this pool's ended runs so far.
+  auto progress = [&] {
+    const int ended = result.finished + result.failed;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    const double eta = elapsed / std::max(ended, 1) * static_cast<double>(todo.size() - ended);
+    return std::to_string(ended) + "/" + std::to_string(todo.size()) + " of this pool, " +
+           std::to_string(result.skipped + result.finished) + "/" + std::to_string(spec.runs.size()) +
+           " of the sweep done, " + std::to_string(running.size()) + " running, ETA " + format_seconds(eta);
+  };
   while (next < todo.size() || !running.empty()) {
     // Start workers while there is room and no stop was asked for.
     while (!stop_requested().load() && next < todo.size() && static_cast<int>(running.size()) < jobs) {
@@ -511,14 +528,14 @@ PoolResult run_local(const SweepSpec& spec, const fs::path& sweep_dir, int jobs,
     const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     if (code == 0) {
       ++result.finished;
-      spdlog::info("done {} ({} finished, {} running)", run.name, result.finished, running.size());
+      spdlog::info("done {} ({})", run.name, progress());
     } else if (forwarded && (code == 128 + SIGTERM || code == 128 + SIGINT)) {
       ++result.interrupted;
       spdlog::info("stopped {} (checkpointed)", run.name);
     } else {
       ++result.failed;
-      spdlog::error("failed {} (exit status {}); see {}", run.name, code,
-                    (sweep_dir / "logs" / (run.name + ".log")).string());
+      spdlog::error("failed {} (exit status {}); see {} ({})", run.name, code,
+                    (sweep_dir / "logs" / (run.name + ".log")).string(), progress());
     }
   }
   if (stop_requested().load()) {

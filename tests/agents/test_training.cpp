@@ -852,3 +852,34 @@ TEST(Resume, LostMetricsRowsAreRefusedAndRowsAfterTheCheckpointDropped) {
 }
 
 }  // namespace metarl
+
+// ---- A run written before checkpoints recorded a config digest (tests/data/before_digest) ----
+
+namespace metarl {
+
+TEST(BeforeDigest, ACheckpointWithoutADigestResumesAsBefore) {
+  const fs::path recorded = fs::path(METARL_SOURCE_DIR) / "tests/data/before_digest/rl2";
+  for (const bool edited : {false, true}) {
+    SCOPED_TRACE(edited ? "config.json edited" : "as written");
+    const fs::path dir = fresh_dir(std::string("before_digest_") + (edited ? "edited" : "plain"));
+    fs::create_directories(dir / "checkpoints");
+    for (const char* f : {"config.json", "metrics.csv", "checkpoints/update_20.pt"})
+      fs::copy_file(recorded / f, dir / f);
+    EXPECT_TRUE(checkpoint_config(dir / "checkpoints/update_20.pt").second.empty());  // no digest in it
+    if (edited) edit_config(dir, "a2c", "entropy_coef", 0.02);  // not compared: nothing to compare with
+    TrainOptions resume;
+    resume.resume = true;
+    const TrainSummary s = train(saved_config(dir), dir, resume);
+    EXPECT_EQ(s.resumed_from, 20);
+    EXPECT_EQ(s.updates, 40);
+    if (!edited) expect_metrics_close(read_metrics(dir / "metrics.csv"), read_metrics(recorded / "metrics.csv"), 4);
+    std::ifstream log(dir / "train.log");
+    const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("metrics.csv: dropped 4 row(s) written after update 20"), std::string::npos);
+    // Its new checkpoints carry the digest: the next resume compares.
+    EXPECT_FALSE(checkpoint_config(dir / "checkpoints/final.pt").second.empty());
+    fs::remove_all(dir);
+  }
+}
+
+}  // namespace metarl
