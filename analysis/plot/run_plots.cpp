@@ -1,18 +1,22 @@
 #include "plot/run_plots.h"
 
 #include <spawn.h>
+#include <spdlog/spdlog.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <fstream>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "metarl/core/error.h"
 #include "metarl/core/files.h"
+#include "metarl/registry.h"
 #include "plot/svg_charts.h"
+#include "report/compare.h"
 
 extern char** environ;
 
@@ -64,20 +68,40 @@ bool plotted(const std::string& column) {
          column == "charts/episode_length" || column.rfind("losses/", 0) == 0;
 }
 
-// Bayes-optimal and random returns, if every run's eval.json has them for one task.
+// The task a run trained on (its config.json's "task"), or null.
+nlohmann::json run_task(const fs::path& dir) {
+  std::ifstream in(dir / "config.json");
+  const nlohmann::json c = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+  return c.is_object() && c.contains("task") ? c["task"] : nlohmann::json();
+}
+
+// The Bayes-optimal and random returns of one task: from a run's eval.json where it has them
+// (the numbers its evaluation compared with), else from the task's own solver and a random
+// agent over kReferenceEpisodes episodes. None, with a warning, when the runs' tasks differ.
 std::vector<ReferenceLine> references(const std::vector<fs::path>& run_dirs) {
-  std::string task;
-  double bayes = 0, random = 0;
+  const nlohmann::json task = run_task(run_dirs.front());
+  for (const fs::path& dir : run_dirs)
+    if (run_task(dir) != task) {
+      spdlog::warn("plot: the runs trained on different tasks: the return chart has no Bayes or random line");
+      return {};
+    }
   for (const fs::path& dir : run_dirs) {
     std::ifstream in(dir / "eval.json");
-    if (!in) return {};
-    const nlohmann::json e = nlohmann::json::parse(in, nullptr, false);
-    if (e.is_discarded() || !e.contains("bayes_return") || !e["bayes_return"].is_number()) return {};
-    if (!task.empty() && e.value("task_id", "") != task) return {};
-    task = e.value("task_id", "");
-    bayes = e["bayes_return"].get<double>(), random = e["random_return"].get<double>();
+    const nlohmann::json e = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+    if (e.is_object() && e.value("checkpoint", "") == "final" && e.contains("bayes_return") &&
+        e["bayes_return"].is_number() && e["random_return"].is_number())
+      return {{"Bayes-optimal", e["bayes_return"].get<double>()}, {"random", e["random_return"].get<double>()}};
   }
-  return {{"Bayes-optimal", bayes}, {"random", random}};
+  if (task.is_null()) return {};
+  constexpr int64_t kReferenceEpisodes = 2000;
+  const auto t = make_task(task);
+  const References refs = compute_references(*t, kReferenceEpisodes, 1);
+  std::vector<ReferenceLine> out;
+  if (refs.has_bayes) out.push_back({"Bayes-optimal", refs.bayes.episode_return.mean()});
+  out.push_back({"random", refs.random.episode_return.mean()});
+  spdlog::info("plot: no run has an eval.json; reference lines from {}'s solver and a random agent ({} episodes)",
+               t->spec().id, kReferenceEpisodes);
+  return out;
 }
 
 std::string series_name(const fs::path& dir) {
@@ -109,17 +133,19 @@ std::vector<fs::path> plot_runs(const std::vector<fs::path>& run_dirs, const fs:
     chart.y_label = metric_label(metric);
     for (size_t k = 0; k < run_dirs.size(); ++k) {
       if (tables[k].index(metric) < 0) continue;
-      chart.series.push_back(
-          {series_name(run_dirs[k]), tables[k].column("env_steps"), tables[k].column(metric), {}, {}});
+      // Colour by run, not by place in this chart: a run lacking a metric shifts no other's.
+      chart.series.push_back({series_name(run_dirs[k]),
+                              tables[k].column("env_steps"),
+                              tables[k].column(metric),
+                              {},
+                              {},
+                              static_cast<int>(k)});
     }
     if (metric == "charts/episode_return") chart.references = references(run_dirs);
     std::string file;
     for (char c : metric) file += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-    const fs::path svg = out_dir / (file + ".svg");
-    write_file_atomic(svg, render_svg(chart));
-    written.push_back(svg);
-    const fs::path png = out_dir / (file + ".png");
-    if (svg_to_png(svg, png)) written.push_back(png);
+    const auto files = write_picture_files(out_dir / (file + ".svg"), render_svg(chart));
+    written.insert(written.end(), files.begin(), files.end());
   }
   return written;
 }
@@ -152,6 +178,20 @@ bool svg_to_png(const fs::path& svg, const fs::path& png) {
   }
   fs::rename(tmp, png);
   return true;
+}
+
+std::vector<fs::path> write_picture_files(const fs::path& svg, const std::string& text) {
+  write_file_atomic(svg, text);
+  fs::path png = svg;
+  png.replace_extension(".png");
+  if (svg_to_png(svg, png)) return {svg, png};
+  static std::once_flag said;
+  std::call_once(said, [] {
+    spdlog::warn(
+        "rsvg-convert is not installed: pictures are written as SVG only (apt-get install librsvg2-bin "
+        "for a PNG beside each)");
+  });
+  return {svg};
 }
 
 }  // namespace metarl

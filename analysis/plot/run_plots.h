@@ -18,14 +18,20 @@ struct MetricsTable {
 MetricsTable read_metrics_csv(const std::filesystem::path& csv);
 
 // Writes out_dir/<metric>.svg (and .png) for the episode return, discounted return, episode
-// length and every losses/* column of the runs, against env steps; the return chart has the
-// Bayes-optimal and random returns of the runs' eval.json as reference lines when every run
-// has one for the same task. Returns the files written.
+// length and every losses/* column of the runs, against env steps, each run in one colour
+// across the charts; when the runs share a task the return chart has its Bayes-optimal and
+// random returns as reference lines (a run's eval.json's, else the task's solver's). Returns
+// the files written.
 std::vector<std::filesystem::path> plot_runs(const std::vector<std::filesystem::path>& run_dirs,
                                              const std::filesystem::path& out_dir);
 
 // Converts an SVG file to PNG with rsvg-convert; false (and nothing written) if it is not
 // installed. Throws if it is installed and fails.
 bool svg_to_png(const std::filesystem::path& svg, const std::filesystem::path& png);
+
+// Every picture metarl draws: `svg` written (atomically) and a PNG beside it (the same name,
+// .png) where rsvg-convert is installed; if it is not, a warning says so once per process.
+// Returns the files written.
+std::vector<std::filesystem::path> write_picture_files(const std::filesystem::path& svg, const std::string& text);
 
 }  // namespace metarl

@@ -162,7 +162,7 @@ std::string render_svg(const LineChart& c) {
   size_t row = 0;
   for (size_t k = 0; k < c.series.size(); ++k) {
     const LineSeries& ser = c.series[k];
-    const std::string colour = series_colour(k);
+    const std::string colour = series_colour(ser.colour >= 0 ? static_cast<size_t>(ser.colour) : k);
     if (!ser.lo.empty() && !ser.x.empty()) {
       s << "<polygon fill=\"" << colour << "\" fill-opacity=\"0.18\" stroke=\"none\" points=\"";
       for (size_t i = 0; i < ser.x.size(); ++i) s << fmt(sx(ser.x[i])) << "," << fmt(sy(ser.hi[i])) << " ";

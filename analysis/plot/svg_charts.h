@@ -9,6 +9,7 @@ namespace metarl {
 struct LineSeries {
   std::string name;
   std::vector<double> x, mean, lo, hi;  // lo/hi: the band (e.g. mean ± std); may be empty
+  int colour = -1;                      // series_colour(colour); -1: by its position in the chart
 };
 
 struct ReferenceLine {

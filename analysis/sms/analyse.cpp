@@ -13,6 +13,7 @@
 #include "metarl/core/run_lock.h"
 #include "metarl/registry.h"
 #include "pca/pca.h"
+#include "plot/run_plots.h"
 #include "plot/svg_scatter.h"
 #include "sms/agent_states.h"
 #include "sms/simulation.h"
@@ -121,7 +122,7 @@ fs::path write_picture(const fs::path& dir, const std::string& file, const std::
   colour_points(plot, test.spec, rows, probabilities, actions);
   plot.trajectory = projected.middleRows(test.episode_start[0], test.length(0));
   const fs::path path = dir / file;
-  write_file_atomic(path, render_svg(plot));
+  write_picture_files(path, render_svg(plot));
   return path;
 }
 

@@ -834,9 +834,8 @@ void write_pooled_sms(const ReportRuns& d, const fs::path& out_dir, SweepReport&
       chart.error.push_back(errors);
     }
     fs::create_directories(out_dir);
-    const fs::path f = out_dir / "sms_pooled.svg";
-    write_file_atomic(f, render_svg(chart));
-    rep.figures.push_back(f);
+    for (const fs::path& f : write_picture_files(out_dir / "sms_pooled.svg", render_svg(chart)))
+      rep.figures.push_back(f);
     md << "\n![pooled SMS view](sms_pooled.svg)\n";
   }
 }
@@ -879,8 +878,7 @@ void write_curves(const ReportRuns& d, const fs::path& out_dir, SweepReport& rep
     std::string file = "curves_";
     for (char c : g) file += std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' ? c : '_';
     const fs::path f = out_dir / (file + ".svg");
-    write_file_atomic(f, render_svg(chart));
-    rep.figures.push_back(f);
+    for (const fs::path& written : write_picture_files(f, render_svg(chart))) rep.figures.push_back(written);
     md << "![" << g << "](" << f.filename().string() << ")\n";
   }
 }

@@ -30,6 +30,12 @@ for f in report.md report.json sms_tables.tex sms_pooled.svg curves_tiger_s08.sv
 done
 grep -q "| tiger_s08 | predictive | 2 |" "$tmp/report.md" || { cat "$tmp/report.md"; exit 1; }
 grep -q "D_s B→M" "$tmp/report.md" || { echo "no SMS table"; exit 1; }
+# A PNG beside every SVG the report and the analysis draw, where rsvg-convert is installed.
+if command -v rsvg-convert >/dev/null; then
+  for svg in "$tmp"/small/report/*.svg "$tmp"/small/runs/tiger_s08-rl2-seed1/analysis/*.svg; do
+    [ -s "${svg%.svg}.png" ] || { echo "no PNG beside $svg"; exit 1; }
+  done
+fi
 python3 - "$tmp/small/report/report.json" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))
