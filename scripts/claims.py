@@ -45,6 +45,11 @@ SMS_SWEEPS = ("paper_tiger_s08", "paper_tiger_d07", "paper_bandit", "paper_oracl
 # state simulates such a near-constant state, so its D_s(B→M) is low however little it learned,
 # and a B→M comparison involving it says nothing about alignment.
 VACUOUS_M2B = 0.9
+# A direction in which even the untrained network's layer reaches a D_s below this (its mean)
+# cannot show what training put there: on the oracle bandit a history of at most 6 steps fixes
+# the belief and any network's state fixes the history, so M→B is ≈ 0 for every layer, untrained
+# included. A comparison in such a direction is vacuous too.
+VACUOUS_UNTRAINED = 0.05
 VACUOUS = "vacuous"
 
 
@@ -330,6 +335,19 @@ class Cell:
                 return r["trained"]["values"]
         return []
 
+    def untrained_mean(self, layer, direction="bayes_to_meta"):
+        for r in self.report.get("sms", []):
+            if (r["variant"], r["agent"], r["layer"], r["measure"], r["direction"]) == (
+                    self.variant, self.agent, layer, "D_s", direction):
+                values = (r.get("untrained") or {}).get("values") or []
+                return sum(values) / len(values) if values else None
+        return None
+
+    def direction_is_vacuous(self, layer, direction="bayes_to_meta"):
+        """Its untrained D_s in `direction` below VACUOUS_UNTRAINED: nothing to learn there."""
+        m = self.untrained_mean(layer, direction)
+        return m is not None and m < VACUOUS_UNTRAINED
+
     def holds_no_belief(self, layer):
         """Its trained mean D_s(M→B) if that reaches VACUOUS_M2B, else None."""
         values = self.ds(layer, "meta_to_bayes")
@@ -367,6 +385,9 @@ def compare(a, layer_a, b, layer_b, sign, rule="holds"):
     if empty:
         row["result"] = VACUOUS
         row["vacuous"] = [f"{cell} holds no belief (D_s M→B {m:.2f})" for cell, m in empty]
+    elif a.direction_is_vacuous(layer_a) and b.direction_is_vacuous(layer_b):
+        row["result"] = VACUOUS
+        row["vacuous"] = [f"untrained D_s B→M below {VACUOUS_UNTRAINED} in both: nothing to learn in it"]
     return row
 
 
@@ -376,11 +397,11 @@ def pending_row(place, a, b):
 
 
 def row_text(row):
+    n = "/".join(str(k) for k in row["n"])
     if row["difference"] is None:
-        text = f"{row['place']}: {row['a']} − {row['b']} " + ("pending" if not row["n"] else f"(n {row['n'][0]}/{row['n'][1]}, no p)")
+        text = f"{row['place']}: {row['a']} − {row['b']} " + ("pending" if not row["n"] else f"(n {n}, no p)")
     else:
-        text = (f"{row['place']}: {row['a']} − {row['b']} {row['difference']:+.4g}, p {fmt(row['p'], 4)} "
-                f"(n {row['n'][0]}/{row['n'][1]})")
+        text = f"{row['place']}: {row['a']} − {row['b']} {row['difference']:+.4g}, p {fmt(row['p'], 4)} (n {n})"
     return text + ("" if "vacuous" not in row else " — vacuous: " + ", ".join(row["vacuous"]))
 
 
@@ -532,6 +553,10 @@ def claim_c8(setting, sources, state):
                 row["result"] = row["p"] < ALPHA and row["difference"] < 0
                 row["n"] = [len(values), len(low)]
                 row["kinds"] = ["predictive", "predictive"]
+            if all(sizes[k].direction_is_vacuous("bottleneck", d) for k in small + [L]):
+                row["result"] = VACUOUS
+                row["vacuous"] = [f"untrained D_s {name} below {VACUOUS_UNTRAINED} at every size compared: "
+                                  "nothing to learn in it"]
             rows.append(row)
     return decide("C8", setting, state, text, rows, notes)
 

@@ -242,6 +242,8 @@ class Claims(unittest.TestCase):
         def c8(reports):
             return claims.claim_c8("paper", claims.on_state(reports, "belief"), "belief")
         low = [0.05, 0.06, 0.04]
+        # a size with one seed so far: pending there, not an error
+        self.assertEqual(c8(sweep([low, low, [0.05]]))["detail"], "reproduced so far (provisional)")
         self.assertEqual(c8(sweep([low, low, low]))["detail"], "reproduced (provisional)")
         self.assertEqual(c8(sweep([low, low, low]))["n"], [3])
         # the largest latent as poorly aligned as the too-small ones, in one direction
@@ -251,6 +253,13 @@ class Claims(unittest.TestCase):
         for r in flat["paper_sensitivity"]["sms"]:
             r["trained"]["values"] = [0.0, 1e-5, 2e-5] if r["direction"] == "bayes_to_meta" else [0.88, 0.87, 0.89]
         self.assertEqual(c8(flat)["verdict"], "not reproduced")
+        # A direction the untrained networks already score ≈ 0 in (the oracle's M→B) is vacuous.
+        clock = sweep([low, low, low])
+        for r in clock["paper_sensitivity"]["sms"]:
+            r["untrained"] = {"values": [0.0002, 0.0001, 0.0003] if r["direction"] == "meta_to_bayes" else [0.4] * 3}
+        entry = c8(clock)
+        self.assertEqual(entry["detail"], "reproduced (provisional); 3 places vacuous")
+        self.assertIn("nothing to learn in it", "\n".join(entry["lines"]))
         # The belief dimension is the task's: on the bandit (4) a latent of 4 is among the small.
         save = claims.C8_SOURCES
         try:
