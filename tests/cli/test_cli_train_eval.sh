@@ -17,7 +17,9 @@ grep -q '"updates": 40' "$tmp/run/config.json" || { echo "resolved config lacks 
 grep -q "BLAS" "$tmp/train.out" || { echo "no BLAS line at start-up"; exit 1; }
 
 "$bin" eval --run "$tmp/run" --episodes 300 --json >"$tmp/eval.out"
-python3 - "$tmp/eval.out" "$tmp/run/eval.json" <<'PY'
+# Another count than the config's eval.episodes (50,000): a file of its own, eval.json untouched.
+[ ! -e "$tmp/run/eval.json" ] || { echo "eval --episodes 300 wrote eval.json"; exit 1; }
+python3 - "$tmp/eval.out" "$tmp/run/eval_final_e300.json" <<'PY'
 import json, sys
 printed = json.load(open(sys.argv[1]))
 saved = json.load(open(sys.argv[2]))
