@@ -327,21 +327,21 @@ class Cell:
         self.name, self.report = source
         self.variant, self.agent = variant, agent
 
+    def _row(self, layer, direction):
+        """Its report's D_s row of `layer` in `direction` (None if absent)."""
+        return next((r for r in self.report.get("sms", [])
+                     if (r["variant"], r["agent"], r["layer"], r["measure"], r["direction"]) ==
+                     (self.variant, self.agent, layer, "D_s", direction)), None)
+
     def ds(self, layer, direction="bayes_to_meta"):
         """The trained runs' D_s values of `layer` in `direction`."""
-        for r in self.report.get("sms", []):
-            if (r["variant"], r["agent"], r["layer"], r["measure"], r["direction"]) == (
-                    self.variant, self.agent, layer, "D_s", direction):
-                return r["trained"]["values"]
-        return []
+        row = self._row(layer, direction)
+        return row["trained"]["values"] if row else []
 
     def untrained_mean(self, layer, direction="bayes_to_meta"):
-        for r in self.report.get("sms", []):
-            if (r["variant"], r["agent"], r["layer"], r["measure"], r["direction"]) == (
-                    self.variant, self.agent, layer, "D_s", direction):
-                values = (r.get("untrained") or {}).get("values") or []
-                return sum(values) / len(values) if values else None
-        return None
+        row = self._row(layer, direction)
+        values = ((row or {}).get("untrained") or {}).get("values") or []
+        return sum(values) / len(values) if values else None
 
     def direction_is_vacuous(self, layer, direction="bayes_to_meta"):
         """Its untrained D_s in `direction` below VACUOUS_UNTRAINED: nothing to learn there."""

@@ -35,7 +35,6 @@ EvalStats evaluate(BatchPolicy& policy, const Task& task, int64_t episodes, int 
   Progress own("evaluating " + policy.name() + (greedy ? " (greedy)" : "") + " on " + task.spec().id,
                static_cast<double>(episodes));
   Progress& progress = overall ? *overall : own;
-  if (!overall) offset = 0;
   while (remaining > 0) {
     progress.update(offset + static_cast<double>(episodes - remaining));
     vec.reset_all();

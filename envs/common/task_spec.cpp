@@ -37,17 +37,18 @@ int TaskSpec::obs_class(const float* obs) const {
 }
 
 void check_action(const TaskSpec& spec, const Action& action, int env) {
-  const std::string who = spec.id + ": " + (env >= 0 ? "env " + std::to_string(env) + "'s action" : "action");
+  // Every env step passes here: the message is built only for a bad action.
+  auto who = [&] { return spec.id + ": " + (env >= 0 ? "env " + std::to_string(env) + "'s action" : "action"); };
   if (spec.action.discrete) {
     if (action.index < 0 || action.index >= spec.action.n)
-      throw Error(who + " " + std::to_string(action.index) + " is not in [0, " + std::to_string(spec.action.n) + ")");
+      throw Error(who() + " " + std::to_string(action.index) + " is not in [0, " + std::to_string(spec.action.n) + ")");
     return;
   }
   if (action.values == nullptr)
-    throw Error(who + ": a box action needs " + std::to_string(spec.action.dim()) + " values");
+    throw Error(who() + ": a box action needs " + std::to_string(spec.action.dim()) + " values");
   for (int d = 0; d < spec.action.dim(); ++d)
     if (!std::isfinite(action.values[d]))
-      throw Error(who + " has a non-finite value (" + std::to_string(action.values[d]) + " at " + std::to_string(d) +
+      throw Error(who() + " has a non-finite value (" + std::to_string(action.values[d]) + " at " + std::to_string(d) +
                   "): a box action is " + std::to_string(spec.action.dim()) + " finite numbers");
 }
 
