@@ -231,8 +231,9 @@ void write_kind_comparison(const std::vector<RunData>& runs, const std::vector<s
         std::vector<const RunData*> cells;
         for (const auto& r : runs)
           if (r.group == g && (r.kind == k || r.kind == *base)) cells.push_back(&r);
+        const std::string& task_label = label;  // a structured binding cannot be captured in C++17
         const bool cv = !cells.empty() && std::all_of(cells.begin(), cells.end(), [&](const RunData* r) {
-          return std::isfinite(run_return(*r, label, true));
+          return std::isfinite(run_return(*r, task_label, true));
         });
         Summary a, b;
         for (const RunData* r : cells) (r->kind == k ? a : b).add(run_return(*r, label, cv));
