@@ -1,7 +1,7 @@
 // What LibTorch's archive reader does with a damaged checkpoint that passes our own check
 // (an unsealed, format-1 zip whose directory is sound: mutated sealed files fail the CRC).
 // LibTorch is not built for fuzzing and its maintainers treat checkpoints as trusted input:
-// this target only lists what it finds (docs/results.md), nothing here is fixed. A c10::Error
+// this target only lists what it finds (docs/results/fuzzing.md), nothing here is fixed. A c10::Error
 // is LibTorch's own clean refusal; a crash or another exception is a finding.
 #include <torch/torch.h>
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates the Bayes-optimal table of docs/results.md: for every variant, each solver's
+# Regenerates the Bayes-optimal table of docs/results/bayes-optimal.md: for every variant, each solver's
 # discounted value, Monte Carlo discounted and episode return ± sem, grid/settings and
 # solve time, beside the random policy and the simple baseline (method §1.8).
 # Usage: scripts/bayes_table.sh [EPISODES]   (default 50,000; 10,000 for T > 100)

@@ -267,7 +267,7 @@ def welch(a, b):
 
 # ---- The SMS claims (C3, C4, C7, C8), in two settings ----------------------------------------
 # "paper": the paper's settings (configs/paper/, the paper's budget), whatever the agents reached.
-# "solved": the recommended configs' verdict runs (docs/results.md "Recommended configs"), only
+# "solved": the recommended configs' verdict runs (docs/results/recommended-configs.md), only
 # cells that solve their variant by method §1.8 (5 seeds, seed mean at the threshold).
 # Each is decided on one Bayes state (method §2): SMS values against different states measure
 # different things, so nothing is compared across them.

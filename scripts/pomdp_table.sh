@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The table of docs/results.md for tasks read from .POMDP files: for every file in DIR, the
+# The table of docs/results/pomdp-files.md for tasks read from .POMDP files: for every file in DIR, the
 # infinite-horizon bounds on the textbook model (the value the literature reports), their gap
 # and solve time, and the episode reference pomdp(file=F,horizon=T): its method, value, bounds,
 # Monte Carlo discounted return and solve time.

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The 10 x 2 table of docs/results.md "Recommended configs", from committed sweep reports
+"""The 10 x 2 table of docs/results/recommended-configs.md, from committed sweep reports
 (`metarl report --archive-runs`): per variant and kind, the config, its differences from the
 kind's recipe (counted), the budget, train time, the seed mean ± sem of the runs' expected
 returns (method §1.8) beside the Bayes return and the agent's greedy return, runs solved and

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs `metarl analyse` (defaults: untrained and final checkpoints) on the given run
 # directories, one after another (each uses both cores), and prints the paper-style SMS
-# table (method §4.6 layout, units of 1e-2) for docs/results.md: one column per run and
+# table (method §4.6 layout, units of 1e-2) for the pages of docs/results/: one column per run and
 # layer, rows D_o and D_s in both directions, trained and untrained; then each analysis's
 # wall time. Runs already analysed with the same settings are analysed again (cheap).
 # Usage: scripts/sms_table.sh RUN_DIR ...

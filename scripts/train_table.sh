@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Trains an agent kind with its default config (configs/<variant>/<kind>.json) on the given
 # variants and seeds (two runs at a time, one per core), evaluates each (the config's
-# eval.episodes), and prints one Markdown row per run for docs/results.md. Finished runs
+# eval.episodes), and prints one Markdown row per run for the pages of docs/results/. Finished runs
 # are not retrained.
 # Usage: scripts/train_table.sh OUT_DIR KIND "VARIANT ..." [SEED ...]
 #   e.g. scripts/train_table.sh runs/tiger_table rl2 "tiger_s08 tiger_s07 tiger_d08 tiger_d07" 1 2 3

@@ -71,7 +71,13 @@ add_test(NAME scripts.claims COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts
 # scripts/ppo_table.py (issue [5/6]'s table from a report of both sweeps) on a synthetic report.
 add_test(NAME scripts.ppo_table COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_ppo_table.py
                                         ${PROJECT_SOURCE_DIR}/scripts/ppo_table.py)
-# scripts/recommended_table.py (docs/results.md's table of the recommended configs) on synthetic archives.
+# Every relative link of the Markdown files (README, docs/, the sweep records) resolves, headings too;
+# and the checker itself finds a broken one.
+add_test(NAME docs.links COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_links.py ${PROJECT_SOURCE_DIR})
+add_test(NAME docs.check_links_finds_broken COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_check_links.py
+                                                    ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_links.py)
+
+# scripts/recommended_table.py (the table of docs/results/recommended-configs.md) on synthetic archives.
 add_test(NAME scripts.recommended_table COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_recommended_table.py
                                                 ${PROJECT_SOURCE_DIR}/scripts/recommended_table.py)
 

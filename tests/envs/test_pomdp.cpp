@@ -563,7 +563,7 @@ TEST(PomdpSolvers, InfiniteHorizonBoundsBracketThePublishedValues) {
       {"tiger.aaai.POMDP", 1.933439, "R package pomdp README, solve_POMDP(Tiger)", true},
       // No published value for these was reachable from this machine (no network): they are
       // checked against exact value iteration where it reaches a 1e-5 tail, and by the closed
-      // gap otherwise. Values found: docs/results.md.
+      // gap otherwise. Values found: docs/results/pomdp-files.md.
       {"tiger.95.POMDP", std::nan(""), "", true},
       {"1d.POMDP", std::nan(""), "", true},
       {"parr95.95.POMDP", std::nan(""), "", true},
