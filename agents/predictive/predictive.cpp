@@ -21,7 +21,13 @@ int decoder_outputs(Likelihood likelihood, int classes_or_dim) {
 
 namespace {
 torch::nn::Sequential make_decoder(int in, int hidden, int out) {
-  return torch::nn::Sequential(torch::nn::Linear(in, hidden), torch::nn::ReLU(), torch::nn::Linear(hidden, out));
+  // Each Linear draws its initial weights when it is constructed, and the order in which a
+  // call's arguments are evaluated is unspecified (GCC: right to left, clang: left to right),
+  // so they are constructed one statement each: the output layer first, as every run so far
+  // (built by GCC) drew them.
+  torch::nn::Linear output(hidden, out);
+  torch::nn::Linear input(in, hidden);
+  return torch::nn::Sequential(input, torch::nn::ReLU(), output);
 }
 }  // namespace
 

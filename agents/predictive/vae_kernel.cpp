@@ -195,7 +195,8 @@ KernelResult compute(const Tensor& bottleneck, const DecoderWeights& rw, const D
   KernelResult r;
   const int64_t Aw = s.action_width;
 
-  Decoder<T> rd(rw, pairs, K, L, next + s.obs_dim, D);
+  // Without steps `next` is null, and an offset from it undefined.
+  Decoder<T> rd(rw, pairs, K, L, K > 0 ? next + s.obs_dim : nullptr, D);
   rd.forward(m.data());
   const int64_t heads = a.reward_per_action ? Aw : 1, Ro = rd.out / heads;
   std::vector<T> d_y(P * rd.out, T(0)), sel(Ro), d_sel(Ro);
@@ -236,7 +237,7 @@ KernelResult compute(const Tensor& bottleneck, const DecoderWeights& rw, const D
   if (want_grads) reward_grads = rd.backward(d_y, m.data(), d_m.data());
 
   if (ow.defined()) {
-    Decoder<T> od(ow, pairs, K, L, next + s.obs_dim, D);
+    Decoder<T> od(ow, pairs, K, L, K > 0 ? next + s.obs_dim : nullptr, D);
     od.forward(m.data());
     std::vector<T> d_o(P * od.out);
     double obs_sum = 0;
