@@ -37,49 +37,64 @@ add_custom_target(metarl_version
           -DOUT=${METARL_GENERATED_DIR}/metarl_version.h -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/write_version.cmake
   BYPRODUCTS ${METARL_GENERATED_DIR}/metarl_version.h)
 
-# Layer 0: config, RNG, files, errors (no Eigen, no LibTorch).
-add_library(metarl_core STATIC src/core/config.cpp src/core/files.cpp src/core/resources.cpp src/core/run_lock.cpp
-            src/core/sealed_archive.cpp
-            src/core/system.cpp)
-target_include_directories(metarl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# The layers, lowest first: a folder's code includes its own headers and those of the folders
+# before it, never one after (the ctest test `layering` reads this list and checks every
+# include; each layer's target sees only its own folder and, through what it links, the lower
+# ones). Includes name the folder: "core/files.h", "envs/tiger/tiger.h", "sms/analyse.h".
+set(METARL_LAYERS core envs analysis agents sms app)
+set(METARL_LAYERS_WITHOUT_LIBTORCH core envs analysis)
+# Each layer's public include path holds that layer alone: a directory in the build tree with
+# one entry, a link named after the folder to the folder itself.
+function(metarl_layer_include target folder)
+  set(dir ${CMAKE_BINARY_DIR}/layers/${folder})
+  file(MAKE_DIRECTORY ${dir})
+  file(REMOVE ${dir}/${folder})  # the link (a build directory may outlive its source's path)
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/${folder} ${dir}/${folder} SYMBOLIC)
+  target_include_directories(${target} PUBLIC ${dir})
+endfunction()
+
+# Layer 0, core/: config, RNG, files, errors (no Eigen, no LibTorch).
+file(GLOB METARL_CORE_SOURCES CONFIGURE_DEPENDS core/*.cpp)
+add_library(metarl_core STATIC ${METARL_CORE_SOURCES})
+metarl_layer_include(metarl_core core)
 target_link_libraries(metarl_core PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog)
 
-# Layer 1: tasks, belief filters, Bayes solvers (Eigen only; never LibTorch).
+# Layer 1, envs/: tasks, belief filters, Bayes solvers, VecEnv (Eigen only; never LibTorch).
 file(GLOB_RECURSE METARL_ENV_SOURCES CONFIGURE_DEPENDS envs/*.cpp)
 add_library(metarl_envs STATIC ${METARL_ENV_SOURCES})
-target_include_directories(metarl_envs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/envs)
+metarl_layer_include(metarl_envs envs)
 target_link_libraries(metarl_envs PUBLIC metarl_core Eigen3::Eigen)
 
-# Layer 2a: comparisons and statistics over evaluations (no LibTorch yet).
+# Layer 2, analysis/: comparisons and statistics over evaluations, PCA, SVG charts (no LibTorch).
 file(GLOB_RECURSE METARL_ANALYSIS_SOURCES CONFIGURE_DEPENDS analysis/*.cpp)
-list(FILTER METARL_ANALYSIS_SOURCES EXCLUDE REGEX "/analysis/sms/")
 add_library(metarl_analysis STATIC ${METARL_ANALYSIS_SOURCES})
-target_include_directories(metarl_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/analysis)
+metarl_layer_include(metarl_analysis analysis)
 target_link_libraries(metarl_analysis PUBLIC metarl_envs)
 
-# Layer 2b: networks, A2C, trainer (LibTorch). Precompiled torch header: each torch TU
-# otherwise spends ~20-40 s parsing it.
+# Layer 3, agents/: networks, agent kinds, A2C and PPO, the trainer (LibTorch). Precompiled
+# torch header: each torch TU otherwise spends ~20-40 s parsing it.
 file(GLOB_RECURSE METARL_AGENT_SOURCES CONFIGURE_DEPENDS agents/*.cpp)
 add_library(metarl_agents STATIC ${METARL_AGENT_SOURCES})
-target_include_directories(metarl_agents PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/agents)
+metarl_layer_include(metarl_agents agents)
 target_link_libraries(metarl_agents PUBLIC metarl_analysis ${TORCH_LIBRARIES} BLAS::BLAS)
 target_compile_options(metarl_agents PUBLIC ${TORCH_CXX_FLAGS_LIST})
 target_precompile_headers(metarl_agents PRIVATE <torch/torch.h>)
 
-# Layer 3: state machine simulation (LibTorch for the mapping MLPs and the agents).
-file(GLOB METARL_SMS_SOURCES CONFIGURE_DEPENDS analysis/sms/*.cpp)
+# Layer 4, sms/: state machine simulation (LibTorch for the mapping MLPs and the agents).
+file(GLOB METARL_SMS_SOURCES CONFIGURE_DEPENDS sms/*.cpp)
 add_library(metarl_sms STATIC ${METARL_SMS_SOURCES})
+metarl_layer_include(metarl_sms sms)
 target_link_libraries(metarl_sms PUBLIC metarl_agents)
 target_precompile_headers(metarl_sms REUSE_FROM metarl_agents)
 
-# The CLI: argument parsing and printing only.
-# Sweeps: orchestration only (spec files, a process pool, Slurm scripts); no LibTorch include.
-file(GLOB METARL_SWEEP_SOURCES CONFIGURE_DEPENDS src/sweep/*.cpp)
+# Layer 5, app/: the sweep engine (spec files, a process pool, Slurm scripts, reports; no
+# LibTorch include) and the CLI (argument parsing and printing only).
+file(GLOB METARL_SWEEP_SOURCES CONFIGURE_DEPENDS app/sweep/*.cpp)
 add_library(metarl_sweep STATIC ${METARL_SWEEP_SOURCES})
-target_include_directories(metarl_sweep PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+metarl_layer_include(metarl_sweep app)
 target_link_libraries(metarl_sweep PUBLIC metarl_sms)
 
-file(GLOB METARL_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
+file(GLOB METARL_CLI_SOURCES CONFIGURE_DEPENDS app/cli/*.cpp)
 add_executable(metarl ${METARL_CLI_SOURCES})
 target_link_libraries(metarl PRIVATE metarl_sms metarl_sweep CLI11::CLI11)
 add_dependencies(metarl metarl_version)

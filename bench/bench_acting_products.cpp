@@ -9,7 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "blas/gemm.h"
+#include "agents/blas/gemm.h"
 
 namespace {
 

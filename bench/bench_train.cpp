@@ -24,14 +24,14 @@
 #include <string>
 #include <vector>
 
+#include "agents/policy/reward_onehot.h"
+#include "agents/predictive/predictive.h"
+#include "agents/trainer/threads.h"
+#include "agents/trainer/trainer.h"
+#include "core/config.h"
+#include "core/system.h"
+#include "envs/common/registry.h"
 #include "flop_count.h"
-#include "metarl/core/config.h"
-#include "metarl/core/system.h"
-#include "metarl/registry.h"
-#include "policy/reward_onehot.h"
-#include "predictive/predictive.h"
-#include "trainer/threads.h"
-#include "trainer/trainer.h"
 
 namespace {
 
@@ -39,7 +39,7 @@ namespace {
 metarl::FlopModel flop_model(const metarl::RunConfig& c, const metarl::TaskSpec& spec) {
   metarl::FlopModel m;
   m.predictive = c.agent_kind != "rl2";
-  m.gru = c.gru;
+  m.gru = c.gru();
   const metarl::RewardOneHot onehot = c.reward_onehot ? metarl::reward_onehot_for(spec) : metarl::RewardOneHot();
   m.input = onehot.output_dim(spec.input_dim());
   if (c.embed_dim > 0) {

@@ -14,12 +14,12 @@
 #include <chrono>
 #include <cstdio>
 
-#include "a2c/a2c.h"
-#include "policy/acting_step.h"
-#include "recurrence/packed_steps.h"
-#include "rl2/rl2.h"
-#include "trainer/flat_parameters.h"
-#include "trainer/threads.h"
+#include "agents/a2c/a2c.h"
+#include "agents/policy/acting_step.h"
+#include "agents/recurrence/packed_steps.h"
+#include "agents/rl2/rl2.h"
+#include "agents/trainer/flat_parameters.h"
+#include "agents/trainer/threads.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Time split of one RL2 A2C update"};

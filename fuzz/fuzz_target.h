@@ -8,7 +8,7 @@
 #include <exception>
 #include <string>
 
-#include "metarl/core/error.h"
+#include "core/error.h"
 
 namespace metarl::fuzz {
 

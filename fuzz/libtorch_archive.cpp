@@ -5,8 +5,8 @@
 // is LibTorch's own clean refusal; a crash or another exception is a finding.
 #include <torch/torch.h>
 
+#include "core/sealed_archive.h"
 #include "fuzz_target.h"
-#include "metarl/core/sealed_archive.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string bytes = metarl::fuzz::text_of(data, size);

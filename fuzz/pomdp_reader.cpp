@@ -1,6 +1,6 @@
 // The .POMDP reader on arbitrary text: a model, or an Error naming the line.
+#include "envs/pomdp/pomdp_file.h"
 #include "fuzz_target.h"
-#include "pomdp/pomdp_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   return metarl::fuzz::only_clear_errors([&] {

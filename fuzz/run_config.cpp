@@ -1,9 +1,9 @@
 // Config validation: arbitrary JSON text (as a --config file holds) to a resolved config, or
 // an Error naming the key path.
-#include "trainer/run_config.h"
+#include "agents/trainer/run_config.h"
 
+#include "core/config.h"
 #include "fuzz_target.h"
-#include "metarl/core/config.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text = metarl::fuzz::text_of(data, size);

@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "app/sweep/sweep.h"
 #include "fuzz_target.h"
-#include "sweep/sweep.h"
 
 namespace {
 std::filesystem::path spec_dir() {

@@ -3,11 +3,11 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include "analysis/report/bayes_report.h"
 #include "bindings.h"
-#include "metarl/belief.h"
-#include "metarl/core/error.h"
-#include "metarl/registry.h"
-#include "report/bayes_report.h"
+#include "core/error.h"
+#include "envs/common/belief.h"
+#include "envs/common/registry.h"
 
 namespace metarl::python {
 namespace {

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "metarl/env.h"
+#include "envs/common/env.h"
 
 namespace metarl::python {
 

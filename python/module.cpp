@@ -4,8 +4,8 @@
 #include <pybind11/stl.h>
 
 #include "bindings.h"
+#include "core/error.h"
 #include "gym_api_source.h"  // generated from gym_api.py
-#include "metarl/core/error.h"
 #include "metarl_version.h"  // generated: METARL_VERSION, METARL_GIT_COMMIT
 
 PYBIND11_MODULE(metarl, m) {

@@ -1,9 +1,9 @@
 // metarl.load_policy: a trained run's policy, from one of its checkpoints, to act from Python.
 #include <pybind11/stl.h>
 
+#include "agents/policy/run_policy.h"
 #include "bindings.h"
-#include "metarl/core/error.h"
-#include "policy/run_policy.h"
+#include "core/error.h"
 
 namespace metarl::python {
 namespace {

@@ -5,9 +5,9 @@
 #include <random>
 
 #include "bindings.h"
-#include "metarl/core/error.h"
-#include "metarl/registry.h"
-#include "metarl/vec_env.h"
+#include "core/error.h"
+#include "envs/common/registry.h"
+#include "envs/common/vec_env.h"
 
 namespace metarl::python {
 namespace {
@@ -174,7 +174,7 @@ class PyVecEnv {
     if (spec().action.discrete) {
       // Integers only: forcing floats or strings to int would truncate 2.9 to 2 in silence.
       const py::array given = py::array::ensure(actions);
-      if (!given || given.dtype().kind() != 'i' && given.dtype().kind() != 'u')
+      if (!given || (given.dtype().kind() != 'i' && given.dtype().kind() != 'u'))
         throw py::type_error(spec().id + ": step needs one integer action per env (" + std::to_string(num_envs_) +
                              "), got " +
                              (given ? "an array of dtype " + py::str(given.dtype()).cast<std::string>()

@@ -15,6 +15,7 @@ gtest_discover_tests(test_envs DISCOVERY_TIMEOUT 60)
 
 add_executable(test_agents agents/test_a2c.cpp agents/test_ppo.cpp agents/test_checkpoint.cpp agents/test_training.cpp agents/test_recipe_options.cpp
                            agents/test_predictive.cpp agents/test_flat_parameters.cpp agents/test_acting_step.cpp
+                           agents/test_general_path.cpp
                            agents/test_network_init.cpp agents/test_packed_recurrence.cpp
                            agents/test_update_kernels.cpp agents/test_flop_count.cpp)
 target_link_libraries(test_agents PRIVATE metarl_agents GTest::gtest_main)
@@ -71,6 +72,12 @@ add_test(NAME scripts.claims COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts
 # scripts/ppo_table.py (issue [5/6]'s table from a report of both sweeps) on a synthetic report.
 add_test(NAME scripts.ppo_table COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_ppo_table.py
                                         ${PROJECT_SOURCE_DIR}/scripts/ppo_table.py)
+# Folders are layers (the list METARL_LAYERS in CMakeLists.txt): no include climbs one, and the
+# checker finds one that does.
+add_test(NAME layering COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.py ${PROJECT_SOURCE_DIR})
+add_test(NAME layering.finds_climbs COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/test_check_layering.py
+                                            ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.py)
+
 # Every relative link of the Markdown files (README, docs/, the sweep records) resolves, headings too;
 # and the checker itself finds a broken one.
 add_test(NAME docs.links COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_links.py ${PROJECT_SOURCE_DIR})

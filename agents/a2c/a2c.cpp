@@ -1,4 +1,6 @@
-#include "a2c/a2c.h"
+#include "agents/a2c/a2c.h"
+
+#include "agents/algorithms/policy_gradient.h"
 
 #include <algorithm>
 #include <cmath>
@@ -22,20 +24,6 @@ void episode_returns(const float* rewards, const float* values, const int* lengt
       returns[k] = static_cast<float>(R);
     }
   }
-}
-
-double log_softmax_row(const float* z, int64_t A, double* log_p) {
-  double top = z[0];
-  for (int64_t j = 1; j < A; ++j) top = std::max(top, static_cast<double>(z[j]));
-  double sum = 0;
-  for (int64_t j = 0; j < A; ++j) sum += std::exp(z[j] - top);
-  const double log_sum = top + std::log(sum);
-  double h = 0;
-  for (int64_t j = 0; j < A; ++j) {
-    log_p[j] = z[j] - log_sum;
-    h -= std::exp(log_p[j]) * log_p[j];
-  }
-  return h;
 }
 
 A2CLoss a2c_loss(const torch::Tensor& logits, const torch::Tensor& values, const torch::Tensor& actions,
@@ -91,34 +79,21 @@ A2CGradients a2c_gradients(const torch::Tensor& logits, const torch::Tensor& val
   if (gaussian) {
     const float* a = act.data_ptr<float>();
     const torch::Tensor ls = log_std.detach().contiguous();
-    const float* log_s = ls.data_ptr<float>();
-    const double half_log_2pi = 0.5 * std::log(2.0 * M_PI);
-    std::vector<double> inv_s(A), d_log_s(A, 0.0);
-    double step_entropy = 0;
-    for (int64_t d = 0; d < A; ++d) {
-      inv_s[d] = std::exp(-static_cast<double>(log_s[d]));
-      step_entropy += 0.5 + half_log_2pi + log_s[d];
-    }
+    const GaussianRows rows(ls.data_ptr<float>(), A);
+    std::vector<double> d_log_s(A, 0.0);
     for (int64_t k = 0; k < K; ++k) {
       if (m[k] == 0) continue;
       const double w = m[k] / count, delta = static_cast<double>(ret[k]) - v[k];
-      double log_pi = 0;
-      for (int64_t d = 0; d < A; ++d) {
-        const double z = (static_cast<double>(a[k * A + d]) - lg[k * A + d]) * inv_s[d];
-        log_pi += -0.5 * z * z - log_s[d] - half_log_2pi;
-        gl[k * A + d] = static_cast<float>(-w * delta * z * inv_s[d]);  // d log N / d mu = z / sigma
-        d_log_s[d] += -w * delta * (z * z - 1.0);                       // d log N / d log sigma = z^2 - 1
-      }
+      const double log_pi = rows.row(a + k * A, lg + k * A, w * delta, gl + k * A, d_log_s.data());
       policy -= w * log_pi * delta;
       value += w * 0.5 * delta * delta;
-      entropy += w * step_entropy;
+      entropy += w * rows.entropy();
       gv[k] = static_cast<float>(-value_coef * w * delta);
     }
     double mass = 0;  // d entropy / d log sigma_d = sum of the weights
     for (int64_t k = 0; k < K; ++k) mass += m[k] / count;
     g.log_std = torch::empty_like(ls);
-    float* gs = g.log_std.data_ptr<float>();
-    for (int64_t d = 0; d < A; ++d) gs[d] = static_cast<float>(d_log_s[d] - entropy_coef * mass);
+    rows.entropy_gradient(d_log_s, entropy_coef, mass, g.log_std.data_ptr<float>());
   } else {
     const int64_t* a = act.data_ptr<int64_t>();
     std::vector<double> log_p(A);
@@ -126,16 +101,10 @@ A2CGradients a2c_gradients(const torch::Tensor& logits, const torch::Tensor& val
       if (m[k] == 0) continue;
       const double w = m[k] / count, delta = static_cast<double>(ret[k]) - v[k];
       const double h = log_softmax_row(lg + k * A, A, log_p.data());
-      const int64_t taken = a[k];
-      policy -= w * log_p[taken] * delta;
+      categorical_gradient(log_p.data(), A, a[k], h, w * delta, entropy_coef * w, gl + k * A);
+      policy -= w * log_p[a[k]] * delta;
       value += w * 0.5 * delta * delta;
       entropy += w * h;
-      // d(-log p_a)/dz_j = p_j - [j = a];  dH/dz_j = -p_j (log p_j + H).
-      for (int64_t j = 0; j < A; ++j) {
-        const double p = std::exp(log_p[j]);
-        gl[k * A + j] =
-            static_cast<float>(w * delta * (p - (j == taken ? 1.0 : 0.0)) + entropy_coef * w * p * (log_p[j] + h));
-      }
       gv[k] = static_cast<float>(-value_coef * w * delta);
     }
   }

@@ -16,10 +16,6 @@ namespace metarl {
 void episode_returns(const float* rewards, const float* values, const int* lengths, const uint8_t* truncated, int T,
                      int N, double gamma, bool bootstrap_truncation, float* returns);
 
-// log p_j of one row of A logits into log_p (in double, max-shifted); returns the entropy.
-// The one softmax of the written-out gradients (A2C's and PPO's), so both compute the same bits.
-double log_softmax_row(const float* z, int64_t A, double* log_p);
-
 struct A2CLoss {
   torch::Tensor total;
   torch::Tensor policy;   // -mean log pi(a) * delta

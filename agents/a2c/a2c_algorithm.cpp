@@ -1,8 +1,8 @@
 // A2C as a training algorithm (train.algorithm "a2c", method §3.4): one gradient step per
 // rollout on whole-episode returns, the loss's gradient written out by a2c_gradients.
-#include "a2c/a2c.h"
-#include "algorithms/algorithm.h"
-#include "algorithms/bootstrap.h"
+#include "agents/a2c/a2c.h"
+#include "agents/algorithms/algorithm.h"
+#include "agents/algorithms/bootstrap.h"
 
 namespace metarl {
 namespace {

@@ -1,17 +1,17 @@
-#include "algorithms/algorithm.h"
+#include "agents/algorithms/algorithm.h"
 
-#include "metarl/core/error.h"
+#include "core/error.h"
 
 namespace metarl {
 
 #define METARL_ALGORITHM(name, f) std::unique_ptr<Algorithm> f(const RunConfig&, const TaskSpec&);
-#include "algorithms/algorithm_list.h"
+#include "agents/algorithms/algorithm_list.h"
 #undef METARL_ALGORITHM
 
 const std::vector<AlgorithmEntry>& algorithms() {
   static const std::vector<AlgorithmEntry> list = {
 #define METARL_ALGORITHM(name, f) {#name, f},
-#include "algorithms/algorithm_list.h"
+#include "agents/algorithms/algorithm_list.h"
 #undef METARL_ALGORITHM
   };
   return list;

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "kinds/agent_kind.h"
-#include "trainer/metrics.h"
-#include "trainer/rollout.h"
-#include "trainer/run_config.h"
+#include "agents/kinds/agent_kind.h"
+#include "agents/trainer/metrics.h"
+#include "agents/trainer/rollout.h"
+#include "agents/trainer/run_config.h"
 
 namespace metarl {
 

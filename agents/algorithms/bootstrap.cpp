@@ -1,4 +1,4 @@
-#include "algorithms/bootstrap.h"
+#include "agents/algorithms/bootstrap.h"
 
 namespace metarl {
 

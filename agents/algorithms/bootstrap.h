@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "policy/recurrent_agent.h"
+#include "agents/policy/recurrent_agent.h"
 
 namespace metarl {
 

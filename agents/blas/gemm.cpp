@@ -1,4 +1,4 @@
-#include "blas/gemm.h"
+#include "agents/blas/gemm.h"
 
 #include <algorithm>
 

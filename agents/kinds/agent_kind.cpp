@@ -1,8 +1,8 @@
-#include "kinds/agent_kind.h"
+#include "agents/kinds/agent_kind.h"
 
 #include <limits>
 
-#include "trainer/flat_adam.h"
+#include "agents/trainer/flat_adam.h"
 
 namespace metarl {
 

@@ -10,12 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "policy/recurrent_agent.h"
-#include "recurrence/packed_steps.h"
-#include "trainer/checkpoint.h"
-#include "trainer/flat_parameters.h"
-#include "trainer/metrics.h"
-#include "trainer/run_config.h"
+#include "agents/policy/recurrent_agent.h"
+#include "agents/recurrence/packed_steps.h"
+#include "agents/trainer/checkpoint.h"
+#include "agents/trainer/flat_parameters.h"
+#include "agents/trainer/metrics.h"
+#include "agents/trainer/run_config.h"
 
 namespace metarl {
 

@@ -1,22 +1,22 @@
-#include "kinds/kind_registry.h"
+#include "agents/kinds/kind_registry.h"
 
 #include <torch/torch.h>
 
-#include "kinds/agent_kind.h"
-#include "metarl/core/error.h"
-#include "metarl/core/rng.h"
-#include "trainer/run_config.h"
+#include "agents/kinds/agent_kind.h"
+#include "agents/trainer/run_config.h"
+#include "core/error.h"
+#include "core/rng.h"
 
 namespace metarl {
 
 #define METARL_AGENT_KIND(f) AgentKindEntry f();
-#include "kinds/kind_list.h"
+#include "agents/kinds/kind_list.h"
 #undef METARL_AGENT_KIND
 
 const std::vector<AgentKindEntry>& agent_kinds() {
   static const std::vector<AgentKindEntry> kinds = {
 #define METARL_AGENT_KIND(f) f(),
-#include "kinds/kind_list.h"
+#include "agents/kinds/kind_list.h"
 #undef METARL_AGENT_KIND
   };
   return kinds;

@@ -1,9 +1,9 @@
-#include "policy/acting_step.h"
+#include "agents/policy/acting_step.h"
 
 #include <algorithm>
 
-#include "blas/gemm.h"
-#include "metarl/core/error.h"
+#include "agents/blas/gemm.h"
+#include "core/error.h"
 
 namespace metarl {
 

@@ -8,7 +8,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "policy/reward_onehot.h"
+#include "agents/policy/reward_onehot.h"
 
 namespace metarl {
 
@@ -39,17 +39,26 @@ struct ActingWeights {
 ActingWeights acting_weights_of(torch::nn::Module& recurrent, bool gru, const torch::nn::Linear& bottleneck,
                                 bool bottleneck_tanh, const torch::nn::Linear& hidden, const torch::nn::Linear& actor);
 
-class ActingStep {
+// One acting step of a recurrent agent for m envs at once, without autograd.
+class AgentStep {
  public:
   using Matrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  explicit ActingStep(ActingWeights weights);
-  // x [m, input] and h [m, H] (row-major, one env per row); h is replaced by the next state
-  // and the outputs (logits, or Gaussian means) [m, A] are returned.
-  const Matrix& operator()(const Matrix& x, Matrix& h);
-  int64_t hidden_size() const { return w_.w_hh.size(1); }
+  virtual ~AgentStep() = default;
+  // x [m, input] and h [m, S] (row-major, one env per row; S the carried state's width); h is
+  // replaced by the next state and the outputs (logits, or Gaussian means) [m, A] are returned.
+  virtual const Matrix& operator()(const Matrix& x, Matrix& h) = 0;
   // A GRU's gates of the last step [m, 4 H]: r, z, n and W_hn h + b_hn (the update's backward
-  // through time reads them instead of recomputing them). Empty for a tanh RNN.
-  const Matrix& gru_gates() const { return gates_; }
+  // through time reads them instead of recomputing them). Empty otherwise.
+  virtual const Matrix& gru_gates() const = 0;
+};
+
+// The packed path's step: the layers in Eigen, products through BLAS.
+class ActingStep final : public AgentStep {
+ public:
+  explicit ActingStep(ActingWeights weights);
+  const Matrix& operator()(const Matrix& x, Matrix& h) override;
+  const Matrix& gru_gates() const override { return gates_; }
+  int64_t hidden_size() const { return w_.w_hh.size(1); }
 
  private:
   // A weight's transpose [in, out], the layout BLAS multiplies a few rows by fastest; copied

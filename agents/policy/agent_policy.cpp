@@ -1,4 +1,6 @@
-#include "policy/agent_policy.h"
+#include "agents/policy/agent_policy.h"
+
+#include "agents/policy/network_step.h"
 
 #include <algorithm>
 #include <cmath>
@@ -34,7 +36,7 @@ void AgentPolicy::act_uniform(const ActionSpace& space, ActionBatch& batch) {
 
 void AgentPolicy::begin(const VecEnv& vec) {
   // The weights are read afresh each episode batch: they change with every update and load.
-  step_ = std::make_unique<ActingStep>(net_->acting_weights());
+  step_ = make_agent_step(net_);
   c10::InferenceMode inference;
   const torch::Tensor h0 = net_->initial_state(vec.size()).contiguous();
   h_ = Eigen::Map<const ActingStep::Matrix>(h0.data_ptr<float>(), vec.size(), h0.size(2));

@@ -1,14 +1,14 @@
 #pragma once
 // Any recurrent agent behind the BatchPolicy interface: acts without autograd, carrying the
-// hidden state across steps. Each step runs the agent's acting layers in Eigen (ActingStep)
-// on the envs still in their episode only.
+// hidden state across steps. Each step runs the agent's acting step (the packed ActingStep, or
+// the network's own forward: make_agent_step) on the envs still in their episode only.
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "metarl/vec_env.h"
-#include "policy/acting_step.h"
-#include "policy/recurrent_agent.h"
+#include "agents/policy/acting_step.h"
+#include "agents/policy/recurrent_agent.h"
+#include "envs/common/vec_env.h"
 
 namespace metarl {
 
@@ -42,7 +42,7 @@ class AgentPolicy final : public BatchPolicy {
   RecurrentAgent net_;
   std::string name_;
   Rng rng_;
-  std::unique_ptr<ActingStep> step_;
+  std::unique_ptr<AgentStep> step_;
   ActingStep::Matrix h_;  // [envs, H]
   ActingStep::Matrix g_;  // [envs, 4 H] under record_gates
   bool record_gates_ = false;

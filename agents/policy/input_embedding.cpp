@@ -1,7 +1,7 @@
-#include "policy/input_embedding.h"
+#include "agents/policy/input_embedding.h"
 
-#include "metarl/core/error.h"
-#include "policy/linear_kernel.h"
+#include "agents/policy/linear_kernel.h"
+#include "core/error.h"
 
 namespace metarl {
 

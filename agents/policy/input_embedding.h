@@ -8,8 +8,8 @@
 
 #include <vector>
 
-#include "policy/acting_step.h"
-#include "policy/reward_onehot.h"
+#include "agents/policy/acting_step.h"
+#include "agents/policy/reward_onehot.h"
 
 namespace metarl {
 

@@ -1,9 +1,9 @@
-#include "policy/linear_kernel.h"
+#include "agents/policy/linear_kernel.h"
 
 #include <algorithm>
 
-#include "blas/gemm.h"
-#include "metarl/core/error.h"
+#include "agents/blas/gemm.h"
+#include "core/error.h"
 
 namespace metarl {
 namespace {

@@ -1,6 +1,6 @@
-#include "policy/network_init.h"
+#include "agents/policy/network_init.h"
 
-#include "metarl/core/error.h"
+#include "core/error.h"
 
 namespace metarl {
 

@@ -1,10 +1,10 @@
-#include "policy/policy_head_kernel.h"
+#include "agents/policy/policy_head_kernel.h"
 
 #include <Eigen/Core>
 #include <algorithm>
 
-#include "blas/gemm.h"
-#include "metarl/core/error.h"
+#include "agents/blas/gemm.h"
+#include "core/error.h"
 
 namespace metarl {
 namespace {

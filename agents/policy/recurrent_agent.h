@@ -7,8 +7,8 @@
 
 #include <vector>
 
-#include "policy/acting_step.h"
-#include "recurrence/packed_steps.h"
+#include "agents/policy/acting_step.h"
+#include "agents/recurrence/packed_steps.h"
 
 namespace metarl {
 
@@ -17,7 +17,7 @@ struct AgentOutput {
   torch::Tensor values;      // [T, N]
   torch::Tensor bottleneck;  // [T, N, B]: RL²: after tanh; predictive: (mu, logvar)
   torch::Tensor recurrent;   // [T, N, H]
-  torch::Tensor h_last;      // [1, N, H]
+  torch::Tensor h_last;      // [1, N, S]: the carried state (S = H; an LSTM's h and c: 2 H)
 };
 
 class RecurrentAgentImpl : public torch::nn::Module {
@@ -44,8 +44,13 @@ class RecurrentAgentImpl : public torch::nn::Module {
   // policy that reads o_t beside its state (predictive with agent.policy_obs) uses them.
   virtual torch::Tensor policy_from_bottleneck(const torch::Tensor& bottleneck, const torch::Tensor& inputs) = 0;
   virtual torch::Tensor policy_from_recurrent(const torch::Tensor& recurrent, const torch::Tensor& inputs) = 0;
+  // Whether acting and the update take the packed path: the Eigen acting step over
+  // acting_weights() and packed_recurrence over the acting step's states. Otherwise the
+  // general path: forward (T = 1, NetworkStep) while acting, and forward_packed from the
+  // network's own forward over the padded episodes.
+  virtual bool packed() const = 0;
   // The layers one acting step runs through (AgentPolicy computes it in Eigen); the same
-  // function of (input, state) as forward's logits for T = 1.
+  // function of (input, state) as forward's logits for T = 1. Packed networks only.
   virtual ActingWeights acting_weights() = 0;
 };
 

@@ -1,10 +1,10 @@
-#include "policy/reward_onehot.h"
+#include "agents/policy/reward_onehot.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 
-#include "metarl/core/error.h"
+#include "core/error.h"
 
 namespace metarl {
 

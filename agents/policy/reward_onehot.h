@@ -11,7 +11,7 @@
 
 #include <vector>
 
-#include "metarl/env.h"
+#include "envs/common/env.h"
 
 namespace metarl {
 

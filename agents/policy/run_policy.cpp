@@ -1,9 +1,10 @@
-#include "policy/run_policy.h"
+#include "agents/policy/run_policy.h"
 
-#include "metarl/core/error.h"
-#include "metarl/registry.h"
-#include "policy/agent_policy.h"
-#include "trainer/run_agent.h"
+#include "agents/policy/agent_policy.h"
+#include "agents/policy/network_step.h"
+#include "agents/trainer/run_agent.h"
+#include "core/error.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 
@@ -11,7 +12,8 @@ struct RunPolicy::Impl {
   RunConfig config;
   std::shared_ptr<const Task> task;
   RunNetwork loaded;
-  std::unique_ptr<ActingStep> step;
+  std::unique_ptr<AgentStep> step;
+  int64_t state_size = 0;  // the carried state's width
   Rng rng;
   ActingStep::Matrix x, h;
   std::vector<float> outputs, state, probs;
@@ -21,7 +23,8 @@ struct RunPolicy::Impl {
       : config(RunConfig::from_json(load_run_config_json(run_dir), (run_dir / "config.json").string())),
         task(make_task(config.task)),
         loaded(load_run_network(config, run_dir, which)),
-        step(std::make_unique<ActingStep>(loaded.net->acting_weights())),
+        step(make_agent_step(loaded.net)),
+        state_size(loaded.net->initial_state(1).size(2)),
         rng(seed, "python_actions", 0) {}
 
   void copy_state_out() { state.assign(h.data(), h.data() + h.size()); }
@@ -42,7 +45,7 @@ int64_t RunPolicy::update() const { return impl_->loaded.state.update; }
 bool RunPolicy::continuous() const { return impl_->loaded.net->continuous(); }
 int RunPolicy::input_dim() const { return spec().input_dim(); }
 int RunPolicy::output_dim() const { return impl_->loaded.net->num_actions(); }
-int RunPolicy::hidden_size() const { return static_cast<int>(impl_->step->hidden_size()); }
+int RunPolicy::hidden_size() const { return static_cast<int>(impl_->state_size); }
 int RunPolicy::batch() const { return static_cast<int>(impl_->h.rows()); }
 
 std::vector<float> RunPolicy::log_std() const {

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "metarl/env.h"
+#include "envs/common/env.h"
 
 namespace metarl {
 
@@ -29,7 +29,7 @@ class RunPolicy {
   bool continuous() const;
   int input_dim() const;
   int output_dim() const;  // discrete: actions (logits); continuous: action dimension (means)
-  int hidden_size() const;
+  int hidden_size() const;  // the carried state's width: the recurrent units (an LSTM: 2 x, h and c)
   std::vector<float> log_std() const;  // Gaussian policy: [output_dim]; discrete: empty
 
   // Starts `batch` episodes: every recurrent state becomes the agent's initial state.

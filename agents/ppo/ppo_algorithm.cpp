@@ -8,10 +8,10 @@
 
 #include <numeric>
 
-#include "algorithms/algorithm.h"
-#include "algorithms/bootstrap.h"
-#include "metarl/core/rng.h"
-#include "ppo/ppo.h"
+#include "agents/algorithms/algorithm.h"
+#include "agents/algorithms/bootstrap.h"
+#include "agents/ppo/ppo.h"
+#include "core/rng.h"
 
 namespace metarl {
 namespace {

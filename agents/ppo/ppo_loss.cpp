@@ -1,31 +1,14 @@
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
-#include "a2c/a2c.h"
-#include "ppo/ppo.h"
+#include "agents/algorithms/policy_gradient.h"
+#include "agents/ppo/ppo.h"
 
 namespace metarl {
 namespace {
-
-const double kHalfLog2Pi = 0.5 * std::log(2.0 * M_PI);
-
-double gaussian_log_prob(const float* a, const float* mu, const float* log_s, const std::vector<double>& inv_s,
-                         int64_t A) {
-  double log_pi = 0;
-  for (int64_t d = 0; d < A; ++d) {
-    const double z = (static_cast<double>(a[d]) - mu[d]) * inv_s[d];
-    log_pi += -0.5 * z * z - log_s[d] - kHalfLog2Pi;
-  }
-  return log_pi;
-}
-
-std::vector<double> inverse_std(const float* log_s, int64_t A) {
-  std::vector<double> inv_s(A);
-  for (int64_t d = 0; d < A; ++d) inv_s[d] = std::exp(-static_cast<double>(log_s[d]));
-  return inv_s;
-}
 
 // The value term of one row: adds its loss to `value` and returns the error whose gradient
 // it takes (d/dV = -error, before the weights; 0 where the clipped error is constant).
@@ -53,9 +36,8 @@ torch::Tensor action_log_probs(const torch::Tensor& logits, const torch::Tensor&
   const float* z = lg.data_ptr<float>();
   if (log_std.defined()) {
     const torch::Tensor ls = log_std.detach().contiguous();
-    const std::vector<double> inv_s = inverse_std(ls.data_ptr<float>(), A);
-    for (int64_t k = 0; k < K; ++k)
-      o[k] = gaussian_log_prob(act.data_ptr<float>() + k * A, z + k * A, ls.data_ptr<float>(), inv_s, A);
+    const GaussianRows rows(ls.data_ptr<float>(), A);
+    for (int64_t k = 0; k < K; ++k) o[k] = rows.log_prob(act.data_ptr<float>() + k * A, z + k * A);
   } else {
     std::vector<double> log_p(A);
     for (int64_t k = 0; k < K; ++k) {
@@ -85,23 +67,16 @@ PPOGradients ppo_gradients(const torch::Tensor& logits, const torch::Tensor& val
   float *gl = g.logits.data_ptr<float>(), *gv = g.values.data_ptr<float>();
   const double w = 1.0 / static_cast<double>(std::max<int64_t>(K, 1));
   const bool gaussian = log_std.defined();
-  torch::Tensor ls;
-  std::vector<double> inv_s, d_log_s(A, 0.0), log_p(A);
-  double step_entropy = 0;
-  if (gaussian) {
-    ls = log_std.detach().contiguous();
-    inv_s = inverse_std(ls.data_ptr<float>(), A);
-    for (int64_t d = 0; d < A; ++d) step_entropy += 0.5 + kHalfLog2Pi + ls.data_ptr<float>()[d];
-  }
+  const torch::Tensor ls = gaussian ? log_std.detach().contiguous() : torch::Tensor();
+  std::optional<GaussianRows> rows;
+  if (gaussian) rows.emplace(ls.data_ptr<float>(), A);
+  std::vector<double> d_log_s(A, 0.0), log_p(A);
   double policy = 0, value = 0, entropy = 0, kl = 0, clipped_rows = 0;
   for (int64_t k = 0; k < K; ++k) {
-    double h = step_entropy, lp = 0;
-    if (gaussian) {
-      lp = gaussian_log_prob(act.data_ptr<float>() + k * A, lg + k * A, ls.data_ptr<float>(), inv_s, A);
-    } else {
-      h = log_softmax_row(lg + k * A, A, log_p.data());
-      lp = log_p[act.data_ptr<int64_t>()[k]];
-    }
+    // log pi(a) first (the ratio decides the row's weight), then the row's terms with it.
+    const double h = gaussian ? rows->entropy() : log_softmax_row(lg + k * A, A, log_p.data());
+    const double lp =
+        gaussian ? rows->log_prob(act.data_ptr<float>() + k * A, lg + k * A) : log_p[act.data_ptr<int64_t>()[k]];
     const double log_r = lp - old[k], r = std::exp(log_r), a = adv[k];
     const bool outside = s.clip > 0 && (r > 1 + s.clip || r < 1 - s.clip);
     // The clipped term is the minimum (and constant in the weights) where the ratio has moved
@@ -109,32 +84,22 @@ PPOGradients ppo_gradients(const torch::Tensor& logits, const torch::Tensor& val
     const bool clipped = s.clip > 0 && ((a > 0 && r > 1 + s.clip) || (a < 0 && r < 1 - s.clip));
     const double surrogate = clipped ? std::clamp(r, 1 - s.clip, 1 + s.clip) * a : r * a;
     const double coef = clipped ? 0.0 : r;  // d surrogate / d log pi(a), over A
+    if (gaussian)
+      rows->row(act.data_ptr<float>() + k * A, lg + k * A, w * a * coef, gl + k * A, d_log_s.data());
+    else
+      categorical_gradient(log_p.data(), A, act.data_ptr<int64_t>()[k], h, w * a * coef, s.entropy_coef * w,
+                           gl + k * A);
     policy -= w * surrogate;
     entropy += w * h;
     kl += w * ((r - 1) - log_r);
     clipped_rows += outside ? w : 0.0;
-    if (gaussian) {
-      for (int64_t d = 0; d < A; ++d) {
-        const double z = (static_cast<double>(act.data_ptr<float>()[k * A + d]) - lg[k * A + d]) * inv_s[d];
-        gl[k * A + d] = static_cast<float>(-w * a * coef * z * inv_s[d]);
-        d_log_s[d] += -w * a * coef * (z * z - 1.0);
-      }
-    } else {
-      const int64_t taken = act.data_ptr<int64_t>()[k];
-      for (int64_t j = 0; j < A; ++j) {
-        const double p = std::exp(log_p[j]);
-        gl[k * A + j] =
-            static_cast<float>(w * a * coef * (p - (j == taken ? 1.0 : 0.0)) + s.entropy_coef * w * p * (log_p[j] + h));
-      }
-    }
     gv[k] = static_cast<float>(-s.value_coef * w * value_term(v[k], ret[k], old_v[k], s.value_clip, w, value));
   }
   if (gaussian) {
     double mass = 0;  // d entropy / d log sigma_d: the weights' sum, added as a2c_gradients does
     for (int64_t k = 0; k < K; ++k) mass += w;
     g.log_std = torch::empty_like(ls);
-    for (int64_t d = 0; d < A; ++d)
-      g.log_std.data_ptr<float>()[d] = static_cast<float>(d_log_s[d] - s.entropy_coef * mass);
+    rows->entropy_gradient(d_log_s, s.entropy_coef, mass, g.log_std.data_ptr<float>());
   }
   g.policy = policy;
   g.value = value;

@@ -1,8 +1,8 @@
-#include "predictive/episode_buffer.h"
+#include "agents/predictive/episode_buffer.h"
 
 #include <algorithm>
 
-#include "metarl/core/error.h"
+#include "core/error.h"
 
 namespace metarl {
 

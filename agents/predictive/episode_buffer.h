@@ -6,7 +6,7 @@
 
 #include <vector>
 
-#include "metarl/core/rng.h"
+#include "core/rng.h"
 
 namespace metarl {
 

@@ -1,8 +1,7 @@
-#include "predictive/predictive.h"
+#include "agents/predictive/predictive.h"
 
-#include "policy/linear_kernel.h"
-#include "policy/policy_head_kernel.h"
-#include "recurrence/packed_recurrence.h"
+#include "agents/policy/linear_kernel.h"
+#include "agents/policy/policy_head_kernel.h"
 
 namespace metarl {
 
@@ -31,22 +30,10 @@ torch::nn::Sequential make_decoder(int in, int hidden, int out) {
 }
 }  // namespace
 
-PredictiveNetImpl::PredictiveNetImpl(const PredictiveOptions& o) : options_(o) {
-  int rnn_input = o.reward_onehot.output_dim(o.input_dim);
-  if (o.embed_dim > 0) {
-    embedding_ =
-        register_module("embedding", InputEmbedding(o.obs_dim, o.action_width, o.embed_dim,
-                                                    o.reward_onehot.enabled() ? o.reward_onehot.classes() : 1));
-    rnn_input = embedding_->output_dim();
-  }
-  if (o.gru) {
-    gru_ = register_module("rnn", torch::nn::GRU(torch::nn::GRUOptions(rnn_input, o.hidden_size)));
-    init_recurrent(*gru_, o.init);
-  } else {
-    rnn_ = register_module("rnn",
-                           torch::nn::RNN(torch::nn::RNNOptions(rnn_input, o.hidden_size).nonlinearity(torch::kTanh)));
-    init_recurrent(*rnn_, o.init);
-  }
+PredictiveNetImpl::PredictiveNetImpl(const PredictiveOptions& o)
+    : options_(o),
+      trunk_(*this, TrunkOptions{o.input_dim, o.obs_dim, o.action_width, o.hidden_size, o.cell, o.embed_dim,
+                                 o.reward_onehot, o.init}) {
   bottleneck_ = register_module("bottleneck", torch::nn::Linear(o.hidden_size, 2 * o.latent));
   hidden_ = register_module("hidden", torch::nn::Linear(2 * o.latent + policy_obs_dim(), o.mlp_hidden));
   actor_ = register_module("actor", torch::nn::Linear(o.mlp_hidden, o.num_actions));
@@ -65,14 +52,9 @@ PredictiveNetImpl::PredictiveNetImpl(const PredictiveOptions& o) : options_(o) {
   }
 }
 
-torch::Tensor PredictiveNetImpl::initial_state(int64_t batch) const {
-  return torch::zeros({1, batch, options_.hidden_size});
-}
-
 AgentOutput PredictiveNetImpl::forward(const torch::Tensor& inputs, const torch::Tensor& h0) {
   AgentOutput out;
-  const torch::Tensor x = recurrent_input(options_.reward_onehot, embedding_, inputs);
-  auto [seq, h_last] = options_.gru ? gru_->forward(x, h0) : rnn_->forward(x, h0);
+  auto [seq, h_last] = trunk_.forward(inputs, h0);
   out.recurrent = seq;
   out.h_last = h_last;
   heads(out, inputs);
@@ -89,7 +71,7 @@ AgentOutput PredictiveNetImpl::forward_packed(const torch::Tensor& inputs, const
     torch::NoGradGuard no_grad;
     out.bottleneck = bottleneck_->forward(out.recurrent);
   } else {
-    out.recurrent = packed_states(inputs, steps, states);
+    out.recurrent = trunk_.packed_states(inputs, steps, states);
     out.bottleneck = linear_rows_node(out.recurrent, bottleneck_->weight, bottleneck_->bias);
   }
   policy_heads(out, inputs);
@@ -98,14 +80,7 @@ AgentOutput PredictiveNetImpl::forward_packed(const torch::Tensor& inputs, const
 
 torch::Tensor PredictiveNetImpl::encode_packed(const torch::Tensor& inputs, const PackedSteps& steps,
                                                const torch::Tensor& states) {
-  return linear_rows_node(packed_states(inputs, steps, states), bottleneck_->weight, bottleneck_->bias);
-}
-
-torch::Tensor PredictiveNetImpl::packed_states(const torch::Tensor& inputs, const PackedSteps& steps,
-                                               const torch::Tensor& states) {
-  torch::nn::Module& recurrent = options_.gru ? static_cast<torch::nn::Module&>(*gru_) : *rnn_;
-  return packed_states_from_zero(recurrent, options_.gru, recurrent_input(options_.reward_onehot, embedding_, inputs),
-                                 steps, states);
+  return linear_rows_node(trunk_.packed_states(inputs, steps, states), bottleneck_->weight, bottleneck_->bias);
 }
 
 void PredictiveNetImpl::heads(AgentOutput& out, const torch::Tensor& inputs) {
@@ -150,8 +125,7 @@ std::vector<torch::Tensor> PredictiveNetImpl::policy_parameters() {
 }
 
 std::vector<torch::Tensor> PredictiveNetImpl::encoder_parameters() {
-  std::vector<torch::Tensor> p = embedding_ ? embedding_->parameters() : std::vector<torch::Tensor>{};
-  for (auto& t : options_.gru ? gru_->parameters() : rnn_->parameters()) p.push_back(t);
+  std::vector<torch::Tensor> p = trunk_.parameters();
   for (auto& t : bottleneck_->parameters()) p.push_back(t);
   return p;
 }
@@ -189,10 +163,7 @@ DecoderWeights PredictiveNetImpl::decoder_weights(const torch::nn::Sequential& d
 }
 
 ActingWeights PredictiveNetImpl::acting_weights() {
-  torch::nn::Module& recurrent = options_.gru ? static_cast<torch::nn::Module&>(*gru_) : *rnn_;
-  ActingWeights w = acting_weights_of(recurrent, options_.gru, bottleneck_, false, hidden_, actor_);
-  if (embedding_) w.embedding = embedding_->acting_weights();
-  w.reward_onehot = options_.reward_onehot;
+  ActingWeights w = trunk_.acting_weights(bottleneck_, false, hidden_, actor_);
   w.policy_obs_dim = policy_obs_dim();
   return w;
 }

@@ -4,10 +4,11 @@
 // belief b_t = (mu_t, logvar_t) is the bottleneck, the policy MLP sees only b_t, and the
 // decoders predict from (m_t, a_t) the reward r_t and the observation o_{t+1} that a_t
 // brings. The policy gradient stops at b_t unless `policy_gradient_to_encoder` (joint_rl).
-#include "metarl/env.h"
-#include "policy/input_embedding.h"
-#include "policy/network_init.h"
-#include "policy/recurrent_agent.h"
+#include "agents/policy/input_embedding.h"
+#include "agents/policy/network_init.h"
+#include "agents/policy/recurrent_agent.h"
+#include "agents/policy/recurrent_trunk.h"
+#include "envs/common/env.h"
 
 namespace metarl {
 
@@ -21,7 +22,7 @@ struct PredictiveOptions {
   int latent = 2;  // L; the bottleneck is 2L wide
   int mlp_hidden = 32;
   int decoder_hidden = 32;
-  bool gru = false;
+  Cell cell = Cell::Rnn;  // tanh RNN, GRU (the packed path) or LSTM (the general path)
   bool policy_gradient_to_encoder = false;
   Likelihood reward_likelihood = Likelihood::Gaussian;
   int reward_classes = 0;  // categorical rewards
@@ -58,7 +59,8 @@ class PredictiveNetImpl : public RecurrentAgentImpl {
   torch::Tensor policy_from_bottleneck(const torch::Tensor& bottleneck, const torch::Tensor& inputs) override;
   torch::Tensor policy_from_recurrent(const torch::Tensor& recurrent, const torch::Tensor& inputs) override;
   ActingWeights acting_weights() override;
-  torch::Tensor initial_state(int64_t batch) const override;
+  bool packed() const override { return trunk_.packed(); }
+  torch::Tensor initial_state(int64_t batch) const override { return trunk_.initial_state(batch); }
   bool continuous() const override { return options_.continuous; }
   int num_actions() const override { return options_.num_actions; }
   torch::Tensor log_std() const override { return log_std_; }
@@ -81,8 +83,6 @@ class PredictiveNetImpl : public RecurrentAgentImpl {
   }
 
  private:
-  // The recurrent layer's states over packed steps (forward_packed), and the layers after it.
-  torch::Tensor packed_states(const torch::Tensor& inputs, const PackedSteps& steps, const torch::Tensor& states);
   void heads(AgentOutput& out, const torch::Tensor& inputs);         // bottleneck and policy from out.recurrent
   void policy_heads(AgentOutput& out, const torch::Tensor& inputs);  // policy from out.bottleneck
   // What the policy MLP reads: b_t, and o_t from the step's inputs under policy_obs.
@@ -91,9 +91,7 @@ class PredictiveNetImpl : public RecurrentAgentImpl {
   static DecoderWeights decoder_weights(const torch::nn::Sequential& decoder);
 
   PredictiveOptions options_;
-  InputEmbedding embedding_{nullptr};
-  torch::nn::RNN rnn_{nullptr};
-  torch::nn::GRU gru_{nullptr};
+  RecurrentTrunk trunk_;
   torch::nn::Linear bottleneck_{nullptr}, hidden_{nullptr}, actor_{nullptr}, critic_{nullptr};
   torch::Tensor log_std_;
   torch::nn::Sequential reward_decoder_{nullptr}, obs_decoder_{nullptr};

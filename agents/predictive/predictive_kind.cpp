@@ -1,13 +1,13 @@
-#include "predictive/predictive_kind.h"
+#include "agents/predictive/predictive_kind.h"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 
-#include "kinds/kind_registry.h"
-#include "metarl/core/error.h"
-#include "policy/network_init.h"
-#include "trainer/flat_adam.h"
+#include "agents/kinds/kind_registry.h"
+#include "agents/policy/network_init.h"
+#include "agents/trainer/flat_adam.h"
+#include "core/error.h"
 
 namespace metarl {
 
@@ -21,7 +21,7 @@ RecurrentAgent make_predictive_net(const RunConfig& config, const TaskSpec& spec
   o.latent = config.bottleneck / 2;
   o.mlp_hidden = config.mlp_hidden;
   o.decoder_hidden = config.decoder_hidden;
-  o.gru = config.gru;
+  o.cell = cell_from_name(config.cell);
   o.policy_gradient_to_encoder = config.kind.policy_gradient_to_encoder;
   o.reward_likelihood = spec.reward_likelihood;
   o.reward_classes = static_cast<int>(spec.reward_values.size());

@@ -6,12 +6,12 @@
 // encoder) differ only in their traits.
 #include <memory>
 
-#include "kinds/agent_kind.h"
-#include "metarl/core/rng.h"
-#include "metarl/env.h"
-#include "predictive/episode_buffer.h"
-#include "predictive/predictive.h"
-#include "predictive/vae_loss.h"
+#include "agents/kinds/agent_kind.h"
+#include "agents/predictive/episode_buffer.h"
+#include "agents/predictive/predictive.h"
+#include "agents/predictive/vae_loss.h"
+#include "core/rng.h"
+#include "envs/common/env.h"
 
 namespace metarl {
 

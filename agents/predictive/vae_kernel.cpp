@@ -1,11 +1,11 @@
-#include "predictive/vae_kernel.h"
+#include "agents/predictive/vae_kernel.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "blas/gemm.h"
-#include "metarl/core/error.h"
+#include "agents/blas/gemm.h"
+#include "core/error.h"
 
 namespace metarl {
 namespace {

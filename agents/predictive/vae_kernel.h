@@ -8,7 +8,7 @@
 // the forward (the loss is always backpropagated), the backward only scales it.
 #include <torch/torch.h>
 
-#include "predictive/vae_loss.h"
+#include "agents/predictive/vae_loss.h"
 
 namespace metarl {
 

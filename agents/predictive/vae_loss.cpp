@@ -1,9 +1,9 @@
-#include "predictive/vae_loss.h"
+#include "agents/predictive/vae_loss.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "predictive/vae_kernel.h"
+#include "agents/predictive/vae_kernel.h"
 
 namespace metarl {
 

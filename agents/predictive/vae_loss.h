@@ -8,10 +8,10 @@
 
 #include <vector>
 
-#include "metarl/core/rng.h"
-#include "metarl/env.h"
-#include "predictive/predictive.h"
-#include "recurrence/packed_steps.h"
+#include "agents/predictive/predictive.h"
+#include "agents/recurrence/packed_steps.h"
+#include "core/rng.h"
+#include "envs/common/env.h"
 
 namespace metarl {
 

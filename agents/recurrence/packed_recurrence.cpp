@@ -1,11 +1,11 @@
-#include "recurrence/packed_recurrence.h"
+#include "agents/recurrence/packed_recurrence.h"
 
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 
-#include "blas/gemm.h"
-#include "metarl/core/error.h"
+#include "agents/blas/gemm.h"
+#include "core/error.h"
 
 namespace metarl {
 namespace {

@@ -10,7 +10,7 @@
 // The parameters stay the module's own tensors (names, shapes, registration order unchanged).
 #include <torch/torch.h>
 
-#include "recurrence/packed_steps.h"
+#include "agents/recurrence/packed_steps.h"
 
 namespace metarl {
 

@@ -1,9 +1,9 @@
-#include "recurrence/packed_steps.h"
+#include "agents/recurrence/packed_steps.h"
 
 #include <algorithm>
 #include <numeric>
 
-#include "metarl/core/error.h"
+#include "core/error.h"
 
 namespace metarl {
 

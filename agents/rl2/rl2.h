@@ -1,9 +1,10 @@
 #pragma once
 // RL² (method §3.2): RNN (tanh, or GRU) -> bottleneck (tanh) -> hidden (tanh) -> actor and
 // critic heads, trained end to end by A2C.
-#include "policy/input_embedding.h"
-#include "policy/network_init.h"
-#include "policy/recurrent_agent.h"
+#include "agents/policy/input_embedding.h"
+#include "agents/policy/network_init.h"
+#include "agents/policy/recurrent_agent.h"
+#include "agents/policy/recurrent_trunk.h"
 
 namespace metarl {
 
@@ -16,7 +17,7 @@ struct RL2Options {
   int hidden_size = 64;
   int bottleneck = 4;
   int mlp_hidden = 32;
-  bool gru = false;
+  Cell cell = Cell::Rnn;       // tanh RNN, GRU (the packed path) or LSTM (the general path)
   int embed_dim = 0;           // per-stream input embedding width; 0 feeds x_t to the RNN as is
   RewardOneHot reward_onehot;  // agent.reward_input "onehot"; off by default
   InitScheme init = InitScheme::Torch;
@@ -31,7 +32,8 @@ class RL2NetImpl : public RecurrentAgentImpl {
   torch::Tensor policy_from_bottleneck(const torch::Tensor& bottleneck, const torch::Tensor& inputs) override;
   torch::Tensor policy_from_recurrent(const torch::Tensor& recurrent, const torch::Tensor& inputs) override;
   ActingWeights acting_weights() override;
-  torch::Tensor initial_state(int64_t batch) const override;
+  bool packed() const override { return trunk_.packed(); }
+  torch::Tensor initial_state(int64_t batch) const override { return trunk_.initial_state(batch); }
   bool continuous() const override { return options_.continuous; }
   int num_actions() const override { return options_.num_actions; }
   torch::Tensor log_std() const override { return log_std_; }
@@ -39,13 +41,10 @@ class RL2NetImpl : public RecurrentAgentImpl {
   const RL2Options& options() const { return options_; }
 
  private:
-  // The recurrent layer's states over packed steps (forward_packed), and the layers after it.
-  torch::Tensor packed_states(const torch::Tensor& inputs, const PackedSteps& steps, const torch::Tensor& states);
+  // The layers after the recurrent one.
   void heads(AgentOutput& out, const torch::Tensor& inputs);
   RL2Options options_;
-  InputEmbedding embedding_{nullptr};
-  torch::nn::RNN rnn_{nullptr};
-  torch::nn::GRU gru_{nullptr};
+  RecurrentTrunk trunk_;
   torch::nn::Linear bottleneck_{nullptr}, hidden_{nullptr}, actor_{nullptr}, critic_{nullptr};
   torch::Tensor log_std_;
 };

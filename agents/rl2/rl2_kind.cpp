@@ -2,11 +2,11 @@
 // algorithm alone (the AgentKind base class).
 #include <torch/torch.h>
 
-#include "kinds/agent_kind.h"
-#include "kinds/kind_registry.h"
-#include "metarl/env.h"
-#include "policy/network_init.h"
-#include "rl2/rl2.h"
+#include "agents/kinds/agent_kind.h"
+#include "agents/kinds/kind_registry.h"
+#include "agents/policy/network_init.h"
+#include "agents/rl2/rl2.h"
+#include "envs/common/env.h"
 
 namespace metarl {
 
@@ -20,7 +20,7 @@ RecurrentAgent make_rl2_net(const RunConfig& config, const TaskSpec& spec) {
   o.hidden_size = config.hidden_size;
   o.bottleneck = config.bottleneck;
   o.mlp_hidden = config.mlp_hidden;
-  o.gru = config.gru;
+  o.cell = cell_from_name(config.cell);
   o.embed_dim = config.embed_dim;
   if (config.reward_onehot) o.reward_onehot = reward_onehot_for(spec);
   o.init = init_scheme_from_name(config.init);

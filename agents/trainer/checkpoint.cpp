@@ -1,10 +1,10 @@
-#include "trainer/checkpoint.h"
+#include "agents/trainer/checkpoint.h"
 
 #include <sstream>
 
-#include "metarl/core/error.h"
-#include "metarl/core/files.h"
-#include "metarl/core/sealed_archive.h"
+#include "core/error.h"
+#include "core/files.h"
+#include "core/sealed_archive.h"
 
 namespace metarl {
 namespace {

@@ -11,9 +11,9 @@
 #include <optional>
 #include <vector>
 
-#include "metarl/core/rng.h"
-#include "metarl/core/stats.h"
-#include "predictive/episode_buffer.h"
+#include "agents/predictive/episode_buffer.h"
+#include "core/rng.h"
+#include "core/stats.h"
 
 namespace metarl {
 

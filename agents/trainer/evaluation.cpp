@@ -1,14 +1,14 @@
-#include "trainer/evaluation.h"
+#include "agents/trainer/evaluation.h"
 
-#include "metarl/core/error.h"
-#include "metarl/core/files.h"
-#include "metarl/core/run_lock.h"
-#include "metarl/evaluate.h"
-#include "metarl/registry.h"
-#include "policy/agent_policy.h"
-#include "report/compare.h"
-#include "trainer/run_agent.h"
-#include "trainer/trainer.h"
+#include "agents/policy/agent_policy.h"
+#include "agents/trainer/run_agent.h"
+#include "agents/trainer/trainer.h"
+#include "analysis/report/compare.h"
+#include "core/error.h"
+#include "core/files.h"
+#include "core/run_lock.h"
+#include "envs/common/evaluate.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 namespace fs = std::filesystem;

@@ -1,10 +1,10 @@
-#include "trainer/flat_adam.h"
+#include "agents/trainer/flat_adam.h"
 
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 
-#include "metarl/core/error.h"
+#include "core/error.h"
 
 namespace metarl {
 

@@ -8,7 +8,7 @@
 // sums float lanes: the two agree to float rounding (~1e-7 relative).
 #include <torch/torch.h>
 
-#include "trainer/flat_parameters.h"
+#include "agents/trainer/flat_parameters.h"
 
 namespace metarl {
 

@@ -1,6 +1,6 @@
-#include "trainer/flat_parameters.h"
+#include "agents/trainer/flat_parameters.h"
 
-#include "metarl/core/error.h"
+#include "core/error.h"
 
 namespace metarl {
 

@@ -1,12 +1,12 @@
-#include "trainer/metrics.h"
+#include "agents/trainer/metrics.h"
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
 
-#include "metarl/core/error.h"
-#include "metarl/core/files.h"
+#include "core/error.h"
+#include "core/files.h"
 
 namespace metarl {
 

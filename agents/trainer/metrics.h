@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "metarl/core/stats.h"
+#include "core/stats.h"
 
 namespace metarl {
 

@@ -1,4 +1,4 @@
-#include "trainer/reward_normalizer.h"
+#include "agents/trainer/reward_normalizer.h"
 
 #include <cmath>
 

@@ -5,8 +5,8 @@
 // so that the policy and value losses keep a steady size while the returns change during
 // training. The VAE and the network input keep the raw rewards. The statistics live in the
 // checkpoints, so a resumed run continues bit for bit.
-#include "metarl/core/stats.h"
-#include "trainer/rollout.h"
+#include "agents/trainer/rollout.h"
+#include "core/stats.h"
 
 namespace metarl {
 

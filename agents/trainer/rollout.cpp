@@ -1,12 +1,12 @@
-#include "trainer/rollout.h"
+#include "agents/trainer/rollout.h"
 
 #include <cstring>
 
-#include "metarl/core/error.h"
+#include "core/error.h"
 
 namespace metarl {
 
-Rollout::Rollout(const VecEnv& vec, int hidden_size, bool gru)
+Rollout::Rollout(const VecEnv& vec, int state_size, bool gru)
     : lengths(static_cast<size_t>(vec.size()), 0),
       truncated(static_cast<size_t>(vec.size()), 0),
       continuous(!vec.spec().action.discrete),
@@ -17,7 +17,7 @@ Rollout::Rollout(const VecEnv& vec, int hidden_size, bool gru)
   inputs = torch::zeros({T + 1, N, D});
   actions = continuous ? torch::zeros({T, N, A}) : torch::zeros({T, N}, torch::kInt64);
   rewards = torch::zeros({T, N});
-  states = torch::zeros({T, N, static_cast<int64_t>(hidden_size) * (gru ? 5 : 1)});
+  states = torch::zeros({T, N, static_cast<int64_t>(state_size) * (gru ? 5 : 1)});
 }
 
 namespace {

@@ -7,22 +7,23 @@
 #include <cstdint>
 #include <vector>
 
-#include "metarl/core/stats.h"
-#include "metarl/env.h"
-#include "metarl/vec_env.h"
-#include "policy/agent_policy.h"
+#include "agents/policy/agent_policy.h"
+#include "core/stats.h"
+#include "envs/common/env.h"
+#include "envs/common/vec_env.h"
 
 namespace metarl {
 
 struct Rollout {
-  // gru: the acting step's record holds the GRU's gates beside each state.
-  Rollout(const VecEnv& vec, int hidden_size, bool gru = false);
+  // state_size: the carried state's width (the recurrent units; an LSTM's h and c: twice
+  // them); gru: the acting step's record holds the GRU's gates beside each state.
+  Rollout(const VecEnv& vec, int state_size, bool gru = false);
   torch::Tensor inputs;   // [T + 1, N, D]: x_0 .. x_T, one more row than steps (x_T for a bootstrap)
   torch::Tensor actions;  // [T, N] int64, or [T, N, A] floats for box actions
   torch::Tensor rewards;  // [T, N], times the reward scale
-  // The acting step's record [T, N, H] (tanh RNN) or [T, N, 5 H] (GRU: the state, then its
-  // gates r, z, n, W_hn h + b_hn), what packed_recurrence's backward starts from; rows past
-  // an episode's end unused.
+  // The acting step's record [T, N, S] (tanh RNN: H; LSTM: h and c, 2 H) or [T, N, 5 H] (GRU:
+  // the state, then its gates r, z, n, W_hn h + b_hn), what packed_recurrence's backward
+  // starts from; rows past an episode's end unused.
   torch::Tensor states;
   std::vector<int> lengths;
   std::vector<uint8_t> truncated;

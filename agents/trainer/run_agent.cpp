@@ -1,9 +1,9 @@
-#include "trainer/run_agent.h"
+#include "agents/trainer/run_agent.h"
 
-#include "kinds/kind_registry.h"
-#include "metarl/core/error.h"
-#include "metarl/registry.h"
-#include "trainer/evaluation.h"
+#include "agents/kinds/kind_registry.h"
+#include "agents/trainer/evaluation.h"
+#include "core/error.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 namespace fs = std::filesystem;

@@ -4,9 +4,9 @@
 #include <filesystem>
 #include <string>
 
-#include "policy/recurrent_agent.h"
-#include "trainer/checkpoint.h"
-#include "trainer/run_config.h"
+#include "agents/policy/recurrent_agent.h"
+#include "agents/trainer/checkpoint.h"
+#include "agents/trainer/run_config.h"
 
 namespace metarl {
 

@@ -1,12 +1,12 @@
-#include "trainer/run_config.h"
+#include "agents/trainer/run_config.h"
 
 #include <cstdio>
 #include <set>
 
-#include "kinds/kind_registry.h"
-#include "metarl/core/error.h"
-#include "metarl/registry.h"
-#include "policy/reward_onehot.h"
+#include "agents/kinds/kind_registry.h"
+#include "agents/policy/reward_onehot.h"
+#include "core/error.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 
@@ -47,7 +47,10 @@ std::vector<ConfigField> run_and_agent_fields() {
       choice("agent.kind", "rl2", agent_kind_names(),
              "Agent kind (method §3): RL², meta-RL with predictive modules, and its ablations `no_kl` "
              "(beta_KL = 0) and `joint_rl` (the policy gradient also trains the encoder)."),
-      choice("agent.rnn", "rnn", {"rnn", "gru"}, "Recurrent cell: tanh RNN (paper) or GRU."),
+      choice("agent.rnn", "rnn", {"rnn", "gru", "lstm"},
+             "Recurrent cell: tanh RNN (paper), GRU or LSTM. The first two act through the packed acting step and "
+             "update through the packed recurrence; an LSTM (whose state is h and the cell c) runs the general "
+             "path, the network's own LibTorch forward in both, which is slower."),
       integer("agent.hidden_size", 64, 1, 8192, "Recurrent units (paper: 256)."),
       integer("agent.bottleneck", 4, 1, 4096,
               "Bottleneck layer width (paper: per task, method §3.5). Predictive kinds: 2L, the mean and "
@@ -326,7 +329,7 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   const json& a = r.at("agent");
   c.agent_kind = a.at("kind").get<std::string>();
   c.kind = find_agent_kind(c.agent_kind).traits;
-  c.gru = a.at("rnn").get<std::string>() == "gru";
+  c.cell = a.at("rnn").get<std::string>();
   c.hidden_size = a.at("hidden_size").get<int>();
   c.bottleneck = a.at("bottleneck").get<int>();
   c.mlp_hidden = a.at("mlp_hidden").get<int>();

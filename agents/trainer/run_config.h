@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <string>
 
-#include "kinds/kind_registry.h"
-#include "metarl/core/config.h"
+#include "agents/kinds/kind_registry.h"
+#include "core/config.h"
 
 namespace metarl {
 
@@ -36,7 +36,8 @@ struct RunConfig {
   // agent
   std::string agent_kind;
   KindTraits kind;  // agent_kind's, from the registry
-  bool gru = false;
+  std::string cell = "rnn";  // agent.rnn: "rnn" | "gru" (packed path) | "lstm" (general path)
+  bool gru() const { return cell == "gru"; }
   int hidden_size = 0, bottleneck = 0, mlp_hidden = 0, decoder_hidden = 0;
   std::string init;   // "torch" | "orthogonal" | "authors"
   int embed_dim = 0;  // 0: no input embeddings

@@ -4,8 +4,8 @@
 #include <cctype>
 #include <vector>
 
-#include "metarl/core/error.h"
-#include "trainer/evaluation.h"
+#include "agents/trainer/evaluation.h"
+#include "core/error.h"
 
 namespace metarl {
 namespace fs = std::filesystem;

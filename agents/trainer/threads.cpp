@@ -1,10 +1,10 @@
-#include "trainer/threads.h"
+#include "agents/trainer/threads.h"
 
 #include <dlfcn.h>
 #include <spdlog/spdlog.h>
 #include <torch/torch.h>
 
-#include "metarl/core/system.h"
+#include "core/system.h"
 
 namespace metarl {
 

@@ -1,4 +1,4 @@
-#include "trainer/trainer.h"
+#include "agents/trainer/trainer.h"
 
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_sinks.h>
@@ -14,18 +14,18 @@
 #include <ctime>
 #include <optional>
 
-#include "algorithms/algorithm.h"
-#include "kinds/agent_kind.h"
-#include "metarl/core/error.h"
-#include "metarl/core/files.h"
-#include "metarl/core/resources.h"
-#include "metarl/core/run_lock.h"
-#include "metarl/registry.h"
-#include "policy/agent_policy.h"
-#include "trainer/checkpoint.h"
-#include "trainer/metrics.h"
-#include "trainer/reward_normalizer.h"
-#include "trainer/rollout.h"
+#include "agents/algorithms/algorithm.h"
+#include "agents/kinds/agent_kind.h"
+#include "agents/policy/agent_policy.h"
+#include "agents/trainer/checkpoint.h"
+#include "agents/trainer/metrics.h"
+#include "agents/trainer/reward_normalizer.h"
+#include "agents/trainer/rollout.h"
+#include "core/error.h"
+#include "core/files.h"
+#include "core/resources.h"
+#include "core/run_lock.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 namespace fs = std::filesystem;
@@ -243,7 +243,7 @@ class Trainer {
         algorithm_(make_algorithm(config, spec_)),
         vec_(task, config.num_envs, config.seed, "train"),
         policy_(kind_->net(), config.agent_kind, config.seed, "train_actions"),
-        rollout_(vec_, config.hidden_size, config.gru) {
+        rollout_(vec_, static_cast<int>(kind_->net()->initial_state(1).size(2)), config.gru()) {
     policy_.set_uniform(config.uniform_behaviour);
     if (config.normalize_rewards) normalizer_.emplace(spec_.discount);
     // Columns in metrics.csv order; the means are also what checkpoints save, in this order.
@@ -302,7 +302,7 @@ void Trainer::log_setup() {
   log_->info(
       "task {} | agent {} | hidden {} ({}) bottleneck {} | init {} | input embeddings {} | {} envs x {} "
       "updates | seed {}",
-      spec_.id, config_.agent_kind, config_.hidden_size, config_.gru ? "gru" : "rnn", config_.bottleneck, config_.init,
+      spec_.id, config_.agent_kind, config_.hidden_size, config_.cell, config_.bottleneck, config_.init,
       config_.embed_dim > 0 ? std::to_string(config_.embed_dim) : std::string("none"), config_.num_envs,
       config_.updates, config_.seed);
   // What the coefficients are in raw-reward units (config.json keeps what was configured).

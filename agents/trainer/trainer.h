@@ -9,12 +9,12 @@
 #include <string>
 #include <vector>
 
-#include "algorithms/bootstrap.h"
-#include "kinds/kind_registry.h"
-#include "metarl/core/resources.h"
-#include "metarl/env.h"
-#include "policy/recurrent_agent.h"
-#include "trainer/run_config.h"
+#include "agents/algorithms/bootstrap.h"
+#include "agents/kinds/kind_registry.h"
+#include "agents/policy/recurrent_agent.h"
+#include "agents/trainer/run_config.h"
+#include "core/resources.h"
+#include "envs/common/env.h"
 
 namespace metarl {
 

@@ -1,6 +1,6 @@
-#include "pca/pca.h"
+#include "analysis/pca/pca.h"
 
-#include "metarl/core/error.h"
+#include "core/error.h"
 
 namespace metarl {
 

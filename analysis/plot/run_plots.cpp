@@ -1,4 +1,4 @@
-#include "plot/run_plots.h"
+#include "analysis/plot/run_plots.h"
 
 #include <spawn.h>
 #include <spdlog/spdlog.h>
@@ -12,11 +12,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "metarl/core/error.h"
-#include "metarl/core/files.h"
-#include "metarl/registry.h"
-#include "plot/svg_charts.h"
-#include "report/compare.h"
+#include "analysis/plot/svg_charts.h"
+#include "analysis/report/compare.h"
+#include "core/error.h"
+#include "core/files.h"
+#include "envs/common/registry.h"
 
 extern char** environ;
 

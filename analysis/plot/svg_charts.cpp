@@ -1,4 +1,4 @@
-#include "plot/svg_charts.h"
+#include "analysis/plot/svg_charts.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +6,8 @@
 #include <sstream>
 #include <vector>
 
-#include "metarl/core/error.h"
-#include "plot/svg_text.h"
+#include "analysis/plot/svg_text.h"
+#include "core/error.h"
 
 namespace metarl {
 namespace {

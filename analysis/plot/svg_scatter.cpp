@@ -1,12 +1,12 @@
-#include "plot/svg_scatter.h"
+#include "analysis/plot/svg_scatter.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
-#include "metarl/core/error.h"
-#include "plot/svg_text.h"
+#include "analysis/plot/svg_text.h"
+#include "core/error.h"
 
 namespace metarl {
 

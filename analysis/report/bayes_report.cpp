@@ -1,10 +1,10 @@
-#include "report/bayes_report.h"
+#include "analysis/report/bayes_report.h"
 
 #include <chrono>
 #include <sstream>
 
-#include "metarl/evaluate.h"
-#include "metarl/registry.h"
+#include "envs/common/evaluate.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 

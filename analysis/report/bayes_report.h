@@ -3,7 +3,7 @@
 // estimate of its policy's returns, its solve time; and the random policy's returns.
 #include <nlohmann/json.hpp>
 
-#include "metarl/env.h"
+#include "envs/common/env.h"
 
 namespace metarl {
 

@@ -1,4 +1,4 @@
-#include "report/compare.h"
+#include "analysis/report/compare.h"
 
 #include <chrono>
 #include <cmath>

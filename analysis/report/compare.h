@@ -5,7 +5,7 @@
 #include <optional>
 #include <string>
 
-#include "metarl/evaluate.h"
+#include "envs/common/evaluate.h"
 
 namespace metarl {
 

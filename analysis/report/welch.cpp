@@ -1,9 +1,9 @@
-#include "report/welch.h"
+#include "analysis/report/welch.h"
 
 #include <cmath>
 #include <limits>
 
-#include "metarl/core/stats.h"
+#include "core/stats.h"
 
 namespace metarl {
 namespace {

@@ -1,6 +1,6 @@
-#include "bandit/bandit.h"
+#include "envs/bandit/bandit.h"
 
-#include "metarl/registry.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 

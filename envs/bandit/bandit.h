@@ -4,8 +4,8 @@
 // rewarded pulls of arm 1, pulls of arm 2, rewarded pulls of arm 2).
 #include <vector>
 
-#include "metarl/belief.h"
-#include "metarl/env.h"
+#include "envs/common/belief.h"
+#include "envs/common/env.h"
 
 namespace metarl {
 

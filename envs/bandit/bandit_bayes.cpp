@@ -3,8 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "bandit/bandit.h"
-#include "metarl/core/error.h"
+#include "core/error.h"
+#include "envs/bandit/bandit.h"
 
 namespace metarl {
 namespace {

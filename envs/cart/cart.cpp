@@ -1,9 +1,9 @@
-#include "cart/cart.h"
+#include "envs/cart/cart.h"
 
 #include <cmath>
 
-#include "metarl/core/error.h"
-#include "metarl/registry.h"
+#include "core/error.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 namespace {

@@ -7,8 +7,8 @@
 #include <algorithm>
 #include <vector>
 
-#include "metarl/belief.h"
-#include "metarl/env.h"
+#include "envs/common/belief.h"
+#include "envs/common/env.h"
 
 namespace metarl {
 

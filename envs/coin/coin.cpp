@@ -1,7 +1,7 @@
-#include "coin/coin.h"
+#include "envs/coin/coin.h"
 
-#include "metarl/core/error.h"
-#include "metarl/registry.h"
+#include "core/error.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 

@@ -6,8 +6,8 @@
 // the episode). Belief: P(theta = high | flips so far). It has no Bayes-optimal solver, on
 // purpose: eval, analyse and bayes then say what they skip (calls do not change what is
 // learned, so the Bayes-optimal policy is the greedy one; a solver is the doc's exercise).
-#include "metarl/belief.h"
-#include "metarl/env.h"
+#include "envs/common/belief.h"
+#include "envs/common/env.h"
 
 namespace metarl {
 

@@ -3,8 +3,8 @@
 #include <limits>
 #include <vector>
 
-#include "metarl/belief.h"
-#include "metarl/core/error.h"
+#include "core/error.h"
+#include "envs/common/belief.h"
 
 namespace metarl {
 

@@ -1,8 +1,8 @@
-#include "metarl/evaluate.h"
+#include "envs/common/evaluate.h"
 
 #include <algorithm>
 
-#include "metarl/core/resources.h"
+#include "core/resources.h"
 
 namespace metarl {
 

@@ -1,19 +1,19 @@
-#include "metarl/registry.h"
+#include "envs/common/registry.h"
 
 #include <algorithm>
 #include <cmath>
 #include <mutex>
 #include <sstream>
 
-#include "bandit/bandit.h"
-#include "cart/cart.h"
-#include "coin/coin.h"
-#include "dynbandit/dynbandit.h"
-#include "metarl/core/config.h"
-#include "metarl/core/error.h"
-#include "oracle/oracle.h"
-#include "pomdp/pomdp.h"
-#include "tiger/tiger.h"
+#include "core/config.h"
+#include "core/error.h"
+#include "envs/bandit/bandit.h"
+#include "envs/cart/cart.h"
+#include "envs/coin/coin.h"
+#include "envs/dynbandit/dynbandit.h"
+#include "envs/oracle/oracle.h"
+#include "envs/pomdp/pomdp.h"
+#include "envs/tiger/tiger.h"
 
 namespace metarl {
 namespace {

@@ -1,8 +1,8 @@
 #include <cmath>
 #include <string>
 
-#include "metarl/core/error.h"
-#include "metarl/env.h"
+#include "core/error.h"
+#include "envs/common/env.h"
 
 namespace metarl {
 

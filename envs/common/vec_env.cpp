@@ -1,9 +1,9 @@
-#include "metarl/vec_env.h"
+#include "envs/common/vec_env.h"
 
 #include <algorithm>
 
-#include "metarl/core/error.h"
-#include "metarl/core/resources.h"
+#include "core/error.h"
+#include "core/resources.h"
 
 namespace metarl {
 

@@ -1,9 +1,9 @@
-#include "dynbandit/dynbandit.h"
+#include "envs/dynbandit/dynbandit.h"
 
 #include <algorithm>
 
-#include "metarl/core/error.h"
-#include "metarl/registry.h"
+#include "core/error.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 namespace {

@@ -6,8 +6,8 @@
 // listed (p1_s0 / p2_s0).
 #include <vector>
 
-#include "metarl/belief.h"
-#include "metarl/env.h"
+#include "envs/common/belief.h"
+#include "envs/common/env.h"
 
 namespace metarl {
 

@@ -1,10 +1,10 @@
-#include "oracle/oracle.h"
+#include "envs/oracle/oracle.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "metarl/core/error.h"
-#include "metarl/registry.h"
+#include "core/error.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 namespace {

@@ -4,8 +4,8 @@
 // (action 10), the oracle, pays 0.1 k. No observation. Belief: P(k = j | history), j = 1..10.
 #include <vector>
 
-#include "metarl/belief.h"
-#include "metarl/env.h"
+#include "envs/common/belief.h"
+#include "envs/common/env.h"
 
 namespace metarl {
 

@@ -1,9 +1,9 @@
-#include "pomdp/pomdp.h"
+#include "envs/pomdp/pomdp.h"
 
 #include <algorithm>
 
-#include "metarl/core/error.h"
-#include "metarl/registry.h"
+#include "core/error.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 

@@ -12,10 +12,10 @@
 #include <memory>
 #include <string>
 
-#include "metarl/belief.h"
-#include "metarl/env.h"
-#include "pomdp/pomdp_file.h"
-#include "pomdp/pomdp_solvers.h"
+#include "envs/common/belief.h"
+#include "envs/common/env.h"
+#include "envs/pomdp/pomdp_file.h"
+#include "envs/pomdp/pomdp_solvers.h"
 
 namespace metarl {
 

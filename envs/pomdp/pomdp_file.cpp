@@ -1,4 +1,4 @@
-#include "pomdp/pomdp_file.h"
+#include "envs/pomdp/pomdp_file.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -7,8 +7,8 @@
 #include <map>
 #include <unordered_set>
 
-#include "metarl/core/error.h"
-#include "metarl/core/files.h"
+#include "core/error.h"
+#include "core/files.h"
 
 namespace metarl {
 namespace {

@@ -1,4 +1,4 @@
-#include "pomdp/pomdp_solvers.h"
+#include "envs/pomdp/pomdp_solvers.h"
 
 #include <algorithm>
 #include <chrono>
@@ -6,9 +6,9 @@
 #include <cstdio>
 #include <limits>
 
-#include "metarl/core/error.h"
-#include "metarl/core/resources.h"
-#include "pomdp/simplex_lp.h"
+#include "core/error.h"
+#include "core/resources.h"
+#include "envs/pomdp/simplex_lp.h"
 
 namespace metarl {
 namespace {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "pomdp/pomdp_file.h"
+#include "envs/pomdp/pomdp_file.h"
 
 namespace metarl {
 

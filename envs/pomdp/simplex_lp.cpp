@@ -1,4 +1,4 @@
-#include "pomdp/simplex_lp.h"
+#include "envs/pomdp/simplex_lp.h"
 
 #include <cassert>
 #include <vector>

@@ -1,9 +1,9 @@
-#include "tiger/tiger.h"
+#include "envs/tiger/tiger.h"
 
 #include <sstream>
 
-#include "metarl/evaluate.h"
-#include "metarl/registry.h"
+#include "envs/common/evaluate.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 

@@ -4,8 +4,8 @@
 // Opening a door ends the episode. With stay_prob < 1 the tiger moves after every listen.
 #include <vector>
 
-#include "metarl/belief.h"
-#include "metarl/env.h"
+#include "envs/common/belief.h"
+#include "envs/common/env.h"
 
 namespace metarl {
 

@@ -2,9 +2,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "metarl/core/error.h"
-#include "metarl/core/resources.h"
-#include "tiger/tiger.h"
+#include "core/error.h"
+#include "core/resources.h"
+#include "envs/tiger/tiger.h"
 
 namespace metarl {
 namespace {

@@ -2,11 +2,11 @@
 
 #include <cmath>
 
-#include "a2c/a2c.h"
-#include "metarl/registry.h"
-#include "metarl/vec_env.h"
-#include "trainer/run_config.h"
-#include "trainer/trainer.h"
+#include "agents/a2c/a2c.h"
+#include "agents/trainer/run_config.h"
+#include "agents/trainer/trainer.h"
+#include "envs/common/registry.h"
+#include "envs/common/vec_env.h"
 
 namespace metarl {
 

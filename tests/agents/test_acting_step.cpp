@@ -5,12 +5,12 @@
 
 #include <cstring>
 
-#include "metarl/core/error.h"
-#include "metarl/registry.h"
-#include "policy/acting_step.h"
-#include "recurrence/packed_steps.h"
-#include "trainer/flat_parameters.h"
-#include "trainer/trainer.h"
+#include "agents/policy/acting_step.h"
+#include "agents/recurrence/packed_steps.h"
+#include "agents/trainer/flat_parameters.h"
+#include "agents/trainer/trainer.h"
+#include "core/error.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 
@@ -28,7 +28,7 @@ void expect_step_matches_forward(const std::string& task_id, const std::string& 
   json user = {{"task", task_id}, {"agent", {{"kind", kind}, {"hidden_size", 24}, {"bottleneck", 4}}}};
   user["agent"].merge_patch(agent);
   RunConfig config = RunConfig::from_json(user, "test");
-  config.gru = gru;
+  config.cell = gru ? "gru" : "rnn";
   RecurrentAgent net = make_agent(config, task->spec());
   FlatParameters flat(net->parameters());
   ActingStep step(net->acting_weights());
@@ -100,7 +100,7 @@ void expect_packed_update_matches_forward(const std::string& task_id, const std:
   const auto task = make_task(task_id);
   RunConfig config = RunConfig::from_json(
       {{"task", task_id}, {"agent", {{"kind", kind}, {"hidden_size", 24}, {"bottleneck", 4}}}}, "test");
-  config.gru = gru;
+  config.cell = gru ? "gru" : "rnn";
   RecurrentAgent net = make_agent(config, task->spec());
   torch::manual_seed(3);
   const std::vector<int> lengths = {5, 2, 5, 1, 3};

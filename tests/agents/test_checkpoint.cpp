@@ -1,19 +1,18 @@
 #include <gtest/gtest.h>
-
 #include <sys/resource.h>
 
 #include <csignal>
 #include <fstream>
 #include <limits>
 
-#include "metarl/core/error.h"
-#include "metarl/core/files.h"
-#include "metarl/core/sealed_archive.h"
-#include "metarl/evaluate.h"
-#include "metarl/registry.h"
-#include "policy/agent_policy.h"
-#include "rl2/rl2.h"
-#include "trainer/checkpoint.h"
+#include "agents/policy/agent_policy.h"
+#include "agents/rl2/rl2.h"
+#include "agents/trainer/checkpoint.h"
+#include "core/error.h"
+#include "core/files.h"
+#include "core/sealed_archive.h"
+#include "envs/common/evaluate.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 namespace fs = std::filesystem;
@@ -26,7 +25,7 @@ RL2Net make_net(uint64_t seed, bool gru = false) {
   o.num_actions = 3;
   o.hidden_size = 16;
   o.bottleneck = 4;
-  o.gru = gru;
+  o.cell = gru ? Cell::Gru : Cell::Rnn;
   return RL2Net(o);
 }
 fs::path temp_path(const std::string& name) {

@@ -4,9 +4,9 @@
 #include <filesystem>
 #include <limits>
 
-#include "rl2/rl2.h"
-#include "trainer/flat_adam.h"
-#include "trainer/flat_parameters.h"
+#include "agents/rl2/rl2.h"
+#include "agents/trainer/flat_adam.h"
+#include "agents/trainer/flat_parameters.h"
 
 namespace metarl {
 namespace {
@@ -17,7 +17,7 @@ RL2Net small_net(bool gru) {
   o.input_dim = 6;
   o.num_actions = 3;
   o.hidden_size = 8;
-  o.gru = gru;
+  o.cell = gru ? Cell::Gru : Cell::Rnn;
   return RL2Net(o);
 }
 

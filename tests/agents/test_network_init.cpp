@@ -4,13 +4,13 @@
 // and a policy that reads o_t only when asked.
 #include <gtest/gtest.h>
 
-#include "a2c/a2c.h"
-#include "metarl/core/error.h"
-#include "metarl/registry.h"
-#include "policy/network_init.h"
-#include "predictive/predictive.h"
-#include "predictive/vae_loss.h"
-#include "trainer/trainer.h"
+#include "agents/a2c/a2c.h"
+#include "agents/policy/network_init.h"
+#include "agents/predictive/predictive.h"
+#include "agents/predictive/vae_loss.h"
+#include "agents/trainer/trainer.h"
+#include "core/error.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 namespace {

@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include "recurrence/packed_recurrence.h"
-#include "recurrence/packed_steps.h"
+#include "agents/recurrence/packed_recurrence.h"
+#include "agents/recurrence/packed_steps.h"
 
 namespace metarl {
 namespace {

@@ -7,12 +7,12 @@
 #include <filesystem>
 #include <vector>
 
-#include "a2c/a2c.h"
-#include "metarl/core/rng.h"
-#include "metarl/registry.h"
-#include "ppo/ppo.h"
-#include "trainer/checkpoint.h"
-#include "trainer/trainer.h"
+#include "agents/a2c/a2c.h"
+#include "agents/ppo/ppo.h"
+#include "agents/trainer/checkpoint.h"
+#include "agents/trainer/trainer.h"
+#include "core/rng.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 namespace fs = std::filesystem;

@@ -8,17 +8,17 @@
 #include <fstream>
 #include <sstream>
 
-#include "a2c/a2c.h"
-#include "metarl/core/error.h"
-#include "metarl/evaluate.h"
-#include "metarl/registry.h"
-#include "metarl/vec_env.h"
-#include "policy/agent_policy.h"
-#include "predictive/episode_buffer.h"
-#include "predictive/predictive.h"
-#include "predictive/vae_loss.h"
-#include "trainer/checkpoint.h"
-#include "trainer/trainer.h"
+#include "agents/a2c/a2c.h"
+#include "agents/policy/agent_policy.h"
+#include "agents/predictive/episode_buffer.h"
+#include "agents/predictive/predictive.h"
+#include "agents/predictive/vae_loss.h"
+#include "agents/trainer/checkpoint.h"
+#include "agents/trainer/trainer.h"
+#include "core/error.h"
+#include "envs/common/evaluate.h"
+#include "envs/common/registry.h"
+#include "envs/common/vec_env.h"
 
 namespace metarl {
 namespace fs = std::filesystem;

@@ -12,16 +12,16 @@
 #include <sstream>
 #include <tuple>
 
-#include "algorithms/algorithm.h"
-#include "metarl/core/error.h"
-#include "metarl/registry.h"
-#include "policy/reward_onehot.h"
-#include "predictive/vae_loss.h"
-#include "trainer/checkpoint.h"
-#include "trainer/reward_normalizer.h"
-#include "trainer/rollout.h"
-#include "trainer/run_config.h"
-#include "trainer/trainer.h"
+#include "agents/algorithms/algorithm.h"
+#include "agents/policy/reward_onehot.h"
+#include "agents/predictive/vae_loss.h"
+#include "agents/trainer/checkpoint.h"
+#include "agents/trainer/reward_normalizer.h"
+#include "agents/trainer/rollout.h"
+#include "agents/trainer/run_config.h"
+#include "agents/trainer/trainer.h"
+#include "core/error.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 namespace fs = std::filesystem;

@@ -6,15 +6,15 @@
 #include <map>
 #include <sstream>
 
-#include "a2c/a2c.h"
-#include "metarl/core/config.h"
-#include "metarl/core/error.h"
-#include "metarl/core/files.h"
-#include "metarl/registry.h"
-#include "rl2/rl2.h"
-#include "trainer/checkpoint.h"
-#include "trainer/evaluation.h"
-#include "trainer/trainer.h"
+#include "agents/a2c/a2c.h"
+#include "agents/rl2/rl2.h"
+#include "agents/trainer/checkpoint.h"
+#include "agents/trainer/evaluation.h"
+#include "agents/trainer/trainer.h"
+#include "core/config.h"
+#include "core/error.h"
+#include "core/files.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 namespace fs = std::filesystem;
@@ -517,7 +517,7 @@ RL2Net small_rl2(bool gru, uint64_t seed) {
   o.input_dim = 6;
   o.num_actions = 3;
   o.hidden_size = 16;
-  o.gru = gru;
+  o.cell = gru ? Cell::Gru : Cell::Rnn;
   return RL2Net(o);
 }
 }  // namespace

@@ -8,15 +8,15 @@
 #include <tuple>
 #include <vector>
 
-#include "blas/gemm.h"
-#include "kinds/kind_registry.h"
-#include "metarl/registry.h"
-#include "policy/policy_head_kernel.h"
-#include "policy/reward_onehot.h"
-#include "predictive/predictive.h"
-#include "predictive/vae_kernel.h"
-#include "predictive/vae_loss.h"
-#include "trainer/run_config.h"
+#include "agents/blas/gemm.h"
+#include "agents/kinds/kind_registry.h"
+#include "agents/policy/policy_head_kernel.h"
+#include "agents/policy/reward_onehot.h"
+#include "agents/predictive/predictive.h"
+#include "agents/predictive/vae_kernel.h"
+#include "agents/predictive/vae_loss.h"
+#include "agents/trainer/run_config.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 namespace {

@@ -2,9 +2,9 @@
 
 #include <cmath>
 
-#include "metarl/evaluate.h"
-#include "metarl/registry.h"
-#include "report/compare.h"
+#include "analysis/report/compare.h"
+#include "envs/common/evaluate.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 namespace {

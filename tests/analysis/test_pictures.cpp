@@ -4,11 +4,11 @@
 #include <algorithm>
 #include <regex>
 
-#include "metarl/core/rng.h"
-#include "pca/pca.h"
-#include "plot/svg_charts.h"
-#include "plot/svg_scatter.h"
-#include "plot/svg_text.h"
+#include "analysis/pca/pca.h"
+#include "analysis/plot/svg_charts.h"
+#include "analysis/plot/svg_scatter.h"
+#include "analysis/plot/svg_text.h"
+#include "core/rng.h"
 
 namespace metarl {
 namespace {

@@ -7,15 +7,15 @@
 #include <cmath>
 #include <limits>
 
-#include "metarl/core/error.h"
-#include "metarl/registry.h"
+#include "agents/trainer/checkpoint.h"
+#include "agents/trainer/run_config.h"
+#include "agents/trainer/trainer.h"
+#include "core/error.h"
+#include "envs/common/registry.h"
 #include "sms/agent_states.h"
 #include "sms/analyse.h"
 #include "sms/mapper.h"
 #include "sms/simulation.h"
-#include "trainer/checkpoint.h"
-#include "trainer/run_config.h"
-#include "trainer/trainer.h"
 
 namespace metarl {
 namespace {

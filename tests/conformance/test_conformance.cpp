@@ -7,10 +7,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "metarl/belief.h"
-#include "metarl/core/error.h"
-#include "metarl/core/stats.h"
-#include "metarl/registry.h"
+#include "core/error.h"
+#include "core/stats.h"
+#include "envs/common/belief.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 namespace {

@@ -3,8 +3,8 @@
 #include <utility>
 #include <vector>
 
-#include "metarl/core/config.h"
-#include "metarl/core/error.h"
+#include "core/config.h"
+#include "core/error.h"
 
 namespace metarl {
 namespace {

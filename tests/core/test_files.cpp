@@ -1,21 +1,21 @@
 // Atomic writes under a failing disk, the run-directory lock, and the checkpoint seal.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/file.h>
 #include <sys/resource.h>
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <csignal>
 #include <cstdlib>
-#include <functional>
 #include <filesystem>
+#include <functional>
 #include <string>
 
-#include "metarl/core/error.h"
-#include "metarl/core/files.h"
-#include "metarl/core/resources.h"
-#include "metarl/core/run_lock.h"
-#include "metarl/core/sealed_archive.h"
+#include "core/error.h"
+#include "core/files.h"
+#include "core/resources.h"
+#include "core/run_lock.h"
+#include "core/sealed_archive.h"
 
 namespace metarl {
 namespace fs = std::filesystem;
@@ -67,7 +67,8 @@ std::string tiny_zip() {
   le(z, 0x02014b50, 4), le(z, 20, 2), le(z, 20, 2), le(z, 0, 2), le(z, 0, 2), le(z, 0, 4), le(z, 0, 4), le(z, 0, 4);
   le(z, 0, 4), le(z, 1, 2), le(z, 0, 2), le(z, 0, 2), le(z, 0, 2), le(z, 0, 2), le(z, 0, 4), le(z, 0, 4), z += "a";
   const size_t cd_size = z.size() - cd;
-  le(z, 0x06054b50, 4), le(z, 0, 2), le(z, 0, 2), le(z, 1, 2), le(z, 1, 2), le(z, cd_size, 4), le(z, cd, 4), le(z, 0, 2);
+  le(z, 0x06054b50, 4), le(z, 0, 2), le(z, 0, 2), le(z, 1, 2), le(z, 1, 2), le(z, cd_size, 4), le(z, cd, 4),
+      le(z, 0, 2);
   return z;
 }
 
@@ -213,8 +214,7 @@ TEST(Resources, AnEstimatePastALimitIsRefusedWithTheEstimateAndTheRemedy) {
       << memory;
   EXPECT_NE(memory.find("METARL_MEMORY_LIMIT"), std::string::npos) << memory;
   const std::string time = error_of([] { check_resources({1e6, 7200, ""}, "the long solve"); });
-  EXPECT_NE(time.find("the long solve would take about 2.0 h, more than the limit of 60 s"), std::string::npos)
-      << time;
+  EXPECT_NE(time.find("the long solve would take about 2.0 h, more than the limit of 60 s"), std::string::npos) << time;
   EXPECT_NE(time.find("METARL_SOLVE_TIME_LIMIT"), std::string::npos) << time;
 }
 }  // namespace metarl

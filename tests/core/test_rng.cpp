@@ -2,7 +2,7 @@
 
 #include <set>
 
-#include "metarl/core/rng.h"
+#include "core/rng.h"
 
 namespace metarl {
 

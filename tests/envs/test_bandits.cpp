@@ -3,13 +3,13 @@
 #include <cmath>
 #include <functional>
 
-#include "bandit/bandit.h"
-#include "cart/cart.h"
-#include "dynbandit/dynbandit.h"
-#include "metarl/core/error.h"
-#include "metarl/evaluate.h"
-#include "metarl/registry.h"
-#include "oracle/oracle.h"
+#include "core/error.h"
+#include "envs/bandit/bandit.h"
+#include "envs/cart/cart.h"
+#include "envs/common/evaluate.h"
+#include "envs/common/registry.h"
+#include "envs/dynbandit/dynbandit.h"
+#include "envs/oracle/oracle.h"
 
 namespace metarl {
 namespace {

@@ -5,11 +5,11 @@
 
 #include <cmath>
 
-#include "coin/coin.h"
-#include "metarl/core/error.h"
-#include "metarl/evaluate.h"
-#include "metarl/registry.h"
-#include "report/compare.h"
+#include "analysis/report/compare.h"
+#include "core/error.h"
+#include "envs/coin/coin.h"
+#include "envs/common/evaluate.h"
+#include "envs/common/registry.h"
 
 namespace metarl {
 namespace {

@@ -9,12 +9,12 @@
 #include <functional>
 #include <map>
 
-#include "metarl/core/error.h"
-#include "metarl/core/files.h"
-#include "metarl/evaluate.h"
-#include "metarl/registry.h"
-#include "pomdp/pomdp.h"
-#include "pomdp/simplex_lp.h"
+#include "core/error.h"
+#include "core/files.h"
+#include "envs/common/evaluate.h"
+#include "envs/common/registry.h"
+#include "envs/pomdp/pomdp.h"
+#include "envs/pomdp/simplex_lp.h"
 
 namespace metarl {
 namespace {

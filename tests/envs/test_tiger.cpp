@@ -3,9 +3,9 @@
 #include <cmath>
 #include <functional>
 
-#include "metarl/evaluate.h"
-#include "metarl/registry.h"
-#include "tiger/tiger.h"
+#include "envs/common/evaluate.h"
+#include "envs/common/registry.h"
+#include "envs/tiger/tiger.h"
 
 namespace metarl {
 namespace {

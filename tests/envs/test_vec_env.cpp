@@ -2,9 +2,9 @@
 
 #include <limits>
 
-#include "metarl/core/error.h"
-#include "metarl/registry.h"
-#include "metarl/vec_env.h"
+#include "core/error.h"
+#include "envs/common/registry.h"
+#include "envs/common/vec_env.h"
 
 namespace metarl {
 

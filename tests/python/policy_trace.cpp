@@ -8,8 +8,8 @@
 #include <fstream>
 #include <iostream>
 
-#include "metarl/core/error.h"
-#include "trainer/run_agent.h"
+#include "agents/trainer/run_agent.h"
+#include "core/error.h"
 
 int main(int argc, char** argv) {
   if (argc != 4) {

@@ -6,12 +6,12 @@
 #include <csignal>
 #include <fstream>
 
-#include "metarl/core/error.h"
-#include "metarl/core/files.h"
-#include "report/welch.h"
-#include "sweep/archive.h"
-#include "sweep/report.h"
-#include "sweep/sweep.h"
+#include "analysis/report/welch.h"
+#include "app/sweep/archive.h"
+#include "app/sweep/report.h"
+#include "app/sweep/sweep.h"
+#include "core/error.h"
+#include "core/files.h"
 
 namespace metarl {
 namespace fs = std::filesystem;
