@@ -3,7 +3,8 @@
 # into the committed corpora, minimized. Prints each target's executions, time and findings
 # (a finding leaves crash-*/leak-*/timeout-* beside its log in build-fuzz/findings/<target>).
 #   scripts/fuzz.sh [RUNS] [target...]        RUNS default 1000000; targets default all
-# Needs clang and its libFuzzer runtime (Debian: apt-get install clang); not part of CI,
+# Needs clang and its libFuzzer runtime (Debian: apt-get install clang), and LibTorch for the
+# run-config and sweep-spec targets (scripts/install.sh brings both); not part of CI,
 # which replays the committed corpora under ctest instead.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,7 +13,7 @@ runs=${1:-1000000}
 shift || true
 targets=${*:-"checkpoint_seal pomdp_reader task_string run_config sweep_spec"}
 cmake -S fuzz -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -G Ninja > /dev/null
-cmake --build build-fuzz -j "$(nproc)" > /dev/null
+cmake --build build-fuzz -j "${JOBS:-$(nproc)}" > build-fuzz/build.log 2>&1 || { tail -20 build-fuzz/build.log >&2; echo "fuzz.sh: the build failed (build-fuzz/build.log)" >&2; exit 2; }
 for t in $targets; do
   work=build-fuzz/work/$t findings=build-fuzz/findings/$t
   rm -rf "$work" "$findings" && mkdir -p "$work" "$findings"
