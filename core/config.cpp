@@ -43,6 +43,35 @@ std::string fmt_bound(double x) {
 
 }  // namespace
 
+ConfigField number_field(std::string path, double def, double lo, double hi, std::string help, bool lo_open) {
+  ConfigField f{std::move(path), FieldType::Number, def, std::move(help)};
+  f.min = lo;
+  f.max = hi;
+  f.min_exclusive = lo_open;
+  return f;
+}
+
+ConfigField integer_field(std::string path, int64_t def, double lo, double hi, std::string help) {
+  ConfigField f{std::move(path), FieldType::Int, def, std::move(help)};
+  f.min = lo;
+  f.max = hi;
+  return f;
+}
+
+ConfigField choice_field(std::string path, std::string def, std::vector<std::string> choices, std::string help) {
+  ConfigField f{std::move(path), FieldType::String, def, std::move(help)};
+  f.choices = std::move(choices);
+  return f;
+}
+
+ConfigField string_field(std::string path, std::string def, std::string help) {
+  return choice_field(std::move(path), std::move(def), {}, std::move(help));
+}
+
+ConfigField bool_field(std::string path, bool def, std::string help) {
+  return ConfigField{std::move(path), FieldType::Bool, def, std::move(help)};
+}
+
 std::string ConfigField::expectation() const {
   std::ostringstream ss;
   switch (type) {

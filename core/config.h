@@ -29,6 +29,13 @@ struct ConfigField {
   std::string expectation() const;
 };
 
+// Field builders, so that each component declares its keys in one line each.
+ConfigField number_field(std::string path, double def, double lo, double hi, std::string help, bool lo_open = false);
+ConfigField integer_field(std::string path, int64_t def, double lo, double hi, std::string help);
+ConfigField choice_field(std::string path, std::string def, std::vector<std::string> choices, std::string help);
+ConfigField string_field(std::string path, std::string def, std::string help);
+ConfigField bool_field(std::string path, bool def, std::string help);
+
 class ConfigSchema {
  public:
   explicit ConfigSchema(std::vector<ConfigField> fields);

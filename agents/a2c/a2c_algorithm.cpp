@@ -3,16 +3,22 @@
 #include "agents/a2c/a2c.h"
 #include "agents/algorithms/algorithm.h"
 #include "agents/algorithms/bootstrap.h"
+#include "core/error.h"
 
 namespace metarl {
 namespace {
+
+// a2c.loss_mean "horizon": each term summed over the valid steps and divided by horizon x envs.
+bool loss_mean_horizon(const RunConfig& config) {
+  return config.resolved.at("a2c").at("loss_mean").get<std::string>() == "horizon";
+}
 
 class A2C : public Algorithm {
  public:
   A2C(const RunConfig& config, const TaskSpec& spec)
       : config_(config),
         gamma_(spec.discount),
-        mean_over_(config.loss_mean_horizon ? static_cast<double>(spec.horizon) * config.num_envs : 0.0),
+        mean_over_(loss_mean_horizon(config) ? static_cast<double>(spec.horizon) * config.num_envs : 0.0),
         returns_(torch::zeros({spec.horizon, config.num_envs})) {}
 
   void declare_metrics(IntervalMetrics& m) const override {
@@ -22,7 +28,7 @@ class A2C : public Algorithm {
   std::string describe() const override {
     return mean_over_ > 0 ? "a2c: one gradient step per rollout, the loss divided by horizon x envs (a2c.loss_mean "
                             "horizon, the authors' averaging)"
-                          : "a2c: one gradient step per rollout";
+                          : "";
   }
 
   void update(const Rollout& rollout, AgentKind& kind, const UpdateContext& ctx, IntervalMetrics& m) override {
@@ -64,10 +70,29 @@ class A2C : public Algorithm {
   torch::Tensor returns_;   // [T, N], refilled every update
 };
 
-}  // namespace
-
 std::unique_ptr<Algorithm> make_a2c(const RunConfig& config, const TaskSpec& spec) {
   return std::make_unique<A2C>(config, spec);
+}
+
+void check_a2c(const RunConfig& config, bool selected) {
+  if (!selected && loss_mean_horizon(config))
+    throw Error(config.source +
+                ": key 'a2c.loss_mean': \"horizon\" is A2C's (the authors' averaging); train.algorithm '" +
+                config.algorithm + "' averages over each minibatch's valid steps");
+}
+
+}  // namespace
+
+AlgorithmEntry a2c_algorithm() {
+  return {"a2c",
+          "the paper's, method §3.4: one gradient step per rollout on n-step returns",
+          {choice_field("a2c.loss_mean", "valid_steps", {"valid_steps", "horizon"},
+                        "A2C: each loss term is averaged over the batch's valid steps (`valid_steps`, method §3.4) or, "
+                        "as the authors' code does, summed over them and divided by horizon x num_envs (`horizon`: "
+                        "their rollout is padded to the task's horizon after an episode ends), which shrinks an "
+                        "update whose episodes end early, and so how often a2c.max_grad_norm binds. A2C only.")},
+          check_a2c,
+          make_a2c};
 }
 
 }  // namespace metarl

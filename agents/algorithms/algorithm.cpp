@@ -4,23 +4,14 @@
 
 namespace metarl {
 
-#define METARL_ALGORITHM(name, f) std::unique_ptr<Algorithm> f(const RunConfig&, const TaskSpec&);
-#include "agents/algorithms/algorithm_list.h"
-#undef METARL_ALGORITHM
-
-const std::vector<AlgorithmEntry>& algorithms() {
-  static const std::vector<AlgorithmEntry> list = {
-#define METARL_ALGORITHM(name, f) {#name, f},
-#include "agents/algorithms/algorithm_list.h"
-#undef METARL_ALGORITHM
-  };
-  return list;
-}
-
 std::unique_ptr<Algorithm> make_algorithm(const RunConfig& config, const TaskSpec& spec) {
-  for (const AlgorithmEntry& a : algorithms())
-    if (a.name == config.algorithm) return a.make(config, spec);
-  throw Error(config.source + ": key 'train.algorithm': unknown algorithm '" + config.algorithm + "'");
+  const AlgorithmEntry* entry = nullptr;
+  try {
+    entry = &find_algorithm(config.algorithm);
+  } catch (const Error& e) {
+    throw Error(config.source + ": key 'train.algorithm': " + e.what());
+  }
+  return entry->make(config, spec);
 }
 
 PackedRollout::PackedRollout(const Rollout& rollout) : packed(pack_episodes(rollout.lengths)) {

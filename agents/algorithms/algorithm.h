@@ -3,13 +3,14 @@
 // computes the loss's gradient at the network's outputs and leaves the backward pass and the
 // optimizer steps to the agent kind, which may train more beside it (the predictive VAE).
 // Each algorithm lives in its own folder and is registered by one line in
-// algorithms/algorithm_list.h.
+// algorithms/algorithm_list.h (algorithm_registry.h).
 #include <torch/torch.h>
 
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "agents/algorithms/algorithm_registry.h"
 #include "agents/kinds/agent_kind.h"
 #include "agents/trainer/metrics.h"
 #include "agents/trainer/rollout.h"
@@ -28,16 +29,12 @@ class Algorithm {
   virtual ~Algorithm() = default;
   // metrics.csv columns, after the trainer's own (charts/...).
   virtual void declare_metrics(IntervalMetrics& metrics) const = 0;
-  virtual std::string describe() const = 0;  // for train.log
+  virtual std::string describe() const = 0;  // for train.log (empty: nothing beyond its name)
   virtual void update(const Rollout& rollout, AgentKind& kind, const UpdateContext& context,
                       IntervalMetrics& metrics) = 0;
 };
 
-struct AlgorithmEntry {
-  std::string name;  // train.algorithm
-  std::unique_ptr<Algorithm> (*make)(const RunConfig& config, const TaskSpec& spec);
-};
-const std::vector<AlgorithmEntry>& algorithms();
+// The update of config.algorithm (algorithm_registry.h).
 std::unique_ptr<Algorithm> make_algorithm(const RunConfig& config, const TaskSpec& spec);
 
 // The update's episodes as every algorithm starts from: the rollout's inputs up to the

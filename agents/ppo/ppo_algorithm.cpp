@@ -6,11 +6,13 @@
 // step's states, and every other pass recomputes them from the episodes' start.
 #include <fmt/format.h>
 
+#include <limits>
 #include <numeric>
 
 #include "agents/algorithms/algorithm.h"
 #include "agents/algorithms/bootstrap.h"
 #include "agents/ppo/ppo.h"
+#include "core/error.h"
 #include "core/rng.h"
 
 namespace metarl {
@@ -37,6 +39,22 @@ Minibatch select_envs(const Rollout& rollout, std::vector<int64_t> envs) {
   return mb;
 }
 
+// The ppo.* keys, typed.
+struct PPOOptions {
+  int epochs = 1, minibatches = 1;
+  double clip = 0, value_clip = 0, gae_lambda = 1;
+  bool normalize_advantages = false;
+  explicit PPOOptions(const RunConfig& config) {
+    const json& p = config.resolved.at("ppo");
+    epochs = p.at("epochs").get<int>();
+    minibatches = p.at("minibatches").get<int>();
+    clip = p.at("clip").get<double>();
+    value_clip = p.at("value_clip").get<double>();
+    gae_lambda = p.at("gae_lambda").get<double>();
+    normalize_advantages = p.at("normalize_advantages").get<bool>();
+  }
+};
+
 // Rows of a padded [T, N, ...] tensor.
 torch::Tensor rows_of(const torch::Tensor& padded, const torch::Tensor& rows) {
   return padded.flatten(0, 1).index_select(0, rows);
@@ -44,7 +62,7 @@ torch::Tensor rows_of(const torch::Tensor& padded, const torch::Tensor& rows) {
 
 class PPO : public Algorithm {
  public:
-  PPO(const RunConfig& config, const TaskSpec& spec) : config_(config), gamma_(spec.discount) {}
+  PPO(const RunConfig& config, const TaskSpec& spec) : config_(config), options_(config), gamma_(spec.discount) {}
 
   void declare_metrics(IntervalMetrics& m) const override {
     for (const char* c : {"losses/policy", "losses/value", "losses/entropy", "losses/total", "losses/grad_norm",
@@ -55,14 +73,14 @@ class PPO : public Algorithm {
     return fmt::format(
         "ppo: {} epoch(s) x {} minibatch(es) of whole episodes | clip {} | value clip {} | GAE lambda {} | "
         "advantages {}",
-        config_.ppo_epochs, config_.ppo_minibatches, config_.ppo_clip, config_.ppo_value_clip, config_.gae_lambda,
-        config_.normalize_advantages ? "normalized" : "as they are");
+        options_.epochs, options_.minibatches, options_.clip, options_.value_clip, options_.gae_lambda,
+        options_.normalize_advantages ? "normalized" : "as they are");
   }
 
   void update(const Rollout& rollout, AgentKind& kind, const UpdateContext& ctx, IntervalMetrics& m) override {
     const PackedRollout pr(rollout);
     const Targets targets = rollout_targets(rollout, *kind.net(), pr);
-    const int N = pr.batch.num_envs, M = config_.ppo_minibatches, E = config_.ppo_epochs;
+    const int N = pr.batch.num_envs, M = options_.minibatches, E = options_.epochs;
     std::vector<int64_t> order(N);
     std::iota(order.begin(), order.end(), 0);
     // The minibatches' envs: the update's own stream, so nothing else needs saving to resume.
@@ -110,7 +128,7 @@ class PPO : public Algorithm {
     }
     out.returns = torch::zeros({T, N});
     lambda_returns(rollout.rewards.data_ptr<float>(), values.data_ptr<float>(), rollout.lengths.data(),
-                   rollout.truncated.data(), T, N, gamma_, config_.gae_lambda, config_.bootstrap_truncation,
+                   rollout.truncated.data(), T, N, gamma_, options_.gae_lambda, config_.bootstrap_truncation,
                    out.returns.data_ptr<float>());
     out.old_values = values.narrow(0, 0, T).flatten();
     out.returns = out.returns.flatten();
@@ -132,11 +150,11 @@ class PPO : public Algorithm {
     const torch::Tensor states = acting_states ? rows_of(rollout.states, rows) : torch::Tensor();
     AgentOutput out = net.forward_packed(inputs, packed, states, kind.policy_pass_needs_encoder_graph() && last);
     torch::Tensor adv = targets.advantages.index_select(0, rows);
-    if (config_.normalize_advantages && adv.size(0) > 1) adv = (adv - adv.mean()) / (adv.std() + 1e-8);
+    if (options_.normalize_advantages && adv.size(0) > 1) adv = (adv - adv.mean()) / (adv.std() + 1e-8);
     const torch::Tensor log_std = rollout.continuous ? net.log_std() : torch::Tensor();
     PPOSettings s;
-    s.clip = config_.ppo_clip;
-    s.value_clip = config_.ppo_value_clip;
+    s.clip = options_.clip;
+    s.value_clip = options_.value_clip;
     s.value_coef = config_.value_coef;
     s.entropy_coef = entropy_coef_at(config_, ctx.progress);
     const PPOGradients g = ppo_gradients(
@@ -159,13 +177,42 @@ class PPO : public Algorithm {
   }
 
   const RunConfig config_;
+  const PPOOptions options_;
   const double gamma_;
 };
 
-}  // namespace
-
 std::unique_ptr<Algorithm> make_ppo(const RunConfig& config, const TaskSpec& spec) {
   return std::make_unique<PPO>(config, spec);
+}
+
+void check_ppo(const RunConfig& config, bool selected) {
+  const PPOOptions o(config);
+  if (selected && o.minibatches > config.num_envs)
+    throw Error(config.source + ": key 'ppo.minibatches': " + std::to_string(o.minibatches) +
+                " minibatches of whole episodes need at least as many envs (train.num_envs is " +
+                std::to_string(config.num_envs) + ")");
+}
+
+}  // namespace
+
+AlgorithmEntry ppo_algorithm() {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  return {"ppo",
+          "clipped surrogate, GAE(lambda), several epochs over minibatches of whole episodes",
+          {integer_field("ppo.epochs", 4, 1, 1000, "PPO: passes over each rollout."),
+           integer_field("ppo.minibatches", 4, 1, 1000000,
+                         "PPO: minibatches per epoch, each a random subset of whole episodes (envs), replayed from "
+                         "their start; at most train.num_envs."),
+           number_field("ppo.clip", 0.2, 0, kInf,
+                        "PPO: the surrogate's ratio is clipped to [1 - clip, 1 + clip]; 0 disables it."),
+           number_field("ppo.value_clip", 0, 0, kInf,
+                        "PPO: the value is kept within this of the rollout's value (the larger of the two squared "
+                        "errors, as PPO2); 0 disables it."),
+           number_field("ppo.gae_lambda", 0.95, 0, 1, "PPO: lambda of the advantages GAE(lambda); 1 gives R_t - V(x_t)."),
+           bool_field("ppo.normalize_advantages", true,
+                      "PPO: advantages normalized to mean 0 and standard deviation 1 within each minibatch.")},
+          check_ppo,
+          make_ppo};
 }
 
 }  // namespace metarl

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <set>
 
+#include "agents/algorithms/algorithm_registry.h"
 #include "agents/kinds/kind_registry.h"
 #include "agents/policy/reward_onehot.h"
 #include "core/error.h"
@@ -13,59 +14,45 @@ namespace metarl {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-ConfigField num(std::string path, double def, double lo, double hi, std::string help, bool lo_open = false) {
-  ConfigField f{std::move(path), FieldType::Number, def, std::move(help)};
-  f.min = lo;
-  f.max = hi;
-  f.min_exclusive = lo_open;
-  return f;
-}
-ConfigField integer(std::string path, int64_t def, double lo, double hi, std::string help) {
-  ConfigField f{std::move(path), FieldType::Int, def, std::move(help)};
-  f.min = lo;
-  f.max = hi;
-  return f;
-}
-
-ConfigField choice(std::string path, std::string def, std::vector<std::string> choices, std::string help) {
-  ConfigField f{std::move(path), FieldType::String, def, std::move(help)};
-  f.choices = std::move(choices);
-  return f;
-}
-ConfigField string_field(std::string path, std::string def, std::string help) {
-  return choice(std::move(path), std::move(def), {}, std::move(help));
+// train.algorithm: its choices and their meaning from the registry.
+ConfigField algorithm_field() {
+  std::string help;
+  for (const AlgorithmEntry& a : algorithms()) help += (help.empty() ? "" : " or ") + ("`" + a.name + "` (" + a.help + ")");
+  return choice_field("train.algorithm", "a2c", algorithm_names(),
+                      help + ". Every algorithm uses the a2c.* coefficients (entropy, value, clipping, reward scale); "
+                             "each one's own keys are its group's.");
 }
 
 // The run (seed, threads, task) and the network.
 std::vector<ConfigField> run_and_agent_fields() {
   return {
-      integer("seed", 1, 0, 9.0e15, "Run seed; every random stream is hashed from it (method.md, conventions)."),
-      integer("threads", 1, 1, 256, "LibTorch intra-op threads (at::set_num_threads), set once at start-up."),
+      integer_field("seed", 1, 0, 9.0e15, "Run seed; every random stream is hashed from it (method.md, conventions)."),
+      integer_field("threads", 1, 1, 256, "LibTorch intra-op threads (at::set_num_threads), set once at start-up."),
       ConfigField{"task", FieldType::Task, "tiger_s08",
                   "Task to train on: a variant id (`tiger_s08`), a task string (`tiger(accuracy=0.7,horizon=30)`) or "
                   "an object (`{\"name\": \"tiger\", \"accuracy\": 0.7}`)."},
-      choice("agent.kind", "rl2", agent_kind_names(),
+      choice_field("agent.kind", "rl2", agent_kind_names(),
              "Agent kind (method §3): RL², meta-RL with predictive modules, and its ablations `no_kl` "
              "(beta_KL = 0) and `joint_rl` (the policy gradient also trains the encoder)."),
-      choice("agent.rnn", "rnn", {"rnn", "gru", "lstm"},
+      choice_field("agent.rnn", "rnn", {"rnn", "gru", "lstm"},
              "Recurrent cell: tanh RNN (paper), GRU or LSTM. The first two act through the packed acting step and "
              "update through the packed recurrence; an LSTM (whose state is h and the cell c) runs the general "
              "path, the network's own LibTorch forward in both, which is slower."),
-      integer("agent.hidden_size", 64, 1, 8192, "Recurrent units (paper: 256)."),
-      integer("agent.bottleneck", 4, 1, 4096,
+      integer_field("agent.hidden_size", 64, 1, 8192, "Recurrent units (paper: 256)."),
+      integer_field("agent.bottleneck", 4, 1, 4096,
               "Bottleneck layer width (paper: per task, method §3.5). Predictive kinds: 2L, the mean and "
               "log-variance of an L-dimensional latent, so it must be even."),
-      integer("agent.mlp_hidden", 32, 1, 4096, "Hidden layer between bottleneck and heads (paper: 32)."),
-      integer("agent.decoder_hidden", 32, 1, 4096, "Predictive kinds: hidden ReLU units of each decoder (paper: 32)."),
-      choice("agent.init", "authors", {"torch", "orthogonal", "authors"},
+      integer_field("agent.mlp_hidden", 32, 1, 4096, "Hidden layer between bottleneck and heads (paper: 32)."),
+      integer_field("agent.decoder_hidden", 32, 1, 4096, "Predictive kinds: hidden ReLU units of each decoder (paper: 32)."),
+      choice_field("agent.init", "authors", {"torch", "orthogonal", "authors"},
              "Initial weights (method §3.1): `torch` LibTorch's U(±1/sqrt(fan_in)) everywhere; `orthogonal` "
              "orthogonal recurrent weights with zero biases; `authors` that, and the encoder and policy Linear "
              "layers normc (rows Gaussian, scaled to norm 5/3) with zero biases, as the authors' code."),
-      integer("agent.embed_dim", 8, 0, 4096,
+      integer_field("agent.embed_dim", 8, 0, 4096,
               "Width of the per-stream ReLU input embeddings before the RNN (observation, previous action, previous "
               "reward: each its own Linear + ReLU). 0 feeds x_t to the RNN as is, as the authors' runs do: their "
               "argument parser's default is 8, but their train.py sets every width to 0 (configs/paper/: 0)."),
-      choice("agent.reward_input", "raw", {"raw", "onehot"},
+      choice_field("agent.reward_input", "raw", {"raw", "onehot"},
              "How the network reads the previous reward r_{t-1} in x_t: `raw`, one number (method §3.1), or "
              "`onehot`, a one-hot of the task's finite set of reward values (all zero at t = 0). On the oracle "
              "bandit the oracle's 0.1 k is otherwise one input column, so telling k from k + 1 is a fine "
@@ -77,44 +64,41 @@ std::vector<ConfigField> run_and_agent_fields() {
   };
 }
 
-// The training loop and its algorithms (train.*, a2c.*, ppo.*).
+// The training loop and the coefficients every algorithm uses (train.*, a2c.*).
 std::vector<ConfigField> training_fields() {
   return {
-      integer("train.updates", 3000, 1, 1.0e12, "Updates; each is one full episode in every env."),
-      choice("train.algorithm", "a2c", {"a2c", "ppo"},
-             "`a2c` (the paper's, method §3.4: one gradient step per rollout on n-step returns) or `ppo` (clipped "
-             "surrogate, GAE(lambda), several epochs over minibatches of whole episodes: the ppo.* keys). Both use "
-             "the a2c.* coefficients (entropy, value, clipping, reward scale)."),
-      integer("train.num_envs", 16, 1, 1000000, "Parallel environments per update (paper: 16)."),
-      choice("train.behaviour", "agent", {"agent", "uniform"},
+      integer_field("train.updates", 3000, 1, 1.0e12, "Updates; each is one full episode in every env."),
+      algorithm_field(),
+      integer_field("train.num_envs", 16, 1, 1000000, "Parallel environments per update (paper: 16)."),
+      choice_field("train.behaviour", "agent", {"agent", "uniform"},
              "Who acts in the training rollouts: `agent` (its policy, trained by train.algorithm) or `uniform` (a "
              "fixed uniform random policy over the actions, or uniform in the action box, while the policy's "
              "weights stay untrained): a diagnostic that trains a predictive kind's VAE alone on episodes whose "
              "actions do not depend on it. Needs a kind whose encoder the policy gradient does not train "
              "(`predictive`, `no_kl`)."),
-      num("train.lr", 7e-4, 0, 1, "Adam learning rate (paper: 5e-5).", true),
-      num("train.lr_final", -1, -1, 1,
+      number_field("train.lr", 7e-4, 0, 1, "Adam learning rate (paper: 5e-5).", true),
+      number_field("train.lr_final", -1, -1, 1,
           "Learning rate reached by linear annealing at the last update; -1 keeps train.lr constant."),
-      num("train.anneal_end", 1, 0, 1,
+      number_field("train.anneal_end", 1, 0, 1,
           "Fraction of the run at which every linear schedule (train.lr -> train.lr_final, a2c.entropy_coef -> "
           "a2c.entropy_coef_final, vae.lr -> vae.lr_final) reaches its final value, which it keeps after: 0.5 "
           "trains the second half at the final values (e.g. the encoder frozen by vae.lr_final 0 while the "
           "policy goes on learning). 1: each schedule ends at the last update.",
           true),
-      num("train.adam_eps", 1e-8, 0, 1, "Adam epsilon.", true),
-      integer("train.log_interval", 20, 1, 1.0e12, "Updates per row of metrics.csv (and per progress log line)."),
-      integer("train.checkpoint_interval", 1000, 0, 1.0e12,
+      number_field("train.adam_eps", 1e-8, 0, 1, "Adam epsilon.", true),
+      integer_field("train.log_interval", 20, 1, 1.0e12, "Updates per row of metrics.csv (and per progress log line)."),
+      integer_field("train.checkpoint_interval", 1000, 0, 1.0e12,
               "Write checkpoints/update_<N>.pt every this many updates; 0 writes only untrained.pt and final.pt."),
       string_field("train.init_checkpoint", "",
                    "Start from this checkpoint's model weights (fresh optimizers and counters), e.g. to continue "
                    "training on another task (transfer); a path, relative to the working directory. Empty: initial "
                    "weights from the seed."),
-      num("a2c.entropy_coef", 0.01, 0, kInf, "Entropy bonus beta_e (paper Tiger: 0.3)."),
-      num("a2c.entropy_coef_final", -1, -1, kInf,
+      number_field("a2c.entropy_coef", 0.01, 0, kInf, "Entropy bonus beta_e (paper Tiger: 0.3)."),
+      number_field("a2c.entropy_coef_final", -1, -1, kInf,
           "Entropy coefficient reached by linear annealing at the last update; -1 keeps a2c.entropy_coef constant."),
-      num("a2c.value_coef", 0.5, 0, kInf, "Value-loss coefficient beta_V in 1/2 beta_V delta^2 (paper Tiger: 0.1)."),
-      num("a2c.max_grad_norm", 0.5, 0, kInf, "Gradient-norm clipping threshold; 0 disables clipping."),
-      num("a2c.reward_scale", 0.01, 0, kInf,
+      number_field("a2c.value_coef", 0.5, 0, kInf, "Value-loss coefficient beta_V in 1/2 beta_V delta^2 (paper Tiger: 0.1)."),
+      number_field("a2c.max_grad_norm", 0.5, 0, kInf, "Gradient-norm clipping threshold; 0 disables clipping."),
+      number_field("a2c.reward_scale", 0.01, 0, kInf,
           "Rewards are multiplied by this in the loss targets only (the network input keeps raw rewards). "
           "Tiger's raw -100/+10/-1 with value_coef 0.5 sticks at always-listen; 0.01 learns. Paper preset: 1.",
           true),
@@ -127,87 +111,71 @@ std::vector<ConfigField> training_fields() {
                   "return (VariBAD's norm_rew_for_policy; updated every step, kept in checkpoints). The VAE and the "
                   "network input keep raw rewards. Applies after a2c.reward_scale, which it then cancels; both "
                   "algorithms."},
-      choice("a2c.loss_mean", "valid_steps", {"valid_steps", "horizon"},
-             "A2C: each loss term is averaged over the batch's valid steps (`valid_steps`, method §3.4) or, as "
-             "the authors' code does, summed over them and divided by horizon x num_envs (`horizon`: their "
-             "rollout is padded to the task's horizon after an episode ends), which shrinks an update whose "
-             "episodes end early, and so how often a2c.max_grad_norm binds. A2C only."),
-      integer("ppo.epochs", 4, 1, 1000, "PPO: passes over each rollout."),
-      integer("ppo.minibatches", 4, 1, 1000000,
-              "PPO: minibatches per epoch, each a random subset of whole episodes (envs), replayed from their start; "
-              "at most train.num_envs."),
-      num("ppo.clip", 0.2, 0, kInf, "PPO: the surrogate's ratio is clipped to [1 - clip, 1 + clip]; 0 disables it."),
-      num("ppo.value_clip", 0, 0, kInf,
-          "PPO: the value is kept within this of the rollout's value (the larger of the two squared errors, as "
-          "PPO2); 0 disables it."),
-      num("ppo.gae_lambda", 0.95, 0, 1, "PPO: lambda of the advantages GAE(lambda); 1 gives R_t - V(x_t)."),
-      ConfigField{"ppo.normalize_advantages", FieldType::Bool, true,
-                  "PPO: advantages normalized to mean 0 and standard deviation 1 within each minibatch."},
   };
 }
 
 // The predictive kinds' VAE, evaluation and the SMS analysis.
 std::vector<ConfigField> vae_eval_analysis_fields() {
   return {
-      num("vae.lr", 1e-3, 0, 1, "Predictive kinds: Adam learning rate of the VAE (encoder and decoders; paper: 7e-5).",
+      number_field("vae.lr", 1e-3, 0, 1, "Predictive kinds: Adam learning rate of the VAE (encoder and decoders; paper: 7e-5).",
           true),
-      num("vae.lr_final", -1, -1, 1,
+      number_field("vae.lr_final", -1, -1, 1,
           "Predictive kinds: VAE learning rate reached by linear annealing at the last update; -1 keeps vae.lr "
           "constant. Annealing stops the encoder's late drift, which the policy otherwise keeps chasing."),
-      num("vae.adam_eps", 1e-8, 0, 1, "Predictive kinds: Adam epsilon of the VAE optimizer.", true),
-      num("vae.kl_coef", 0.01, 0, kInf,
+      number_field("vae.adam_eps", 1e-8, 0, 1, "Predictive kinds: Adam epsilon of the VAE optimizer.", true),
+      number_field("vae.kl_coef", 0.01, 0, kInf,
           "Predictive kinds: beta_KL on KL(q_t || q_{t-1}) (paper: 0.01). `no_kl` fixes it at 0."),
-      num("vae.kl_anneal", 0, 0, 1,
+      number_field("vae.kl_anneal", 0, 0, 1,
           "Predictive kinds: beta_KL rises linearly from 0 to vae.kl_coef over this fraction of the updates (KL "
           "annealing against posterior collapse: the decoders learn to use the latent before its KL price "
           "is paid); 0 keeps beta_KL constant."),
-      num("vae.free_bits", 0, 0, kInf,
+      number_field("vae.free_bits", 0, 0, kInf,
           "Predictive kinds: free bits against posterior collapse: the KL term of the loss is beta_KL max(lambda, "
           "KL), KL(q_t || q_{t-1}) per valid step of the batch in nats, so the KL is not pushed below lambda; 0 "
           "is the plain ELBO."),
-      choice("vae.decode", "step", {"step", "episode"},
+      choice_field("vae.decode", "step", {"step", "episode"},
              "Predictive kinds: what each latent m_t decodes: the outcome of its own step's action (`step`, method "
              "§3.3) or of every step of its episode, past and future (`episode`, VariBAD's decode_past and "
              "decode_future; a change of the paper's model: each latent must explain the whole episode, T^2 "
              "decoder passes an episode). The NLLs are then per latent the mean over its episode's steps."),
-      choice("vae.reward_decoder", "action_input", {"action_input", "per_action"},
+      choice_field("vae.reward_decoder", "action_input", {"action_input", "per_action"},
              "Predictive kinds: the reward decoder reads (m_t, a_t) (`action_input`, method §3.3) or m_t alone with "
              "one output head per action (`per_action`, VariBAD's multi-head decoder; discrete actions)."),
-      num("vae.gaussian_std", 1.0, 0, kInf,
+      number_field("vae.gaussian_std", 1.0, 0, kInf,
           "Predictive kinds: standard deviation of the Gaussian likelihoods (cart rewards and observations).", true),
-      integer("vae.buffer_episodes", 0, 0, 1.0e9,
+      integer_field("vae.buffer_episodes", 0, 0, 1.0e9,
               "Predictive kinds: replay buffer of recent episodes for the VAE (authors: 100000); 0 trains the VAE "
               "on the fresh rollout only."),
-      integer("vae.batch_episodes", 25, 1, 1000000,
+      integer_field("vae.batch_episodes", 25, 1, 1000000,
               "Predictive kinds: episodes per VAE gradient step drawn from the replay buffer (authors: 25)."),
-      integer("vae.steps_per_update", 1, 1, 1000, "Predictive kinds: VAE gradient steps per A2C update."),
-      num("vae.max_grad_norm", 0, 0, kInf, "Predictive kinds: gradient-norm clipping of the VAE; 0 disables it."),
-      integer("eval.episodes", 50000, 1, 1.0e12, "Evaluation episodes for `metarl eval` (method §1.8)."),
-      integer("eval.num_envs", 1000, 1, 1000000, "Environments stepped in lockstep during evaluation."),
-      integer("analysis.train_episodes", 300, 2, 1.0e7,
+      integer_field("vae.steps_per_update", 1, 1, 1000, "Predictive kinds: VAE gradient steps per A2C update."),
+      number_field("vae.max_grad_norm", 0, 0, kInf, "Predictive kinds: gradient-norm clipping of the VAE; 0 disables it."),
+      integer_field("eval.episodes", 50000, 1, 1.0e12, "Evaluation episodes for `metarl eval` (method §1.8)."),
+      integer_field("eval.num_envs", 1000, 1, 1000000, "Environments stepped in lockstep during evaluation."),
+      integer_field("analysis.train_episodes", 300, 2, 1.0e7,
               "`metarl analyse`: Bayes-optimal reference episodes the mapping functions are fitted on (method §4.1; "
               "authors: 300-1000)."),
-      integer("analysis.test_episodes", 200, 1, 1.0e7,
+      integer_field("analysis.test_episodes", 200, 1, 1.0e7,
               "`metarl analyse`: reference episodes, on other tasks, the dissimilarities are measured on."),
       ConfigField{"analysis.mapper_hidden", FieldType::String, "64,128,64",
                   "`metarl analyse`: hidden ReLU layer widths of each mapping MLP, comma-separated (method §4.3)."},
-      num("analysis.lr", 1e-3, 0, 1, "`metarl analyse`: Adam learning rate of the mapping MLPs.", true),
-      integer("analysis.batch_size", 64, 1, 1000000, "`metarl analyse`: minibatch size of the mapping MLPs."),
-      integer("analysis.max_epochs", 500, 1, 1000000, "`metarl analyse`: epoch limit of each mapping MLP."),
-      integer("analysis.patience", 10, 1, 1000000,
+      number_field("analysis.lr", 1e-3, 0, 1, "`metarl analyse`: Adam learning rate of the mapping MLPs.", true),
+      integer_field("analysis.batch_size", 64, 1, 1000000, "`metarl analyse`: minibatch size of the mapping MLPs."),
+      integer_field("analysis.max_epochs", 500, 1, 1000000, "`metarl analyse`: epoch limit of each mapping MLP."),
+      integer_field("analysis.patience", 10, 1, 1000000,
               "`metarl analyse`: epochs without a better validation loss before a mapping MLP stops early."),
-      num("analysis.validation_fraction", 0.2, 0, 0.9,
+      number_field("analysis.validation_fraction", 0.2, 0, 0.9,
           "`metarl analyse`: fraction of the training episodes held out for early stopping.", true),
-      integer("analysis.seed", -1, -1, 9.0e15,
+      integer_field("analysis.seed", -1, -1, 9.0e15,
               "`metarl analyse`: seed of the reference tasks and the mapping MLPs; -1 uses the run's seed."),
-      integer("analysis.workers", 2, 1, 256,
+      integer_field("analysis.workers", 2, 1, 256,
               "`metarl analyse`: mapping MLPs fitted at once, a thread each (results do not depend on it)."),
-      choice("analysis.bayes_state", "belief", {"belief", "belief_and_steps_to_go"},
+      choice_field("analysis.bayes_state", "belief", {"belief", "belief_and_steps_to_go"},
              "`metarl analyse`: the Bayes machine's state that is mapped: the belief alone (method §2, the authors' "
              "analysis; the Bayes policy still reads the steps-to-go from the reference), or the belief with the "
              "steps-to-go as a fraction of the horizon (the default before 2026-12-24: on the oracle it made every "
              "layer's D_s(B->M) ~0)."),
-      integer("analysis.picture_points", 3000, 1, 1000000,
+      integer_field("analysis.picture_points", 3000, 1, 1000000,
               "`metarl analyse`: points drawn per state-space picture (test steps, evenly subsampled)."),
   };
 }
@@ -217,8 +185,10 @@ std::vector<ConfigField> vae_eval_analysis_fields() {
 const ConfigSchema& run_config_schema() {
   static const ConfigSchema schema = [] {
     std::vector<ConfigField> fields = run_and_agent_fields();
-    for (auto&& group : {training_fields(), vae_eval_analysis_fields()})
-      fields.insert(fields.end(), group.begin(), group.end());
+    const std::vector<ConfigField> training = training_fields(), rest = vae_eval_analysis_fields();
+    fields.insert(fields.end(), training.begin(), training.end());
+    for (const AlgorithmEntry& a : algorithms()) fields.insert(fields.end(), a.fields.begin(), a.fields.end());
+    fields.insert(fields.end(), rest.begin(), rest.end());
     return ConfigSchema(std::move(fields));
   }();
   return schema;
@@ -381,21 +351,6 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   c.reward_scale = g.at("reward_scale").get<double>();
   c.bootstrap_truncation = g.at("bootstrap_truncation").get<bool>();
   c.normalize_rewards = g.at("normalize_rewards").get<bool>();
-  c.loss_mean_horizon = g.at("loss_mean").get<std::string>() == "horizon";
-  if (c.loss_mean_horizon && c.algorithm != "a2c")
-    throw Error(source + ": key 'a2c.loss_mean': \"horizon\" is A2C's (the authors' averaging); train.algorithm '" +
-                c.algorithm + "' averages over each minibatch's valid steps");
-  const json& p = r.at("ppo");
-  c.ppo_epochs = p.at("epochs").get<int>();
-  c.ppo_minibatches = p.at("minibatches").get<int>();
-  c.ppo_clip = p.at("clip").get<double>();
-  c.ppo_value_clip = p.at("value_clip").get<double>();
-  c.gae_lambda = p.at("gae_lambda").get<double>();
-  c.normalize_advantages = p.at("normalize_advantages").get<bool>();
-  if (c.algorithm == "ppo" && c.ppo_minibatches > c.num_envs)
-    throw Error(source + ": key 'ppo.minibatches': " + std::to_string(c.ppo_minibatches) +
-                " minibatches of whole episodes need at least as many envs (train.num_envs is " +
-                std::to_string(c.num_envs) + ")");
   const json& v = r.at("vae");
   c.vae_lr = v.at("lr").get<double>();
   c.vae_lr_final = v.at("lr_final").get<double>();
@@ -425,6 +380,8 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   const json& e = r.at("eval");
   c.eval_episodes = e.at("episodes").get<int64_t>();
   c.eval_num_envs = e.at("num_envs").get<int>();
+  for (const AlgorithmEntry& a : algorithms())
+    if (a.check) a.check(c, a.name == c.algorithm);
   return c;
 }
 

@@ -46,7 +46,7 @@ struct RunConfig {
   bool predictive() const { return kind.predictive; }
   // train
   int64_t updates = 0;
-  std::string algorithm;           // "a2c" | "ppo"
+  std::string algorithm;           // train.algorithm: a registered algorithm
   bool uniform_behaviour = false;  // train.behaviour "uniform": a fixed random policy acts, untrained
   int num_envs = 0;
   double lr = 0, lr_final = 0, adam_eps = 0;  // lr_final: resolved (= lr when not annealed)
@@ -57,11 +57,7 @@ struct RunConfig {
   double entropy_coef = 0, entropy_coef_final = 0, value_coef = 0, max_grad_norm = 0, reward_scale = 1;
   bool bootstrap_truncation = false;
   bool normalize_rewards = false;  // a2c.normalize_rewards: targets' rewards / running return std
-  bool loss_mean_horizon = false;  // a2c.loss_mean "horizon": terms divided by horizon x num_envs
-  // ppo
-  int ppo_epochs = 1, ppo_minibatches = 1;
-  double ppo_clip = 0, ppo_value_clip = 0, gae_lambda = 1;
-  bool normalize_advantages = false;
+  // The algorithm's own keys (a2c.loss_mean, ppo.*) are read by the algorithm (algorithm_registry.h).
   // vae (predictive kinds)
   double vae_lr = 0, vae_lr_final = 0, vae_adam_eps = 0, kl_coef = 0, gaussian_std = 1,
          vae_max_grad_norm = 0;  // kl_coef: 0 for no_kl

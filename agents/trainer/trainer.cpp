@@ -314,7 +314,7 @@ void Trainer::log_setup() {
       config_.reward_scale, effective["entropy_coef"]["effective"].get<double>(),
       effective["entropy_coef_final"]["effective"].get<double>(), effective["value_coef"]["effective"].get<double>(),
       effective["max_grad_norm"]["effective"].get<double>());
-  if (config_.algorithm != "a2c" || config_.loss_mean_horizon) log_->info(algorithm_->describe());
+  if (const std::string d = algorithm_->describe(); !d.empty()) log_->info(d);
   if (config_.uniform_behaviour)
     log_->info(
         "behaviour: a fixed uniform random policy acts and the policy stays untrained (train.behaviour); "
