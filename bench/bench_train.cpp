@@ -26,6 +26,7 @@
 
 #include "agents/policy/reward_onehot.h"
 #include "agents/predictive/predictive.h"
+#include "agents/predictive/vae_options.h"
 #include "agents/trainer/threads.h"
 #include "agents/trainer/trainer.h"
 #include "core/config.h"
@@ -61,11 +62,12 @@ metarl::FlopModel flop_model(const metarl::RunConfig& c, const metarl::TaskSpec&
       spec.reward_likelihood == metarl::Likelihood::Categorical ? static_cast<int>(spec.reward_values.size()) : 1);
   m.obs_outputs = metarl::decoder_outputs(
       spec.obs_likelihood, spec.obs_likelihood == metarl::Likelihood::Categorical ? spec.obs_dim + 1 : spec.obs_dim);
-  m.reward_per_action = c.reward_per_action;
-  m.decode_episode = c.decode_episode;
+  const metarl::VAEOptions vae = metarl::VAEOptions::from(c);
+  m.reward_per_action = vae.reward_per_action;
+  m.decode_episode = vae.decode_episode;
   m.num_envs = c.num_envs;
-  m.replay_batch = c.buffer_episodes > 0 ? c.batch_episodes : 0;
-  m.vae_steps = c.vae_steps_per_update;
+  m.replay_batch = vae.buffer_episodes > 0 ? vae.batch_episodes : 0;
+  m.vae_steps = vae.steps_per_update;
   m.joint = c.kind.policy_gradient_to_encoder;
   return m;
 }

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "core/config.h"
+
 namespace metarl {
 
 struct RunConfig;
@@ -27,6 +29,10 @@ struct AgentKindEntry {
   KindTraits traits;
   RecurrentAgent (*make_net)(const RunConfig& config, const TaskSpec& spec);
   std::unique_ptr<AgentKind> (*make_kind)(const RunConfig& config, const TaskSpec& spec);
+  // The kind's own config keys (kinds sharing a group return the same list), and its rules of
+  // a run config (throws Error naming the key); either may be null.
+  std::vector<ConfigField> (*fields)() = nullptr;
+  void (*check)(const RunConfig& config, const TaskSpec& spec) = nullptr;
 };
 
 // In registration order, which is also the report's column order.

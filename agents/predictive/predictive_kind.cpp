@@ -6,6 +6,7 @@
 
 #include "agents/kinds/kind_registry.h"
 #include "agents/policy/network_init.h"
+#include "agents/predictive/vae_options.h"
 #include "agents/trainer/flat_adam.h"
 #include "core/error.h"
 
@@ -25,7 +26,7 @@ RecurrentAgent make_predictive_net(const RunConfig& config, const TaskSpec& spec
   o.policy_gradient_to_encoder = config.kind.policy_gradient_to_encoder;
   o.reward_likelihood = spec.reward_likelihood;
   o.reward_classes = static_cast<int>(spec.reward_values.size());
-  o.reward_per_action = config.reward_per_action;
+  o.reward_per_action = VAEOptions::from(config).reward_per_action;
   o.obs_likelihood = spec.obs_likelihood;
   o.obs_dim = spec.obs_dim;
   o.embed_dim = config.embed_dim;
@@ -37,23 +38,24 @@ RecurrentAgent make_predictive_net(const RunConfig& config, const TaskSpec& spec
 
 PredictiveKind::PredictiveKind(const RunConfig& config, const TaskSpec& spec, RecurrentAgent net)
     : AgentKind(config, std::move(net)),
+      options_(VAEOptions::from(config)),
       vae_(dynamic_cast<PredictiveNetImpl*>(net_.get())),
       spec_(spec),
       vae_flat_(vae_->vae_parameters()),
       vae_params_(vae_flat_.as_list()),
-      vae_optimizer_(vae_params_, torch::optim::AdamOptions(config.vae_lr).eps(config.vae_adam_eps)),
-      settings_(make_vae_settings(spec, config.kl_coef, config.gaussian_std, config.free_bits)),
+      vae_optimizer_(vae_params_, torch::optim::AdamOptions(options_.lr).eps(options_.adam_eps)),
+      settings_(make_vae_settings(spec, options_.kl_coef, options_.gaussian_std, options_.free_bits)),
       vae_rng_(config.seed, "vae", 0) {
-  settings_.decode_episode = config.decode_episode;
-  if (config.buffer_episodes > 0)
-    buffer_ = std::make_unique<EpisodeBuffer>(config.buffer_episodes, spec.horizon, spec.input_dim());
+  settings_.decode_episode = options_.decode_episode;
+  if (options_.buffer_episodes > 0)
+    buffer_ = std::make_unique<EpisodeBuffer>(options_.buffer_episodes, spec.horizon, spec.input_dim());
 }
 
 void PredictiveKind::declare_metrics(IntervalMetrics& metrics) const {
   for (const char* c : {"losses/elbo", "losses/reward_nll", "losses/obs_nll", "losses/kl", "losses/vae_grad_norm"})
     metrics.declare_mean(c);
   metrics.declare_value("charts/vae_learning_rate");
-  if (config_.kl_anneal > 0) metrics.declare_value("charts/kl_coef");
+  if (options_.kl_anneal > 0) metrics.declare_value("charts/kl_coef");
 }
 
 std::string PredictiveKind::describe() const {
@@ -61,19 +63,19 @@ std::string PredictiveKind::describe() const {
   return fmt::format(
       "vae: latent {} | reward {} | observation {} | beta_KL {}{}{} | lr {} | {} | {} step(s) per update | policy "
       "reads {}",
-      c.bottleneck / 2, likelihood_name(spec_.reward_likelihood), likelihood_name(spec_.obs_likelihood), c.kl_coef,
-      c.kl_anneal > 0 ? fmt::format(" (annealed from 0 over {:g} of the updates)", c.kl_anneal) : std::string(),
-      c.free_bits > 0 ? fmt::format(" max({:g} nats, KL)", c.free_bits) : std::string(), c.vae_lr,
-      buffer_ ? fmt::format("replay {} episodes, batches of {}", c.buffer_episodes, c.batch_episodes)
+      c.bottleneck / 2, likelihood_name(spec_.reward_likelihood), likelihood_name(spec_.obs_likelihood), options_.kl_coef,
+      options_.kl_anneal > 0 ? fmt::format(" (annealed from 0 over {:g} of the updates)", options_.kl_anneal) : std::string(),
+      options_.free_bits > 0 ? fmt::format(" max({:g} nats, KL)", options_.free_bits) : std::string(), options_.lr,
+      buffer_ ? fmt::format("replay {} episodes, batches of {}", options_.buffer_episodes, options_.batch_episodes)
               : std::string("fresh rollout"),
-      c.vae_steps_per_update, c.policy_obs ? "b_t and o_t" : "b_t");
+      options_.steps_per_update, c.policy_obs ? "b_t and o_t" : "b_t");
 }
 
 void PredictiveKind::set_progress(double progress, IntervalMetrics& metrics) {
   AgentKind::set_progress(progress, metrics);
-  const double lr = config_.annealed(config_.vae_lr, config_.vae_lr_final, progress);
-  if (config_.kl_anneal > 0) {
-    settings_.kl_coef = config_.kl_coef * std::min(1.0, progress / config_.kl_anneal);
+  const double lr = config_.annealed(options_.lr, options_.lr_final, progress);
+  if (options_.kl_anneal > 0) {
+    settings_.kl_coef = options_.kl_coef * std::min(1.0, progress / options_.kl_anneal);
     metrics.set("charts/kl_coef", settings_.kl_coef);
   }
   for (auto& group : vae_optimizer_.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
@@ -83,7 +85,7 @@ void PredictiveKind::set_progress(double progress, IntervalMetrics& metrics) {
 VAELoss PredictiveKind::vae_step_loss(const UpdateBatch& batch, const AgentOutput* whole, int step) {
   const int L = config_.bottleneck / 2;
   if (buffer_) {
-    const EpisodeBatch replay = buffer_->sample(config_.batch_episodes, vae_rng_);
+    const EpisodeBatch replay = buffer_->sample(options_.batch_episodes, vae_rng_);
     const int64_t steps = replay.mask.size(0);
     const PackedSteps bp = pack_episodes(replay.mask);
     const torch::Tensor b = vae_->encode_packed(bp.gather(replay.inputs), bp);
@@ -98,7 +100,7 @@ VAELoss PredictiveKind::vae_step_loss(const UpdateBatch& batch, const AgentOutpu
 }
 
 void PredictiveKind::step_vae(IntervalMetrics* metrics, const FiniteCheck& check) {
-  const double norm = clip_flat_gradient(vae_flat_, clip_threshold(config_.vae_max_grad_norm));
+  const double norm = clip_flat_gradient(vae_flat_, clip_threshold(options_.max_grad_norm));
   check(norm, "the VAE gradient's norm");
   if (metrics) metrics->add("losses/vae_grad_norm", norm);
   adam_step_flat(vae_optimizer_, vae_flat_);
@@ -120,7 +122,7 @@ double PredictiveKind::step(GradientRoots roots, const UpdateBatch* batch, const
   double norm = 0;
   // The VAE's first step shares the backward pass with the policy's; its gradients reach only
   // the encoder and decoders (and the encoder also gets the policy gradient under joint_rl).
-  for (int step = 0; step < config_.vae_steps_per_update; ++step) {
+  for (int step = 0; step < options_.steps_per_update; ++step) {
     const VAELoss vl = vae_step_loss(*batch, whole, step);
     vae_optimizer_.zero_grad();
     const double elbo = vl.total.item<double>();
@@ -173,13 +175,13 @@ std::unique_ptr<AgentKind> make_predictive_kind(const RunConfig& config, const T
 }  // namespace
 
 AgentKindEntry predictive_kind() {
-  return {"predictive", "ours", {true, false, true}, make_predictive_net, make_predictive_kind};
+  return {"predictive", "ours", {true, false, true}, make_predictive_net, make_predictive_kind, vae_fields, check_vae};
 }
 AgentKindEntry no_kl_kind() {
-  return {"no_kl", "no KL", {true, false, false}, make_predictive_net, make_predictive_kind};
+  return {"no_kl", "no KL", {true, false, false}, make_predictive_net, make_predictive_kind, vae_fields, check_vae};
 }
 AgentKindEntry joint_rl_kind() {
-  return {"joint_rl", "joint RL", {true, true, true}, make_predictive_net, make_predictive_kind};
+  return {"joint_rl", "joint RL", {true, true, true}, make_predictive_net, make_predictive_kind, vae_fields, check_vae};
 }
 
 }  // namespace metarl

@@ -10,6 +10,7 @@
 #include "agents/predictive/episode_buffer.h"
 #include "agents/predictive/predictive.h"
 #include "agents/predictive/vae_loss.h"
+#include "agents/predictive/vae_options.h"
 #include "core/rng.h"
 #include "envs/common/env.h"
 
@@ -37,6 +38,7 @@ class PredictiveKind : public AgentKind {
   // Clips, checks and applies the VAE's gradient.
   void step_vae(IntervalMetrics* metrics, const FiniteCheck& check);
 
+  const VAEOptions options_;  // the vae.* keys
   PredictiveNetImpl* vae_;
   TaskSpec spec_;
   FlatParameters vae_flat_;

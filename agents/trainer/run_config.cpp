@@ -114,42 +114,9 @@ std::vector<ConfigField> training_fields() {
   };
 }
 
-// The predictive kinds' VAE, evaluation and the SMS analysis.
-std::vector<ConfigField> vae_eval_analysis_fields() {
+// Evaluation and the SMS analysis.
+std::vector<ConfigField> eval_analysis_fields() {
   return {
-      number_field("vae.lr", 1e-3, 0, 1, "Predictive kinds: Adam learning rate of the VAE (encoder and decoders; paper: 7e-5).",
-          true),
-      number_field("vae.lr_final", -1, -1, 1,
-          "Predictive kinds: VAE learning rate reached by linear annealing at the last update; -1 keeps vae.lr "
-          "constant. Annealing stops the encoder's late drift, which the policy otherwise keeps chasing."),
-      number_field("vae.adam_eps", 1e-8, 0, 1, "Predictive kinds: Adam epsilon of the VAE optimizer.", true),
-      number_field("vae.kl_coef", 0.01, 0, kInf,
-          "Predictive kinds: beta_KL on KL(q_t || q_{t-1}) (paper: 0.01). `no_kl` fixes it at 0."),
-      number_field("vae.kl_anneal", 0, 0, 1,
-          "Predictive kinds: beta_KL rises linearly from 0 to vae.kl_coef over this fraction of the updates (KL "
-          "annealing against posterior collapse: the decoders learn to use the latent before its KL price "
-          "is paid); 0 keeps beta_KL constant."),
-      number_field("vae.free_bits", 0, 0, kInf,
-          "Predictive kinds: free bits against posterior collapse: the KL term of the loss is beta_KL max(lambda, "
-          "KL), KL(q_t || q_{t-1}) per valid step of the batch in nats, so the KL is not pushed below lambda; 0 "
-          "is the plain ELBO."),
-      choice_field("vae.decode", "step", {"step", "episode"},
-             "Predictive kinds: what each latent m_t decodes: the outcome of its own step's action (`step`, method "
-             "§3.3) or of every step of its episode, past and future (`episode`, VariBAD's decode_past and "
-             "decode_future; a change of the paper's model: each latent must explain the whole episode, T^2 "
-             "decoder passes an episode). The NLLs are then per latent the mean over its episode's steps."),
-      choice_field("vae.reward_decoder", "action_input", {"action_input", "per_action"},
-             "Predictive kinds: the reward decoder reads (m_t, a_t) (`action_input`, method §3.3) or m_t alone with "
-             "one output head per action (`per_action`, VariBAD's multi-head decoder; discrete actions)."),
-      number_field("vae.gaussian_std", 1.0, 0, kInf,
-          "Predictive kinds: standard deviation of the Gaussian likelihoods (cart rewards and observations).", true),
-      integer_field("vae.buffer_episodes", 0, 0, 1.0e9,
-              "Predictive kinds: replay buffer of recent episodes for the VAE (authors: 100000); 0 trains the VAE "
-              "on the fresh rollout only."),
-      integer_field("vae.batch_episodes", 25, 1, 1000000,
-              "Predictive kinds: episodes per VAE gradient step drawn from the replay buffer (authors: 25)."),
-      integer_field("vae.steps_per_update", 1, 1, 1000, "Predictive kinds: VAE gradient steps per A2C update."),
-      number_field("vae.max_grad_norm", 0, 0, kInf, "Predictive kinds: gradient-norm clipping of the VAE; 0 disables it."),
       integer_field("eval.episodes", 50000, 1, 1.0e12, "Evaluation episodes for `metarl eval` (method §1.8)."),
       integer_field("eval.num_envs", 1000, 1, 1000000, "Environments stepped in lockstep during evaluation."),
       integer_field("analysis.train_episodes", 300, 2, 1.0e7,
@@ -185,9 +152,16 @@ std::vector<ConfigField> vae_eval_analysis_fields() {
 const ConfigSchema& run_config_schema() {
   static const ConfigSchema schema = [] {
     std::vector<ConfigField> fields = run_and_agent_fields();
-    const std::vector<ConfigField> training = training_fields(), rest = vae_eval_analysis_fields();
+    const std::vector<ConfigField> training = training_fields(), rest = eval_analysis_fields();
     fields.insert(fields.end(), training.begin(), training.end());
     for (const AlgorithmEntry& a : algorithms()) fields.insert(fields.end(), a.fields.begin(), a.fields.end());
+    // The kinds' own keys; kinds that share a group (the predictive kinds' vae.*) declare it once each.
+    std::set<std::string> declared;
+    for (const ConfigField& f : fields) declared.insert(f.path);
+    for (const AgentKindEntry& k : agent_kinds())
+      if (k.fields)
+        for (const ConfigField& f : k.fields())
+          if (declared.insert(f.path).second) fields.push_back(f);
     fields.insert(fields.end(), rest.begin(), rest.end());
     return ConfigSchema(std::move(fields));
   }();
@@ -351,37 +325,20 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   c.reward_scale = g.at("reward_scale").get<double>();
   c.bootstrap_truncation = g.at("bootstrap_truncation").get<bool>();
   c.normalize_rewards = g.at("normalize_rewards").get<bool>();
-  const json& v = r.at("vae");
-  c.vae_lr = v.at("lr").get<double>();
-  c.vae_lr_final = v.at("lr_final").get<double>();
-  if (c.vae_lr_final < 0) c.vae_lr_final = c.vae_lr;
-  c.vae_adam_eps = v.at("adam_eps").get<double>();
-  c.kl_coef = v.at("kl_coef").get<double>();
-  if (!c.kind.kl) {
+  if (!c.kind.kl) {  // no_kl is beta_KL = 0, whatever vae.kl_coef says
+    const json& v = r.at("vae");
     const bool explicit_kl = user.contains("vae") && user["vae"].is_object() && user["vae"].contains("kl_coef");
-    if (explicit_kl && c.kl_coef != 0)
+    if (explicit_kl && v.at("kl_coef").get<double>() != 0)
       throw Error(source + ": key 'vae.kl_coef': " + v.at("kl_coef").dump() + " conflicts with agent kind '" +
                   c.agent_kind + "', which is beta_KL = 0");
-    c.kl_coef = 0;
     c.resolved["vae"]["kl_coef"] = 0.0;
   }
-  c.gaussian_std = v.at("gaussian_std").get<double>();
-  c.kl_anneal = v.at("kl_anneal").get<double>();
-  c.free_bits = v.at("free_bits").get<double>();
-  c.decode_episode = v.at("decode").get<std::string>() == "episode";
-  c.reward_per_action = v.at("reward_decoder").get<std::string>() == "per_action";
-  if (c.reward_per_action && !task->spec().action.discrete)
-    throw Error(source + ": key 'vae.reward_decoder': \"per_action\" needs discrete actions (task " + task->spec().id +
-                " has continuous ones)");
-  c.buffer_episodes = v.at("buffer_episodes").get<int>();
-  c.batch_episodes = v.at("batch_episodes").get<int>();
-  c.vae_steps_per_update = v.at("steps_per_update").get<int>();
-  c.vae_max_grad_norm = v.at("max_grad_norm").get<double>();
   const json& e = r.at("eval");
   c.eval_episodes = e.at("episodes").get<int64_t>();
   c.eval_num_envs = e.at("num_envs").get<int>();
   for (const AlgorithmEntry& a : algorithms())
     if (a.check) a.check(c, a.name == c.algorithm);
+  if (const auto check = find_agent_kind(c.agent_kind).check) check(c, task->spec());
   return c;
 }
 

@@ -58,14 +58,7 @@ struct RunConfig {
   bool bootstrap_truncation = false;
   bool normalize_rewards = false;  // a2c.normalize_rewards: targets' rewards / running return std
   // The algorithm's own keys (a2c.loss_mean, ppo.*) are read by the algorithm (algorithm_registry.h).
-  // vae (predictive kinds)
-  double vae_lr = 0, vae_lr_final = 0, vae_adam_eps = 0, kl_coef = 0, gaussian_std = 1,
-         vae_max_grad_norm = 0;  // kl_coef: 0 for no_kl
-  int buffer_episodes = 0, batch_episodes = 0, vae_steps_per_update = 1;
-  double kl_anneal = 0;            // fraction of the updates over which beta_KL rises from 0
-  double free_bits = 0;            // lambda of beta_KL max(lambda, KL)
-  bool decode_episode = false;     // vae.decode "episode"
-  bool reward_per_action = false;  // vae.reward_decoder "per_action"
+  // The kind's own keys (vae.*) are read by the kind (VAEOptions, kind_registry.h).
   // eval
   int64_t eval_episodes = 0;
   int eval_num_envs = 0;

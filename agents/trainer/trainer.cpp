@@ -1,5 +1,7 @@
 #include "agents/trainer/trainer.h"
 
+#include "agents/predictive/vae_options.h"
+
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
@@ -73,15 +75,16 @@ ResourceEstimate training_memory(const RunConfig& c, const TaskSpec& spec) {
   // (embeddings, recurrence, bottleneck, policy MLP, heads), and the VAE's where it trains on
   // the rollout. A factor 2 for the allocator's slack and temporaries.
   double per_step = 2 * (D + H) + 4 + 3 * (3 * c.embed_dim + 4 * H + c.bottleneck + 2 * c.mlp_hidden + A + 2);
+  const VAEOptions v = c.predictive() ? VAEOptions::from(c) : VAEOptions{};
   const double vae_per_step = c.predictive() ? 3 * (2 * c.decoder_hidden + 4 * c.bottleneck + D + 2) : 0;
-  double steps = T * c.num_envs, bytes = 2 * 4 * steps * (per_step + (c.buffer_episodes > 0 ? 0 : vae_per_step));
-  if (c.buffer_episodes > 0) {
-    bytes += 4.0 * c.buffer_episodes * (T + 1) * D + 8.0 * c.buffer_episodes;  // the replay buffer
-    bytes += 2 * 4 * T * c.batch_episodes * (3 * (3 * c.embed_dim + 4 * H + c.bottleneck) + vae_per_step);
+  double steps = T * c.num_envs, bytes = 2 * 4 * steps * (per_step + (v.buffer_episodes > 0 ? 0 : vae_per_step));
+  if (v.buffer_episodes > 0) {
+    bytes += 4.0 * v.buffer_episodes * (T + 1) * D + 8.0 * v.buffer_episodes;  // the replay buffer
+    bytes += 2 * 4 * T * v.batch_episodes * (3 * (3 * c.embed_dim + 4 * H + c.bottleneck) + vae_per_step);
   }
   char detail[160];
   std::snprintf(detail, sizeof detail, "%d envs x %d steps an update, %.0f floats a step%s", c.num_envs, spec.horizon,
-                per_step, c.buffer_episodes > 0 ? ", and the replay buffer" : "");
+                per_step, v.buffer_episodes > 0 ? ", and the replay buffer" : "");
   return {bytes, 0, detail};
 }
 
@@ -132,10 +135,12 @@ std::string extension_refusal(const nlohmann::json& saved, const RunConfig& c, b
   };
   if (c.lr != c.lr_final) return annealed("train.lr", c.lr, c.lr_final);
   if (c.entropy_coef != c.entropy_coef_final) return annealed("a2c.entropy_coef", c.entropy_coef, c.entropy_coef_final);
-  if (c.predictive() && c.vae_lr != c.vae_lr_final) return annealed("vae.lr", c.vae_lr, c.vae_lr_final);
-  if (c.predictive() && c.kl_anneal > 0)
+  if (!c.predictive()) return "";
+  const VAEOptions v = VAEOptions::from(c);
+  if (v.lr != v.lr_final) return annealed("vae.lr", v.lr, v.lr_final);
+  if (v.kl_anneal > 0)
     return "vae.kl_anneal raises beta_KL over a fraction of train.updates, so its schedule depends on the run's length";
-  if (finished && c.predictive() && c.buffer_episodes > 0)
+  if (finished && v.buffer_episodes > 0)
     return "its VAE replay buffer (vae.buffer_episodes) is not kept once a run finishes";
   return "";
 }
@@ -516,7 +521,7 @@ TrainSummary Trainer::run(const std::vector<fs::path>& candidates, std::vector<s
     if (update % config_.log_interval == 0 || update == config_.updates) write_row(update);
     if (config_.checkpoint_interval > 0 && update % config_.checkpoint_interval == 0 && update != config_.updates) {
       checkpoint("update_" + std::to_string(update) + ".pt");
-      if (config_.buffer_episodes > 0 && config_.predictive()) checkpoint("resume.pt");  // a killed replay run's
+      if (config_.predictive() && VAEOptions::from(config_).buffer_episodes > 0) checkpoint("resume.pt");  // a killed replay run's
     }
     if (options_.kill_after_update > 0 && update == options_.kill_after_update) {
       summary_.interrupted = true;

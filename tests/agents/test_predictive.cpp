@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "agents/predictive/vae_options.h"
 #include "agents/a2c/a2c.h"
 #include "agents/policy/agent_policy.h"
 #include "agents/predictive/episode_buffer.h"
@@ -282,7 +283,7 @@ TEST(PredictiveTraining, LearningRatesAnnealToTheirFinalValues) {
   }
   fs::remove_all(dir);
   // -1 (the default) keeps vae.lr constant.
-  EXPECT_EQ(predictive_config("tiger_s08", "predictive", {{"vae", {{"lr", 3e-3}}}}).vae_lr_final, 3e-3);
+  EXPECT_EQ(VAEOptions::from(predictive_config("tiger_s08", "predictive", {{"vae", {{"lr", 3e-3}}}})).lr_final, 3e-3);
 }
 
 TEST(EpisodeBuffer, KeepsTheMostRecentEpisodesAndMasksTheirLengths) {

@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "agents/predictive/vae_options.h"
 #include "agents/a2c/a2c.h"
 #include "agents/rl2/rl2.h"
 #include "agents/trainer/checkpoint.h"
@@ -166,7 +167,7 @@ void expect_resumed_run_equals_uninterrupted(const RunConfig& cfg, int64_t stop_
   const TrainSummary first = train(cfg, parts, stop);
   EXPECT_TRUE(first.interrupted);
   EXPECT_EQ(first.updates, stop_after);
-  const bool replay = cfg.predictive() && cfg.buffer_episodes > 0;
+  const bool replay = cfg.predictive() && VAEOptions::from(cfg).buffer_episodes > 0;
   EXPECT_EQ(fs::exists(parts / "checkpoints" / "resume.pt"), !hard_kill || replay);
   EXPECT_FALSE(fs::exists(parts / "checkpoints" / "final.pt"));
   TrainOptions resume;

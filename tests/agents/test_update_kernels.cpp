@@ -8,6 +8,7 @@
 #include <tuple>
 #include <vector>
 
+#include "agents/predictive/vae_options.h"
 #include "agents/blas/gemm.h"
 #include "agents/kinds/kind_registry.h"
 #include "agents/policy/policy_head_kernel.h"
@@ -227,7 +228,7 @@ void expect_update_gradients_equal(const std::string& kind, bool gru, const std:
   const torch::Tensor g_logits = torch::randn({K, spec.action.n}, torch::kDouble),
                       g_values = torch::randn({K}, torch::kDouble);
   const torch::Tensor eps = torch::randn({K, 2}, torch::kDouble);
-  VAESettings s = make_vae_settings(spec, cfg.kl_coef, cfg.gaussian_std);
+  VAESettings s = make_vae_settings(spec, VAEOptions::from(cfg).kl_coef, VAEOptions::from(cfg).gaussian_std);
   const auto params = net->parameters();
   auto gradients = [&](bool fast) {
     for (const auto& q : params) q.mutable_grad() = torch::Tensor();
