@@ -1,11 +1,11 @@
 #include "agents/a2c/a2c.h"
 
-#include "agents/algorithms/policy_gradient.h"
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
+
+#include "agents/algorithms/policy_gradient.h"
 
 namespace metarl {
 

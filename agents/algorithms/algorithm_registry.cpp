@@ -1,6 +1,6 @@
 #include "agents/algorithms/algorithm_registry.h"
 
-#include "core/error.h"
+#include "core/named_entries.h"
 
 namespace metarl {
 
@@ -17,18 +17,8 @@ const std::vector<AlgorithmEntry>& algorithms() {
   return list;
 }
 
-std::vector<std::string> algorithm_names() {
-  std::vector<std::string> names;
-  for (const AlgorithmEntry& a : algorithms()) names.push_back(a.name);
-  return names;
-}
+std::vector<std::string> algorithm_names() { return entry_names(algorithms()); }
 
-const AlgorithmEntry& find_algorithm(const std::string& name) {
-  for (const AlgorithmEntry& a : algorithms())
-    if (a.name == name) return a;
-  std::string known;
-  for (const std::string& n : algorithm_names()) known += (known.empty() ? "" : ", ") + n;
-  throw Error("unknown algorithm '" + name + "' (known: " + known + ")");
-}
+const AlgorithmEntry& find_algorithm(const std::string& name) { return find_entry(algorithms(), name, "algorithm"); }
 
 }  // namespace metarl

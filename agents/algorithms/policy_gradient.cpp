@@ -53,7 +53,7 @@ double GaussianRows::row(const float* a, const float* mu, double g, float* grad,
     const double z = (static_cast<double>(a[d]) - mu[d]) * inv_s_[d];
     log_pi += -0.5 * z * z - log_s_[d] - kHalfLog2Pi;
     grad[d] = static_cast<float>(minus_g * z * inv_s_[d]);  // d log N / d mu = z / sigma
-    d_log_std[d] += minus_g * (z * z - 1.0);                 // d log N / d log sigma = z^2 - 1
+    d_log_std[d] += minus_g * (z * z - 1.0);                // d log N / d log sigma = z^2 - 1
   }
   return log_pi;
 }

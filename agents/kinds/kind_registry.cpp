@@ -4,7 +4,7 @@
 
 #include "agents/kinds/agent_kind.h"
 #include "agents/trainer/run_config.h"
-#include "core/error.h"
+#include "core/named_entries.h"
 #include "core/rng.h"
 
 namespace metarl {
@@ -22,19 +22,9 @@ const std::vector<AgentKindEntry>& agent_kinds() {
   return kinds;
 }
 
-std::vector<std::string> agent_kind_names() {
-  std::vector<std::string> names;
-  for (const AgentKindEntry& k : agent_kinds()) names.push_back(k.name);
-  return names;
-}
+std::vector<std::string> agent_kind_names() { return entry_names(agent_kinds()); }
 
-const AgentKindEntry& find_agent_kind(const std::string& name) {
-  for (const AgentKindEntry& k : agent_kinds())
-    if (k.name == name) return k;
-  std::string known;
-  for (const std::string& n : agent_kind_names()) known += (known.empty() ? "" : ", ") + n;
-  throw Error("unknown agent kind '" + name + "' (known: " + known + ")");
-}
+const AgentKindEntry& find_agent_kind(const std::string& name) { return find_entry(agent_kinds(), name, "agent kind"); }
 
 RecurrentAgent make_agent(const RunConfig& config, const TaskSpec& spec) {
   // Initial weights come from the run seed's "init" stream, nothing else.

@@ -1,9 +1,9 @@
 #include "agents/policy/agent_policy.h"
 
-#include "agents/policy/network_step.h"
-
 #include <algorithm>
 #include <cmath>
+
+#include "agents/policy/network_step.h"
 
 namespace metarl {
 

@@ -15,9 +15,9 @@ Cell cell_from_name(const std::string& name) {
 RecurrentTrunk::RecurrentTrunk(torch::nn::Module& owner, const TrunkOptions& o) : options_(o) {
   int input = o.reward_onehot.output_dim(o.input_dim);
   if (o.embed_dim > 0) {
-    embedding_ = owner.register_module(
-        "embedding", InputEmbedding(o.obs_dim, o.action_width, o.embed_dim,
-                                    o.reward_onehot.enabled() ? o.reward_onehot.classes() : 1));
+    embedding_ =
+        owner.register_module("embedding", InputEmbedding(o.obs_dim, o.action_width, o.embed_dim,
+                                                          o.reward_onehot.enabled() ? o.reward_onehot.classes() : 1));
     input = embedding_->output_dim();
   }
   switch (o.cell) {
@@ -44,14 +44,14 @@ torch::nn::Module& RecurrentTrunk::layer() const {
 torch::Tensor RecurrentTrunk::initial_state(int64_t batch) const { return torch::zeros({1, batch, state_size()}); }
 
 std::tuple<torch::Tensor, torch::Tensor> RecurrentTrunk::forward(const torch::Tensor& inputs,
-                                                                const torch::Tensor& state) {
+                                                                 const torch::Tensor& state) {
   torch::Tensor x = recurrent_input(options_.reward_onehot, embedding_, inputs);
   if (rnn_) return rnn_->forward(x, state);
   if (gru_) return gru_->forward(x, state);
   // LSTM: the carried state is (h, c) side by side.
   const int64_t H = options_.hidden_size;
-  auto [seq, hc] = lstm_->forward(x, std::make_tuple(state.narrow(-1, 0, H).contiguous(),
-                                                      state.narrow(-1, H, H).contiguous()));
+  auto [seq, hc] =
+      lstm_->forward(x, std::make_tuple(state.narrow(-1, 0, H).contiguous(), state.narrow(-1, H, H).contiguous()));
   return {seq, torch::cat({std::get<0>(hc), std::get<1>(hc)}, -1)};
 }
 

@@ -28,8 +28,8 @@ class RunPolicy {
   int64_t update() const;  // the update the checkpoint was written at
   bool continuous() const;
   int input_dim() const;
-  int output_dim() const;  // discrete: actions (logits); continuous: action dimension (means)
-  int hidden_size() const;  // the carried state's width: the recurrent units (an LSTM: 2 x, h and c)
+  int output_dim() const;              // discrete: actions (logits); continuous: action dimension (means)
+  int hidden_size() const;             // the carried state's width: the recurrent units (an LSTM: 2 x, h and c)
   std::vector<float> log_std() const;  // Gaussian policy: [output_dim]; discrete: empty
 
   // Starts `batch` episodes: every recurrent state becomes the agent's initial state.

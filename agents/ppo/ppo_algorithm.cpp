@@ -197,22 +197,23 @@ void check_ppo(const RunConfig& config, bool selected) {
 
 AlgorithmEntry ppo_algorithm() {
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  return {"ppo",
-          "clipped surrogate, GAE(lambda), several epochs over minibatches of whole episodes",
-          {integer_field("ppo.epochs", 4, 1, 1000, "PPO: passes over each rollout."),
-           integer_field("ppo.minibatches", 4, 1, 1000000,
-                         "PPO: minibatches per epoch, each a random subset of whole episodes (envs), replayed from "
-                         "their start; at most train.num_envs."),
-           number_field("ppo.clip", 0.2, 0, kInf,
-                        "PPO: the surrogate's ratio is clipped to [1 - clip, 1 + clip]; 0 disables it."),
-           number_field("ppo.value_clip", 0, 0, kInf,
-                        "PPO: the value is kept within this of the rollout's value (the larger of the two squared "
-                        "errors, as PPO2); 0 disables it."),
-           number_field("ppo.gae_lambda", 0.95, 0, 1, "PPO: lambda of the advantages GAE(lambda); 1 gives R_t - V(x_t)."),
-           bool_field("ppo.normalize_advantages", true,
-                      "PPO: advantages normalized to mean 0 and standard deviation 1 within each minibatch.")},
-          check_ppo,
-          make_ppo};
+  return {
+      "ppo",
+      "clipped surrogate, GAE(lambda), several epochs over minibatches of whole episodes",
+      {integer_field("ppo.epochs", 4, 1, 1000, "PPO: passes over each rollout."),
+       integer_field("ppo.minibatches", 4, 1, 1000000,
+                     "PPO: minibatches per epoch, each a random subset of whole episodes (envs), replayed from "
+                     "their start; at most train.num_envs."),
+       number_field("ppo.clip", 0.2, 0, kInf,
+                    "PPO: the surrogate's ratio is clipped to [1 - clip, 1 + clip]; 0 disables it."),
+       number_field("ppo.value_clip", 0, 0, kInf,
+                    "PPO: the value is kept within this of the rollout's value (the larger of the two squared "
+                    "errors, as PPO2); 0 disables it."),
+       number_field("ppo.gae_lambda", 0.95, 0, 1, "PPO: lambda of the advantages GAE(lambda); 1 gives R_t - V(x_t)."),
+       bool_field("ppo.normalize_advantages", true,
+                  "PPO: advantages normalized to mean 0 and standard deviation 1 within each minibatch.")},
+      check_ppo,
+      make_ppo};
 }
 
 }  // namespace metarl

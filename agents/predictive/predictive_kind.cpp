@@ -63,8 +63,10 @@ std::string PredictiveKind::describe() const {
   return fmt::format(
       "vae: latent {} | reward {} | observation {} | beta_KL {}{}{} | lr {} | {} | {} step(s) per update | policy "
       "reads {}",
-      c.bottleneck / 2, likelihood_name(spec_.reward_likelihood), likelihood_name(spec_.obs_likelihood), options_.kl_coef,
-      options_.kl_anneal > 0 ? fmt::format(" (annealed from 0 over {:g} of the updates)", options_.kl_anneal) : std::string(),
+      c.bottleneck / 2, likelihood_name(spec_.reward_likelihood), likelihood_name(spec_.obs_likelihood),
+      options_.kl_coef,
+      options_.kl_anneal > 0 ? fmt::format(" (annealed from 0 over {:g} of the updates)", options_.kl_anneal)
+                             : std::string(),
       options_.free_bits > 0 ? fmt::format(" max({:g} nats, KL)", options_.free_bits) : std::string(), options_.lr,
       buffer_ ? fmt::format("replay {} episodes, batches of {}", options_.buffer_episodes, options_.batch_episodes)
               : std::string("fresh rollout"),

@@ -17,10 +17,12 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // train.algorithm: its choices and their meaning from the registry.
 ConfigField algorithm_field() {
   std::string help;
-  for (const AlgorithmEntry& a : algorithms()) help += (help.empty() ? "" : " or ") + ("`" + a.name + "` (" + a.help + ")");
+  for (const AlgorithmEntry& a : algorithms())
+    help += (help.empty() ? "" : " or ") + ("`" + a.name + "` (" + a.help + ")");
   return choice_field("train.algorithm", "a2c", algorithm_names(),
-                      help + ". Every algorithm uses the a2c.* coefficients (entropy, value, clipping, reward scale); "
-                             "each one's own keys are its group's.");
+                      help +
+                          ". Every algorithm uses the a2c.* coefficients (entropy, value, clipping, reward scale); "
+                          "each one's own keys are its group's.");
 }
 
 // The run (seed, threads, task) and the network.
@@ -32,31 +34,34 @@ std::vector<ConfigField> run_and_agent_fields() {
                   "Task to train on: a variant id (`tiger_s08`), a task string (`tiger(accuracy=0.7,horizon=30)`) or "
                   "an object (`{\"name\": \"tiger\", \"accuracy\": 0.7}`)."},
       choice_field("agent.kind", "rl2", agent_kind_names(),
-             "Agent kind (method §3): RL², meta-RL with predictive modules, and its ablations `no_kl` "
-             "(beta_KL = 0) and `joint_rl` (the policy gradient also trains the encoder)."),
-      choice_field("agent.rnn", "rnn", {"rnn", "gru", "lstm"},
-             "Recurrent cell: tanh RNN (paper), GRU or LSTM. The first two act through the packed acting step and "
-             "update through the packed recurrence; an LSTM (whose state is h and the cell c) runs the general "
-             "path, the network's own LibTorch forward in both, which is slower."),
+                   "Agent kind (method §3): RL², meta-RL with predictive modules, and its ablations `no_kl` "
+                   "(beta_KL = 0) and `joint_rl` (the policy gradient also trains the encoder)."),
+      choice_field(
+          "agent.rnn", "rnn", {"rnn", "gru", "lstm"},
+          "Recurrent cell: tanh RNN (paper), GRU or LSTM. The first two act through the packed acting step and "
+          "update through the packed recurrence; an LSTM (whose state is h and the cell c) runs the general "
+          "path, the network's own LibTorch forward in both, which is slower."),
       integer_field("agent.hidden_size", 64, 1, 8192, "Recurrent units (paper: 256)."),
       integer_field("agent.bottleneck", 4, 1, 4096,
-              "Bottleneck layer width (paper: per task, method §3.5). Predictive kinds: 2L, the mean and "
-              "log-variance of an L-dimensional latent, so it must be even."),
+                    "Bottleneck layer width (paper: per task, method §3.5). Predictive kinds: 2L, the mean and "
+                    "log-variance of an L-dimensional latent, so it must be even."),
       integer_field("agent.mlp_hidden", 32, 1, 4096, "Hidden layer between bottleneck and heads (paper: 32)."),
-      integer_field("agent.decoder_hidden", 32, 1, 4096, "Predictive kinds: hidden ReLU units of each decoder (paper: 32)."),
+      integer_field("agent.decoder_hidden", 32, 1, 4096,
+                    "Predictive kinds: hidden ReLU units of each decoder (paper: 32)."),
       choice_field("agent.init", "authors", {"torch", "orthogonal", "authors"},
-             "Initial weights (method §3.1): `torch` LibTorch's U(±1/sqrt(fan_in)) everywhere; `orthogonal` "
-             "orthogonal recurrent weights with zero biases; `authors` that, and the encoder and policy Linear "
-             "layers normc (rows Gaussian, scaled to norm 5/3) with zero biases, as the authors' code."),
-      integer_field("agent.embed_dim", 8, 0, 4096,
-              "Width of the per-stream ReLU input embeddings before the RNN (observation, previous action, previous "
-              "reward: each its own Linear + ReLU). 0 feeds x_t to the RNN as is, as the authors' runs do: their "
-              "argument parser's default is 8, but their train.py sets every width to 0 (configs/paper/: 0)."),
+                   "Initial weights (method §3.1): `torch` LibTorch's U(±1/sqrt(fan_in)) everywhere; `orthogonal` "
+                   "orthogonal recurrent weights with zero biases; `authors` that, and the encoder and policy Linear "
+                   "layers normc (rows Gaussian, scaled to norm 5/3) with zero biases, as the authors' code."),
+      integer_field(
+          "agent.embed_dim", 8, 0, 4096,
+          "Width of the per-stream ReLU input embeddings before the RNN (observation, previous action, previous "
+          "reward: each its own Linear + ReLU). 0 feeds x_t to the RNN as is, as the authors' runs do: their "
+          "argument parser's default is 8, but their train.py sets every width to 0 (configs/paper/: 0)."),
       choice_field("agent.reward_input", "raw", {"raw", "onehot"},
-             "How the network reads the previous reward r_{t-1} in x_t: `raw`, one number (method §3.1), or "
-             "`onehot`, a one-hot of the task's finite set of reward values (all zero at t = 0). On the oracle "
-             "bandit the oracle's 0.1 k is otherwise one input column, so telling k from k + 1 is a fine "
-             "regression. Needs a task whose rewards are a finite set (not the cart) with discrete actions."),
+                   "How the network reads the previous reward r_{t-1} in x_t: `raw`, one number (method §3.1), or "
+                   "`onehot`, a one-hot of the task's finite set of reward values (all zero at t = 0). On the oracle "
+                   "bandit the oracle's 0.1 k is otherwise one input column, so telling k from k + 1 is a fine "
+                   "regression. Needs a task whose rewards are a finite set (not the cart) with discrete actions."),
       ConfigField{"agent.policy_obs", FieldType::Bool, false,
                   "Predictive kinds: the policy MLP reads the current observation o_t beside b_t (the authors' "
                   "`policy_mlp_use_observations`). Off in the paper's model, whose claim that b_t suffices depends "
@@ -70,16 +75,18 @@ std::vector<ConfigField> training_fields() {
       integer_field("train.updates", 3000, 1, 1.0e12, "Updates; each is one full episode in every env."),
       algorithm_field(),
       integer_field("train.num_envs", 16, 1, 1000000, "Parallel environments per update (paper: 16)."),
-      choice_field("train.behaviour", "agent", {"agent", "uniform"},
-             "Who acts in the training rollouts: `agent` (its policy, trained by train.algorithm) or `uniform` (a "
-             "fixed uniform random policy over the actions, or uniform in the action box, while the policy's "
-             "weights stay untrained): a diagnostic that trains a predictive kind's VAE alone on episodes whose "
-             "actions do not depend on it. Needs a kind whose encoder the policy gradient does not train "
-             "(`predictive`, `no_kl`)."),
+      choice_field(
+          "train.behaviour", "agent", {"agent", "uniform"},
+          "Who acts in the training rollouts: `agent` (its policy, trained by train.algorithm) or `uniform` (a "
+          "fixed uniform random policy over the actions, or uniform in the action box, while the policy's "
+          "weights stay untrained): a diagnostic that trains a predictive kind's VAE alone on episodes whose "
+          "actions do not depend on it. Needs a kind whose encoder the policy gradient does not train "
+          "(`predictive`, `no_kl`)."),
       number_field("train.lr", 7e-4, 0, 1, "Adam learning rate (paper: 5e-5).", true),
       number_field("train.lr_final", -1, -1, 1,
-          "Learning rate reached by linear annealing at the last update; -1 keeps train.lr constant."),
-      number_field("train.anneal_end", 1, 0, 1,
+                   "Learning rate reached by linear annealing at the last update; -1 keeps train.lr constant."),
+      number_field(
+          "train.anneal_end", 1, 0, 1,
           "Fraction of the run at which every linear schedule (train.lr -> train.lr_final, a2c.entropy_coef -> "
           "a2c.entropy_coef_final, vae.lr -> vae.lr_final) reaches its final value, which it keeps after: 0.5 "
           "trains the second half at the final values (e.g. the encoder frozen by vae.lr_final 0 while the "
@@ -87,21 +94,24 @@ std::vector<ConfigField> training_fields() {
           true),
       number_field("train.adam_eps", 1e-8, 0, 1, "Adam epsilon.", true),
       integer_field("train.log_interval", 20, 1, 1.0e12, "Updates per row of metrics.csv (and per progress log line)."),
-      integer_field("train.checkpoint_interval", 1000, 0, 1.0e12,
-              "Write checkpoints/update_<N>.pt every this many updates; 0 writes only untrained.pt and final.pt."),
+      integer_field(
+          "train.checkpoint_interval", 1000, 0, 1.0e12,
+          "Write checkpoints/update_<N>.pt every this many updates; 0 writes only untrained.pt and final.pt."),
       string_field("train.init_checkpoint", "",
                    "Start from this checkpoint's model weights (fresh optimizers and counters), e.g. to continue "
                    "training on another task (transfer); a path, relative to the working directory. Empty: initial "
                    "weights from the seed."),
       number_field("a2c.entropy_coef", 0.01, 0, kInf, "Entropy bonus beta_e (paper Tiger: 0.3)."),
-      number_field("a2c.entropy_coef_final", -1, -1, kInf,
+      number_field(
+          "a2c.entropy_coef_final", -1, -1, kInf,
           "Entropy coefficient reached by linear annealing at the last update; -1 keeps a2c.entropy_coef constant."),
-      number_field("a2c.value_coef", 0.5, 0, kInf, "Value-loss coefficient beta_V in 1/2 beta_V delta^2 (paper Tiger: 0.1)."),
+      number_field("a2c.value_coef", 0.5, 0, kInf,
+                   "Value-loss coefficient beta_V in 1/2 beta_V delta^2 (paper Tiger: 0.1)."),
       number_field("a2c.max_grad_norm", 0.5, 0, kInf, "Gradient-norm clipping threshold; 0 disables clipping."),
       number_field("a2c.reward_scale", 0.01, 0, kInf,
-          "Rewards are multiplied by this in the loss targets only (the network input keeps raw rewards). "
-          "Tiger's raw -100/+10/-1 with value_coef 0.5 sticks at always-listen; 0.01 learns. Paper preset: 1.",
-          true),
+                   "Rewards are multiplied by this in the loss targets only (the network input keeps raw rewards). "
+                   "Tiger's raw -100/+10/-1 with value_coef 0.5 sticks at always-listen; 0.01 learns. Paper preset: 1.",
+                   true),
       ConfigField{"a2c.bootstrap_truncation", FieldType::Bool, false,
                   "Bootstrap the return with V(x_T) when the env reports a truncation: an episode cut by a time "
                   "limit that is not part of the task. Every task's horizon ends its episode (method §3.4: "
@@ -119,31 +129,33 @@ std::vector<ConfigField> eval_analysis_fields() {
   return {
       integer_field("eval.episodes", 50000, 1, 1.0e12, "Evaluation episodes for `metarl eval` (method §1.8)."),
       integer_field("eval.num_envs", 1000, 1, 1000000, "Environments stepped in lockstep during evaluation."),
-      integer_field("analysis.train_episodes", 300, 2, 1.0e7,
-              "`metarl analyse`: Bayes-optimal reference episodes the mapping functions are fitted on (method §4.1; "
-              "authors: 300-1000)."),
+      integer_field(
+          "analysis.train_episodes", 300, 2, 1.0e7,
+          "`metarl analyse`: Bayes-optimal reference episodes the mapping functions are fitted on (method §4.1; "
+          "authors: 300-1000)."),
       integer_field("analysis.test_episodes", 200, 1, 1.0e7,
-              "`metarl analyse`: reference episodes, on other tasks, the dissimilarities are measured on."),
+                    "`metarl analyse`: reference episodes, on other tasks, the dissimilarities are measured on."),
       ConfigField{"analysis.mapper_hidden", FieldType::String, "64,128,64",
                   "`metarl analyse`: hidden ReLU layer widths of each mapping MLP, comma-separated (method §4.3)."},
       number_field("analysis.lr", 1e-3, 0, 1, "`metarl analyse`: Adam learning rate of the mapping MLPs.", true),
       integer_field("analysis.batch_size", 64, 1, 1000000, "`metarl analyse`: minibatch size of the mapping MLPs."),
       integer_field("analysis.max_epochs", 500, 1, 1000000, "`metarl analyse`: epoch limit of each mapping MLP."),
       integer_field("analysis.patience", 10, 1, 1000000,
-              "`metarl analyse`: epochs without a better validation loss before a mapping MLP stops early."),
+                    "`metarl analyse`: epochs without a better validation loss before a mapping MLP stops early."),
       number_field("analysis.validation_fraction", 0.2, 0, 0.9,
-          "`metarl analyse`: fraction of the training episodes held out for early stopping.", true),
+                   "`metarl analyse`: fraction of the training episodes held out for early stopping.", true),
       integer_field("analysis.seed", -1, -1, 9.0e15,
-              "`metarl analyse`: seed of the reference tasks and the mapping MLPs; -1 uses the run's seed."),
+                    "`metarl analyse`: seed of the reference tasks and the mapping MLPs; -1 uses the run's seed."),
       integer_field("analysis.workers", 2, 1, 256,
-              "`metarl analyse`: mapping MLPs fitted at once, a thread each (results do not depend on it)."),
-      choice_field("analysis.bayes_state", "belief", {"belief", "belief_and_steps_to_go"},
-             "`metarl analyse`: the Bayes machine's state that is mapped: the belief alone (method §2, the authors' "
-             "analysis; the Bayes policy still reads the steps-to-go from the reference), or the belief with the "
-             "steps-to-go as a fraction of the horizon (the default before 2026-12-24: on the oracle it made every "
-             "layer's D_s(B->M) ~0)."),
+                    "`metarl analyse`: mapping MLPs fitted at once, a thread each (results do not depend on it)."),
+      choice_field(
+          "analysis.bayes_state", "belief", {"belief", "belief_and_steps_to_go"},
+          "`metarl analyse`: the Bayes machine's state that is mapped: the belief alone (method §2, the authors' "
+          "analysis; the Bayes policy still reads the steps-to-go from the reference), or the belief with the "
+          "steps-to-go as a fraction of the horizon (the default before 2026-12-24: on the oracle it made every "
+          "layer's D_s(B->M) ~0)."),
       integer_field("analysis.picture_points", 3000, 1, 1000000,
-              "`metarl analyse`: points drawn per state-space picture (test steps, evenly subsampled)."),
+                    "`metarl analyse`: points drawn per state-space picture (test steps, evenly subsampled)."),
   };
 }
 

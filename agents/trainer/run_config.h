@@ -35,7 +35,7 @@ struct RunConfig {
   json task;
   // agent
   std::string agent_kind;
-  KindTraits kind;  // agent_kind's, from the registry
+  KindTraits kind;           // agent_kind's, from the registry
   std::string cell = "rnn";  // agent.rnn: "rnn" | "gru" (packed path) | "lstm" (general path)
   bool gru() const { return cell == "gru"; }
   int hidden_size = 0, bottleneck = 0, mlp_hidden = 0, decoder_hidden = 0;
