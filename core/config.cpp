@@ -34,6 +34,32 @@ std::string type_name(FieldType t) {
   return "?";
 }
 
+// The value at a dotted path, or nullptr when a section on the way or the leaf is absent.
+const json* leaf_at(const json& j, const std::string& path) {
+  const json* node = &j;
+  for (const auto& part : split_path(path)) {
+    if (!node->is_object() || !node->contains(part)) return nullptr;
+    node = &(*node)[part];
+  }
+  return node;
+}
+
+// Sets the leaf at a dotted path, creating its sections; a section that is not an object is an error.
+void set_leaf(json& j, const std::string& path, json value, const std::string& source) {
+  json* node = &j;
+  const auto parts = split_path(path);
+  std::string at;
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    at += (at.empty() ? "" : ".") + parts[i];
+    json& next = (*node)[parts[i]];
+    if (next.is_null()) next = json::object();
+    if (!next.is_object())
+      throw Error(source + ": key '" + at + "' must be an object (a section of keys), got " + next.dump());
+    node = &next;
+  }
+  (*node)[parts.back()] = std::move(value);
+}
+
 std::string fmt_bound(double x) {
   if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
   std::ostringstream ss;
@@ -108,12 +134,75 @@ std::string range_text(double min, double max, bool min_exclusive, bool max_excl
   return (min_exclusive ? "(" : "[") + fmt_bound(min) + ", " + fmt_bound(max) + (max_exclusive ? ")" : "]");
 }
 
-ConfigSchema::ConfigSchema(std::vector<ConfigField> fields) : fields_(std::move(fields)) {}
+ConfigSchema::ConfigSchema(std::vector<ConfigField> fields, std::vector<ConfigAlias> aliases)
+    : fields_(std::move(fields)), aliases_(std::move(aliases)) {
+  for (const ConfigAlias& a : aliases_)
+    if (!find(a.current) || find(a.former))
+      throw Error("config schema: former name '" + a.former + "' must be no key's name and '" + a.current +
+                  "' a key's");
+}
 
 const ConfigField* ConfigSchema::find(const std::string& path) const {
   for (const auto& f : fields_)
     if (f.path == path) return &f;
   return nullptr;
+}
+
+const ConfigField* ConfigSchema::find_by_any_name(const std::string& path) const {
+  for (const ConfigAlias& a : aliases_)
+    if (a.former == path) return find(a.current);
+  return find(path);
+}
+
+// Removes the leaf at a dotted path, and each section that leaves empty (an empty section
+// resolves as an absent one).
+void ConfigSchema::erase_leaf(json& j, const std::string& path) const {
+  const auto parts = split_path(path);
+  for (size_t depth = parts.size(); depth > 0; --depth) {
+    json* node = &j;
+    for (size_t i = 0; i + 1 < depth; ++i) {
+      if (!node->is_object() || !node->contains(parts[i])) return;
+      node = &(*node)[parts[i]];
+    }
+    const std::string& key = parts[depth - 1];
+    if (!node->is_object() || !node->contains(key)) return;
+    const json& sub = (*node)[key];
+    if (depth < parts.size() && (!sub.is_object() || !sub.empty())) return;
+    node->erase(key);
+  }
+}
+
+json ConfigSchema::with_current_names(json config, const std::string& source,
+                                      std::vector<std::string>* deprecations) const {
+  if (!config.is_object()) return config;  // resolve's own check names it
+  for (const ConfigAlias& a : aliases_) {
+    const json* old = leaf_at(config, a.former);
+    if (!old) continue;
+    if (leaf_at(config, a.current))
+      throw Error(source + ": keys '" + a.former + "' and '" + a.current +
+                  "' are one key under its former and its current name; give only '" + a.current + "'");
+    ConfigField named = *find(a.current);
+    named.path = a.former;
+    validate_value(named, *old, source);
+    json value = *old;
+    erase_leaf(config, a.former);
+    set_leaf(config, a.current, std::move(value), source);
+    if (deprecations)
+      deprecations->push_back(source + ": key '" + a.former + "' is deprecated, it is now '" + a.current +
+                              "' (read as that)");
+  }
+  return config;
+}
+
+json ConfigSchema::with_former_names(json config) const {
+  for (const ConfigAlias& a : aliases_) {
+    const json* now = leaf_at(config, a.current);
+    if (!now || leaf_at(config, a.former)) continue;
+    json value = *now;
+    erase_leaf(config, a.current);
+    set_leaf(config, a.former, std::move(value), "config");
+  }
+  return config;
 }
 
 json ConfigSchema::defaults() const {
@@ -191,11 +280,12 @@ void ConfigSchema::check_keys(const json& obj, const std::string& prefix, const 
   }
 }
 
-json ConfigSchema::resolve(const json& user, const std::string& source) const {
+json ConfigSchema::resolve(const json& user, const std::string& source, std::vector<std::string>* deprecations) const {
   if (!user.is_object()) throw Error(source + ": a config must be a JSON object, got " + std::string(user.type_name()));
-  check_keys(user, "", source);
+  const json current = with_current_names(user, source, deprecations);
+  check_keys(current, "", source);
   json out = defaults();
-  out.merge_patch(user);
+  out.merge_patch(current);
   return out;
 }
 
@@ -221,24 +311,23 @@ void ConfigSchema::apply_override(json& user, const std::string& assignment) con
 
 void ConfigSchema::apply_override(json& user, const std::string& path, const json& value,
                                   const std::string& source) const {
-  const ConfigField* field = find(path);
+  const ConfigField* field = find_by_any_name(path);
   if (!field) {
     std::string list;
     for (const auto& f : fields_) list += (list.empty() ? "" : ", ") + f.path;
     throw Error(source + ": unknown key '" + path + "' (known keys: " + list + ")");
   }
-  validate_value(*field, value, source);
+  ConfigField named = *field;
+  named.path = path;
+  validate_value(named, value, source);
   if (!user.is_object())
     throw Error(source + ": the config it would change is not a JSON object but " + std::string(user.type_name()) +
                 " (a config is an object of sections)");
-  json* node = &user;
-  const auto parts = split_path(path);
-  for (size_t i = 0; i + 1 < parts.size(); ++i) {
-    json& next = (*node)[parts[i]];
-    if (!next.is_object()) next = json::object();
-    node = &next;
-  }
-  (*node)[parts.back()] = value;
+  // One key under two names: the override replaces its value under either.
+  for (const ConfigAlias& a : aliases_)
+    if (a.current == field->path) erase_leaf(user, a.former);
+  if (path != field->path) erase_leaf(user, field->path);
+  set_leaf(user, path, value, source);
 }
 
 std::string ConfigSchema::markdown() const {
@@ -249,6 +338,12 @@ std::string ConfigSchema::markdown() const {
     ss << "| `" << f.path << "` | " << type_name(f.type) << " | `" << f.default_value.dump() << "` | " << f.help;
     if (f.type != FieldType::Bool) ss << " Allowed: " << allowed << ".";
     ss << " |\n";
+  }
+  if (!aliases_.empty()) {
+    ss << "\nFormer names, still read: a config, sweep file or run directory that uses one loads with the value "
+          "under the current name (a line in train.log says so); giving both names is an error.\n\n"
+          "| former key | now |\n|---|---|\n";
+    for (const ConfigAlias& a : aliases_) ss << "| `" << a.former << "` | `" << a.current << "` |\n";
   }
   return ss.str();
 }

@@ -15,7 +15,7 @@ using json = nlohmann::json;
 enum class FieldType { Bool, Int, Number, String, Task };
 
 struct ConfigField {
-  std::string path;  // dotted key path, e.g. "a2c.entropy_coef"
+  std::string path;  // dotted key path, e.g. "train.lr"
   FieldType type;
   json default_value;
   std::string help;
@@ -36,28 +36,48 @@ ConfigField choice_field(std::string path, std::string def, std::vector<std::str
 ConfigField string_field(std::string path, std::string def, std::string help);
 ConfigField bool_field(std::string path, bool def, std::string help);
 
+// A key's former name. Configs, sweep files and run directories written with it keep loading:
+// the value moves to the current name (both given is an error).
+struct ConfigAlias {
+  std::string former, current;  // dotted key paths
+};
+
 class ConfigSchema {
  public:
-  explicit ConfigSchema(std::vector<ConfigField> fields);
+  explicit ConfigSchema(std::vector<ConfigField> fields, std::vector<ConfigAlias> aliases = {});
 
   json defaults() const;
   // Merges `user` over the defaults. `source` names where `user` came from (a file path)
-  // for error messages. Throws metarl::Error on unknown keys, wrong types, bad values.
-  json resolve(const json& user, const std::string& source) const;
+  // for error messages. Throws metarl::Error on unknown keys, wrong types, bad values. Former
+  // key names are mapped to the current ones first; `deprecations` (if given) gets a line for
+  // each one found.
+  json resolve(const json& user, const std::string& source, std::vector<std::string>* deprecations = nullptr) const;
+  // `config` with every former key name moved to its current one, its value checked there.
+  // Throws Error naming `source` when a former and its current name are both given.
+  json with_current_names(json config, const std::string& source,
+                          std::vector<std::string>* deprecations = nullptr) const;
+  // The reverse (current names back to the former ones): what a config was called before.
+  json with_former_names(json config) const;
   // Applies "key.path=value" (value parsed as JSON, else taken as a string) to `user`,
-  // checked against the key's type and range at once; errors name the --set.
+  // checked against the key's type and range at once; errors name the --set. A former name
+  // is accepted (and replaces the value under either name; resolve then maps it).
   void apply_override(json& user, const std::string& assignment) const;
   // The same with the value as JSON (a sweep's "set" and axes); errors name `source`.
   void apply_override(json& user, const std::string& path, const json& value, const std::string& source) const;
   const std::vector<ConfigField>& fields() const { return fields_; }
   const ConfigField* find(const std::string& path) const;
-  // A Markdown table of every key: path, type, default, meaning.
+  // The field under its current or a former name.
+  const ConfigField* find_by_any_name(const std::string& path) const;
+  const std::vector<ConfigAlias>& aliases() const { return aliases_; }
+  // A Markdown table of every key (path, type, default, meaning), then one of the former names.
   std::string markdown() const;
 
  private:
   void validate_value(const ConfigField& f, const json& v, const std::string& source) const;
   void check_keys(const json& obj, const std::string& prefix, const std::string& source) const;
+  void erase_leaf(json& j, const std::string& path) const;
   std::vector<ConfigField> fields_;
+  std::vector<ConfigAlias> aliases_;
 };
 
 // Numeric ranges, shared by config keys and task parameters.

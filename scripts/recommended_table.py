@@ -22,14 +22,14 @@ RECIPES = {
     "rl2": {
         "agent.rnn": "rnn", "agent.hidden_size": 64, "agent.init": "orthogonal", "agent.embed_dim": 8,
         "agent.reward_input": "raw", "train.algorithm": "a2c", "train.num_envs": 16, "train.lr": 0.0007,
-        "train.lr_final": 0, "train.anneal_end": 1.0, "a2c.entropy_coef": 0.01, "a2c.entropy_coef_final": 0, "a2c.value_coef": 0.5,
-        "a2c.max_grad_norm": 0.5, "a2c.normalize_rewards": False,
+        "train.lr_final": 0, "train.anneal_end": 1.0, "loss.entropy_coef": 0.01, "loss.entropy_coef_final": 0, "loss.value_coef": 0.5,
+        "loss.max_grad_norm": 0.5, "loss.normalize_rewards": False,
     },
     "predictive": {
         "agent.rnn": "gru", "agent.hidden_size": 64, "agent.init": "authors", "agent.embed_dim": 8,
         "agent.reward_input": "raw", "agent.policy_obs": False, "train.algorithm": "a2c", "train.num_envs": 16,
-        "train.lr": 0.0007, "train.lr_final": -1, "train.anneal_end": 1.0, "a2c.entropy_coef": 0.01, "a2c.entropy_coef_final": 0,
-        "a2c.value_coef": 0.5, "a2c.max_grad_norm": 0.5, "a2c.normalize_rewards": False, "vae.lr": 0.003,
+        "train.lr": 0.0007, "train.lr_final": -1, "train.anneal_end": 1.0, "loss.entropy_coef": 0.01, "loss.entropy_coef_final": 0,
+        "loss.value_coef": 0.5, "loss.max_grad_norm": 0.5, "loss.normalize_rewards": False, "vae.lr": 0.003,
         "vae.lr_final": -1, "vae.kl_coef": 0.01, "vae.gaussian_std": 1.0, "vae.kl_anneal": 0.0, "vae.free_bits": 0.0, "vae.decode": "step",
         "vae.reward_decoder": "action_input", "vae.buffer_episodes": 0,
     },
@@ -40,17 +40,34 @@ ORDER = ["tiger_s07", "tiger_d08", "cart", "dynbandit_sym", "dynbandit_asym_rewa
          "tiger_s08", "tiger_d07", "bandit", "oracle"]
 
 
+_ABSENT = object()
+
+
 def read_json(path):
     with open(path) as f:
         return json.load(f)
 
 
-def get(config, path, default=None):
+# Keys renamed since runs were archived (metarl's ConfigAlias): current name -> former name.
+FORMER_NAMES = {f"loss.{k}": f"a2c.{k}" for k in (
+    "entropy_coef", "entropy_coef_final", "value_coef", "max_grad_norm", "reward_scale", "bootstrap_truncation",
+    "normalize_rewards")}
+
+
+def lookup(config, path, default):
     for part in path.split("."):
-        if part not in config:
-            return default  # a key added after the run (its default then was the recipe's)
+        if not isinstance(config, dict) or part not in config:
+            return default
         config = config[part]
     return config
+
+
+def get(config, path, default=None):
+    """A resolved key; absent: a key added after the run (its default then was the recipe's)."""
+    value = lookup(config, path, _ABSENT)
+    if value is _ABSENT and path in FORMER_NAMES:
+        value = lookup(config, FORMER_NAMES[path], _ABSENT)  # an archive written under the former name
+    return default if value is _ABSENT else value
 
 
 def differences(config):

@@ -11,6 +11,7 @@
 #include "agents/trainer/evaluation.h"
 #include "agents/trainer/run_agent.h"
 #include "agents/trainer/trainer.h"
+#include "analysis/options/analysis_options.h"
 #include "analysis/pca/pca.h"
 #include "analysis/plot/run_plots.h"
 #include "analysis/plot/svg_scatter.h"
@@ -35,42 +36,24 @@ struct AnalysisSettings {
   json as_json;  // the resolved analysis section, the seed resolved
 };
 
+// The analysis's options (analysis/options) as the simulation takes them, the seed resolved.
 AnalysisSettings read_settings(const RunConfig& config) {
-  const json& a = config.resolved.at("analysis");
+  const AnalysisOptions o = AnalysisOptions::from(config.resolved, config.source);
   AnalysisSettings s;
-  s.train_episodes = a.at("train_episodes").get<int>();
-  s.test_episodes = a.at("test_episodes").get<int>();
-  s.picture_points = a.at("picture_points").get<int>();
-  s.workers = a.at("workers").get<int>();
-  s.bayes_steps_to_go = a.at("bayes_state").get<std::string>() == "belief_and_steps_to_go";
-  const int64_t seed = a.at("seed").get<int64_t>();
-  s.seed = seed < 0 ? config.seed : static_cast<uint64_t>(seed);
+  s.train_episodes = o.train_episodes;
+  s.test_episodes = o.test_episodes;
+  s.picture_points = o.picture_points;
+  s.workers = o.workers;
+  s.bayes_steps_to_go = o.bayes_steps_to_go;
+  s.seed = o.seed < 0 ? config.seed : static_cast<uint64_t>(o.seed);
   MapperSettings& m = s.simulation.mapper;
-  m.hidden.clear();
-  const std::string widths = a.at("mapper_hidden").get<std::string>();
-  std::stringstream ss(widths);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    size_t used = 0;
-    int w = 0;
-    try {
-      w = std::stoi(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || w < 1 || w > 65536)
-      throw Error(config.source + ": key 'analysis.mapper_hidden': \"" + widths +
-                  "\" is not a comma-separated list of layer widths in [1, 65536] (e.g. \"64,128,64\")");
-    m.hidden.push_back(w);
-  }
-  if (m.hidden.empty())
-    throw Error(config.source + ": key 'analysis.mapper_hidden': empty; expected widths like \"64,128,64\"");
-  m.lr = a.at("lr").get<double>();
-  m.batch_size = a.at("batch_size").get<int>();
-  m.max_epochs = a.at("max_epochs").get<int>();
-  m.patience = a.at("patience").get<int>();
-  s.simulation.validation_fraction = a.at("validation_fraction").get<double>();
-  s.as_json = a;
+  m.hidden = o.mapper_hidden;
+  m.lr = o.lr;
+  m.batch_size = o.batch_size;
+  m.max_epochs = o.max_epochs;
+  m.patience = o.patience;
+  s.simulation.validation_fraction = o.validation_fraction;
+  s.as_json = config.resolved.at("analysis");
   s.as_json["seed"] = s.seed;
   s.as_json.erase("workers");  // how fast, not what: results do not depend on it
   return s;

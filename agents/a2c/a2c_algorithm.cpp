@@ -90,7 +90,7 @@ AlgorithmEntry a2c_algorithm() {
                         "A2C: each loss term is averaged over the batch's valid steps (`valid_steps`, method §3.4) or, "
                         "as the authors' code does, summed over them and divided by horizon x num_envs (`horizon`: "
                         "their rollout is padded to the task's horizon after an episode ends), which shrinks an "
-                        "update whose episodes end early, and so how often a2c.max_grad_norm binds. A2C only.")},
+                        "update whose episodes end early, and so how often loss.max_grad_norm binds. A2C only.")},
           check_a2c,
           make_a2c};
 }

@@ -47,7 +47,7 @@ struct PackedRollout {
   UpdateBatch batch;  // points into `packed` and the rollout
 };
 
-// The entropy coefficient at `progress` (a2c.entropy_coef -> a2c.entropy_coef_final).
+// The entropy coefficient at `progress` (loss.entropy_coef -> loss.entropy_coef_final).
 double entropy_coef_at(const RunConfig& config, double progress);
 
 }  // namespace metarl

@@ -31,7 +31,7 @@ struct TrainingState {
   int64_t last_row_env_steps = 0;
   double last_logged_return = 0;
   std::optional<EpisodeBuffer::State> buffer;  // the VAE's replay buffer
-  std::optional<RunningStats> return_stats;    // a2c.normalize_rewards' statistics
+  std::optional<RunningStats> return_stats;    // loss.normalize_rewards' statistics
   // The resolved config (JSON) of the run that wrote the checkpoint; empty in checkpoints
   // written before format 2.
   std::string run_config;

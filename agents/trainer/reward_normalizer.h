@@ -1,5 +1,5 @@
 #pragma once
-// a2c.normalize_rewards: the rewards of the policy's loss targets divided by a running
+// loss.normalize_rewards: the rewards of the policy's loss targets divided by a running
 // standard deviation of the discounted return (VariBAD's norm_rew_for_policy, Gymnasium's
 // NormalizeReward). One scale for every reward, updated step by step as the returns come in,
 // so that the policy and value losses keep a steady size while the returns change during

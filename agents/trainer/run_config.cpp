@@ -4,15 +4,16 @@
 #include <set>
 
 #include "agents/algorithms/algorithm_registry.h"
+#include "agents/algorithms/loss_fields.h"
 #include "agents/kinds/kind_registry.h"
 #include "agents/policy/reward_onehot.h"
+#include "analysis/options/analysis_options.h"
 #include "core/error.h"
 #include "envs/common/registry.h"
 
 namespace metarl {
 
 namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // train.algorithm: its choices and their meaning from the registry.
 ConfigField algorithm_field() {
@@ -21,7 +22,7 @@ ConfigField algorithm_field() {
     help += (help.empty() ? "" : " or ") + ("`" + a.name + "` (" + a.help + ")");
   return choice_field("train.algorithm", "a2c", algorithm_names(),
                       help +
-                          ". Every algorithm uses the a2c.* coefficients (entropy, value, clipping, reward scale); "
+                          ". Every algorithm uses the loss.* coefficients (entropy, value, clipping, reward scale); "
                           "each one's own keys are its group's.");
 }
 
@@ -69,7 +70,7 @@ std::vector<ConfigField> run_and_agent_fields() {
   };
 }
 
-// The training loop and the coefficients every algorithm uses (train.*, a2c.*).
+// The training loop (train.*).
 std::vector<ConfigField> training_fields() {
   return {
       integer_field("train.updates", 3000, 1, 1.0e12, "Updates; each is one full episode in every env."),
@@ -87,8 +88,8 @@ std::vector<ConfigField> training_fields() {
                    "Learning rate reached by linear annealing at the last update; -1 keeps train.lr constant."),
       number_field(
           "train.anneal_end", 1, 0, 1,
-          "Fraction of the run at which every linear schedule (train.lr -> train.lr_final, a2c.entropy_coef -> "
-          "a2c.entropy_coef_final, vae.lr -> vae.lr_final) reaches its final value, which it keeps after: 0.5 "
+          "Fraction of the run at which every linear schedule (train.lr -> train.lr_final, loss.entropy_coef -> "
+          "loss.entropy_coef_final, vae.lr -> vae.lr_final) reaches its final value, which it keeps after: 0.5 "
           "trains the second half at the final values (e.g. the encoder frozen by vae.lr_final 0 while the "
           "policy goes on learning). 1: each schedule ends at the last update.",
           true),
@@ -101,61 +102,14 @@ std::vector<ConfigField> training_fields() {
                    "Start from this checkpoint's model weights (fresh optimizers and counters), e.g. to continue "
                    "training on another task (transfer); a path, relative to the working directory. Empty: initial "
                    "weights from the seed."),
-      number_field("a2c.entropy_coef", 0.01, 0, kInf, "Entropy bonus beta_e (paper Tiger: 0.3)."),
-      number_field(
-          "a2c.entropy_coef_final", -1, -1, kInf,
-          "Entropy coefficient reached by linear annealing at the last update; -1 keeps a2c.entropy_coef constant."),
-      number_field("a2c.value_coef", 0.5, 0, kInf,
-                   "Value-loss coefficient beta_V in 1/2 beta_V delta^2 (paper Tiger: 0.1)."),
-      number_field("a2c.max_grad_norm", 0.5, 0, kInf, "Gradient-norm clipping threshold; 0 disables clipping."),
-      number_field("a2c.reward_scale", 0.01, 0, kInf,
-                   "Rewards are multiplied by this in the loss targets only (the network input keeps raw rewards). "
-                   "Tiger's raw -100/+10/-1 with value_coef 0.5 sticks at always-listen; 0.01 learns. Paper preset: 1.",
-                   true),
-      ConfigField{"a2c.bootstrap_truncation", FieldType::Bool, false,
-                  "Bootstrap the return with V(x_T) when the env reports a truncation: an episode cut by a time "
-                  "limit that is not part of the task. Every task's horizon ends its episode (method §3.4: "
-                  "`terminated`, no bootstrap), so this changes nothing on the built-in tasks."},
-      ConfigField{"a2c.normalize_rewards", FieldType::Bool, false,
-                  "Divide the rewards of the loss targets by a running standard deviation of the discounted "
-                  "return (VariBAD's norm_rew_for_policy; updated every step, kept in checkpoints). The VAE and the "
-                  "network input keep raw rewards. Applies after a2c.reward_scale, which it then cancels; both "
-                  "algorithms."},
   };
 }
 
-// Evaluation and the SMS analysis.
-std::vector<ConfigField> eval_analysis_fields() {
+// Evaluation (the analysis declares its own keys: analysis/options).
+std::vector<ConfigField> eval_fields() {
   return {
       integer_field("eval.episodes", 50000, 1, 1.0e12, "Evaluation episodes for `metarl eval` (method §1.8)."),
       integer_field("eval.num_envs", 1000, 1, 1000000, "Environments stepped in lockstep during evaluation."),
-      integer_field(
-          "analysis.train_episodes", 300, 2, 1.0e7,
-          "`metarl analyse`: Bayes-optimal reference episodes the mapping functions are fitted on (method §4.1; "
-          "authors: 300-1000)."),
-      integer_field("analysis.test_episodes", 200, 1, 1.0e7,
-                    "`metarl analyse`: reference episodes, on other tasks, the dissimilarities are measured on."),
-      ConfigField{"analysis.mapper_hidden", FieldType::String, "64,128,64",
-                  "`metarl analyse`: hidden ReLU layer widths of each mapping MLP, comma-separated (method §4.3)."},
-      number_field("analysis.lr", 1e-3, 0, 1, "`metarl analyse`: Adam learning rate of the mapping MLPs.", true),
-      integer_field("analysis.batch_size", 64, 1, 1000000, "`metarl analyse`: minibatch size of the mapping MLPs."),
-      integer_field("analysis.max_epochs", 500, 1, 1000000, "`metarl analyse`: epoch limit of each mapping MLP."),
-      integer_field("analysis.patience", 10, 1, 1000000,
-                    "`metarl analyse`: epochs without a better validation loss before a mapping MLP stops early."),
-      number_field("analysis.validation_fraction", 0.2, 0, 0.9,
-                   "`metarl analyse`: fraction of the training episodes held out for early stopping.", true),
-      integer_field("analysis.seed", -1, -1, 9.0e15,
-                    "`metarl analyse`: seed of the reference tasks and the mapping MLPs; -1 uses the run's seed."),
-      integer_field("analysis.workers", 2, 1, 256,
-                    "`metarl analyse`: mapping MLPs fitted at once, a thread each (results do not depend on it)."),
-      choice_field(
-          "analysis.bayes_state", "belief", {"belief", "belief_and_steps_to_go"},
-          "`metarl analyse`: the Bayes machine's state that is mapped: the belief alone (method §2, the authors' "
-          "analysis; the Bayes policy still reads the steps-to-go from the reference), or the belief with the "
-          "steps-to-go as a fraction of the horizon (the default before 2026-12-24: on the oracle it made every "
-          "layer's D_s(B->M) ~0)."),
-      integer_field("analysis.picture_points", 3000, 1, 1000000,
-                    "`metarl analyse`: points drawn per state-space picture (test steps, evenly subsampled)."),
   };
 }
 
@@ -164,8 +118,10 @@ std::vector<ConfigField> eval_analysis_fields() {
 const ConfigSchema& run_config_schema() {
   static const ConfigSchema schema = [] {
     std::vector<ConfigField> fields = run_and_agent_fields();
-    const std::vector<ConfigField> training = training_fields(), rest = eval_analysis_fields();
+    const std::vector<ConfigField> training = training_fields(), rest = eval_fields();
     fields.insert(fields.end(), training.begin(), training.end());
+    const std::vector<ConfigField> loss = loss_fields();
+    fields.insert(fields.end(), loss.begin(), loss.end());
     for (const AlgorithmEntry& a : algorithms()) fields.insert(fields.end(), a.fields.begin(), a.fields.end());
     // The kinds' own keys; kinds that share a group (the predictive kinds' vae.*) declare it once each.
     std::set<std::string> declared;
@@ -175,7 +131,9 @@ const ConfigSchema& run_config_schema() {
         for (const ConfigField& f : k.fields())
           if (declared.insert(f.path).second) fields.push_back(f);
     fields.insert(fields.end(), rest.begin(), rest.end());
-    return ConfigSchema(std::move(fields));
+    const std::vector<ConfigField> analysis = analysis_fields();
+    fields.insert(fields.end(), analysis.begin(), analysis.end());
+    return ConfigSchema(std::move(fields), loss_former_names());
   }();
   return schema;
 }
@@ -183,19 +141,20 @@ const ConfigSchema& run_config_schema() {
 json load_saved_config(const std::string& path) {
   json saved = load_json_file(path);
   if (!saved.is_object()) throw Error(path + ": expected a JSON object (a run's resolved config)");
-  return with_keys_added_since(std::move(saved));
+  return with_keys_added_since(run_config_schema().with_current_names(std::move(saved), path));
 }
 
 json with_keys_added_since(json saved) {
+  saved = run_config_schema().with_current_names(std::move(saved), "saved config");
   // Keys added since run directories were first written, with their value before.
   static const std::vector<std::pair<std::string, json>> added = {
       {"agent.init", "torch"},
       {"agent.embed_dim", 0},
       {"agent.policy_obs", false},
       {"agent.reward_input", "raw"},
-      {"a2c.bootstrap_truncation", true},
+      {"loss.bootstrap_truncation", true},
       {"a2c.loss_mean", "valid_steps"},
-      {"a2c.normalize_rewards", false},
+      {"loss.normalize_rewards", false},
       {"train.algorithm", "a2c"},
       {"train.behaviour", "agent"},
       {"train.anneal_end", 1.0},
@@ -235,6 +194,12 @@ std::string config_digest(const json& canonical) {
   return hex;
 }
 
+bool digest_matches(const std::string& digest, const json& canonical) {
+  // Checkpoints written before a rename hold the digest over the former names.
+  return digest == config_digest(canonical) ||
+         digest == config_digest(run_config_schema().with_former_names(canonical));
+}
+
 std::vector<std::string> differing_keys(const json& a, const json& b, const std::string& prefix) {
   std::vector<std::string> out;
   if (a.is_object() && b.is_object()) {
@@ -271,7 +236,7 @@ json effective_coefficients(const RunConfig& c) {
 RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   RunConfig c;
   c.source = source;
-  c.resolved = run_config_schema().resolve(user, source);
+  c.resolved = run_config_schema().resolve(user, source, &c.deprecations);
   const json& r = c.resolved;
   std::shared_ptr<const Task> task;
   try {
@@ -328,7 +293,7 @@ RunConfig RunConfig::from_json(const json& user, const std::string& source) {
   c.log_interval = t.at("log_interval").get<int64_t>();
   c.checkpoint_interval = t.at("checkpoint_interval").get<int64_t>();
   c.init_checkpoint = t.at("init_checkpoint").get<std::string>();
-  const json& g = r.at("a2c");
+  const json& g = r.at("loss");
   c.entropy_coef = g.at("entropy_coef").get<double>();
   c.value_coef = g.at("value_coef").get<double>();
   c.entropy_coef_final = g.at("entropy_coef_final").get<double>();

@@ -17,6 +17,7 @@ const ConfigSchema& run_config_schema();
 // they trained. Errors name the file.
 json load_saved_config(const std::string& path);
 // A saved config with the keys added since it was written, at their value before them.
+// Former key names are mapped to the current ones first.
 json with_keys_added_since(json saved);
 // The config a resumed run is compared by: older key names mapped, keys added since at their
 // value before, absent keys at their defaults, and without train.updates (which extending a
@@ -24,12 +25,15 @@ json with_keys_added_since(json saved);
 json canonical_config(const json& config, const std::string& source);
 // A short digest of a canonical config (16 hex digits), recorded in each checkpoint.
 std::string config_digest(const json& canonical);
+// Whether a checkpoint's digest is that of `canonical`, under the keys' current or former names.
+bool digest_matches(const std::string& digest, const json& canonical);
 // "key.path: a -> b" for every leaf where two configs differ.
 std::vector<std::string> differing_keys(const json& a, const json& b, const std::string& prefix = "");
 
 struct RunConfig {
   json resolved;  // the whole resolved config, as saved in the run directory
   std::string source;
+  std::vector<std::string> deprecations;  // a line for each former key name `source` used
   uint64_t seed = 1;
   int threads = 1;
   json task;
@@ -53,10 +57,10 @@ struct RunConfig {
   double anneal_end = 1;                      // train.anneal_end: where the linear schedules end
   int64_t log_interval = 0, checkpoint_interval = 0;
   std::string init_checkpoint;  // empty: initial weights from the seed
-  // a2c
+  // loss (shared by the algorithms)
   double entropy_coef = 0, entropy_coef_final = 0, value_coef = 0, max_grad_norm = 0, reward_scale = 1;
   bool bootstrap_truncation = false;
-  bool normalize_rewards = false;  // a2c.normalize_rewards: targets' rewards / running return std
+  bool normalize_rewards = false;  // loss.normalize_rewards: targets' rewards / running return std
   // The algorithm's own keys (a2c.loss_mean, ppo.*) are read by the algorithm (algorithm_registry.h).
   // The kind's own keys (vae.*) are read by the kind (VAEOptions, kind_registry.h).
   // eval
@@ -73,8 +77,8 @@ struct RunConfig {
   }
 };
 
-// The A2C coefficients in raw-reward units. The loss is computed on rewards times
-// s = a2c.reward_scale; with the critic in those units the loss is s * (policy term +
+// The loss coefficients in raw-reward units. The loss is computed on rewards times
+// s = loss.reward_scale; with the critic in those units the loss is s * (policy term +
 // (beta_V s) value term - (beta_e / s) entropy term), and Adam ignores the overall factor. So
 // the run trains as with beta_e / s, beta_V * s and a clipping threshold of max_grad_norm / s
 // on raw rewards: the paper's coefficients hold only at s = 1.

@@ -65,7 +65,7 @@ void require_finite(double value, const char* what, int64_t update, const std::s
   throw Error("training diverged at update " + std::to_string(update) + ": " + what + " is " +
               (std::isnan(value) ? "NaN" : "infinite") + "; stopped before the step, so the last checkpoint, " +
               last_checkpoint +
-              ", holds finite weights (lower train.lr or a2c.reward_scale, or set a2c.max_grad_norm > 0)");
+              ", holds finite weights (lower train.lr or loss.reward_scale, or set loss.max_grad_norm > 0)");
 }
 
 ResourceEstimate training_memory(const RunConfig& c, const TaskSpec& spec) {
@@ -134,7 +134,8 @@ std::string extension_refusal(const nlohmann::json& saved, const RunConfig& c, b
         key, from, to, key);
   };
   if (c.lr != c.lr_final) return annealed("train.lr", c.lr, c.lr_final);
-  if (c.entropy_coef != c.entropy_coef_final) return annealed("a2c.entropy_coef", c.entropy_coef, c.entropy_coef_final);
+  if (c.entropy_coef != c.entropy_coef_final)
+    return annealed("loss.entropy_coef", c.entropy_coef, c.entropy_coef_final);
   if (!c.predictive()) return "";
   const VAEOptions v = VAEOptions::from(c);
   if (v.lr != v.lr_final) return annealed("vae.lr", v.lr, v.lr_final);
@@ -174,7 +175,7 @@ void prepare_extension(const RunConfig& config, const fs::path& run_dir) {
 // resumed as before) or the same settings.
 std::vector<std::string> config_changes(const RunConfig& config, const std::string& run_config,
                                         const std::string& digest, const std::string& checkpoint) {
-  if (digest.empty() || digest == config_digest(canonical_config(config.resolved, config.source))) return {};
+  if (digest.empty() || digest_matches(digest, canonical_config(config.resolved, config.source))) return {};
   const json then = canonical_config(json::parse(run_config), "checkpoint " + checkpoint);
   return differing_keys(then, canonical_config(config.resolved, config.source));
 }
@@ -290,7 +291,7 @@ class Trainer {
   VecEnv vec_;
   AgentPolicy policy_;
   Rollout rollout_;
-  std::optional<RewardNormalizer> normalizer_;  // a2c.normalize_rewards
+  std::optional<RewardNormalizer> normalizer_;  // loss.normalize_rewards
   IntervalMetrics metrics_;
   std::unique_ptr<MetricsWriter> writer_;
   TrainingState state_;
@@ -304,6 +305,7 @@ class Trainer {
 };
 
 void Trainer::log_setup() {
+  for (const std::string& line : config_.deprecations) log_->warn(line);
   log_->info(
       "task {} | agent {} | hidden {} ({}) bottleneck {} | init {} | input embeddings {} | {} envs x {} "
       "updates | seed {}",
@@ -368,7 +370,7 @@ void Trainer::restore(const fs::path& from) {
   kind_->restore_state(state_, from.string(), true);
   if (normalizer_) {
     if (!state_.return_stats && state_.update > 0)
-      throw Error("checkpoint " + from.string() + ": holds no return statistics (a2c.normalize_rewards)");
+      throw Error("checkpoint " + from.string() + ": holds no return statistics (loss.normalize_rewards)");
     if (state_.return_stats) normalizer_->restore(*state_.return_stats);
   }
 }

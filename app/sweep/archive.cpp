@@ -96,7 +96,8 @@ int restore_runs(const SweepSpec& spec, const fs::path& sweep_dir, const fs::pat
     const fs::path from = run_dir_of(archive_dir, run), to = run_dir_of(sweep_dir, run);
     if (!archived.count(run.name) || !holds_all_results(here, from)) continue;
     if (run_status(here, sweep_dir, run) == RunStatus::Done) continue;
-    if (archived[run.name] != at_archive.runs[i].config)
+    if (with_current_key_names(archived[run.name], archive_dir.string()) !=
+        with_current_key_names(at_archive.runs[i].config, spec.spec_path.string()))
       throw Error("sweep --restore " + archive_dir.string() + ": run " + run.name +
                   " was trained with another config than " + spec.spec_path.string() + " gives it");
     if (fs::exists(to / "config.json"))

@@ -75,7 +75,7 @@ void check_set_placeholders(const json& value, const std::vector<std::string>& a
   }
 }
 
-bool is_config_key(const std::string& name) { return run_config_schema().find(name) != nullptr; }
+bool is_config_key(const std::string& name) { return run_config_schema().find_by_any_name(name) != nullptr; }
 
 template <typename T>
 T get_typed(const json& obj, const std::string& key, const std::string& where, const char* expected) {
@@ -380,6 +380,32 @@ void replace_in_strings(json& j, const std::string& key, const std::string& valu
 }
 }  // namespace
 
+json with_current_key_names(const json& config, const std::string& source) {
+  return run_config_schema().with_current_names(config, source);
+}
+
+namespace {
+// Two sweep.json "runs" arrays, each run's config and config-key axes under the keys' current names.
+bool same_runs(json a, json b, const std::string& source) {
+  for (json* runs : {&a, &b}) {
+    if (!runs->is_array()) continue;
+    for (json& run : *runs) {
+      if (!run.is_object()) continue;
+      if (run.contains("config")) run["config"] = with_current_key_names(run["config"], source);
+      if (run.contains("axes") && run["axes"].is_object()) {
+        json axes = json::object();
+        for (auto it = run["axes"].begin(); it != run["axes"].end(); ++it) {
+          const ConfigField* key = run_config_schema().find_by_any_name(it.key());
+          axes[key ? key->path : it.key()] = it.value();
+        }
+        run["axes"] = axes;
+      }
+    }
+  }
+  return a == b;
+}
+}  // namespace
+
 void bind_sweep_dir(SweepSpec& spec, const fs::path& sweep_dir) {
   const std::string sweeps = fs::absolute(sweep_dir).lexically_normal().parent_path().string();
   for (SweepRun& run : spec.runs) replace_in_strings(run.config, "sweeps", sweeps);
@@ -390,7 +416,7 @@ void prepare_sweep_dir(const SweepSpec& spec, const fs::path& sweep_dir) {
   const json now = sweep_to_json(spec);
   if (fs::exists(file)) {
     const json before = load_json_file(file.string());
-    if (before.value("runs", json()) != now["runs"])
+    if (!same_runs(before.value("runs", json()), now["runs"], file.string()))
       throw Error("sweep directory " + sweep_dir.string() +
                   " holds another sweep (its runs or their configs differ from " + spec.spec_path.string() +
                   "); choose another --out");

@@ -49,6 +49,9 @@ SweepSpec sweep_from_json(const json& j, const std::string& source);
 // weights) wherever the sweeps are written, not relative to the working directory.
 void bind_sweep_dir(SweepSpec& spec, const std::filesystem::path& sweep_dir);
 // Writes sweep.json, or checks that the one there describes the same runs.
+// A run's config with former key names under the current ones: a sweep (or an archive)
+// written before a key was renamed describes the same runs. Errors name `source`.
+json with_current_key_names(const json& config, const std::string& source);
 void prepare_sweep_dir(const SweepSpec& spec, const std::filesystem::path& sweep_dir);
 SweepSpec load_sweep_dir(const std::filesystem::path& sweep_dir);
 

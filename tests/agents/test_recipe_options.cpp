@@ -376,7 +376,7 @@ TEST(AnnealEnd, EveryScheduleReachesItsFinalValueAtItsFractionAndKeepsIt) {
       "agent": {"kind": "predictive", "hidden_size": 8, "bottleneck": 4},
       "train": {"updates": 41, "num_envs": 4, "log_interval": 10, "checkpoint_interval": 0,
                 "lr": 0.001, "lr_final": 0.0002, "anneal_end": 0.25},
-      "a2c": {"entropy_coef": 0.01, "entropy_coef_final": 0},
+      "loss": {"entropy_coef": 0.01, "entropy_coef_final": 0},
       "vae": {"lr": 0.003, "lr_final": 0}})"));
   EXPECT_DOUBLE_EQ(cfg.annealed(0.01, 0, 0.125), 0.005);
   EXPECT_DOUBLE_EQ(cfg.annealed(0.01, 0, 0.5), 0.0);
@@ -399,7 +399,7 @@ TEST(AnnealEnd, EveryScheduleReachesItsFinalValueAtItsFractionAndKeepsIt) {
   EXPECT_THROW(config_of(json::parse(R"({"task": "tiger_s08", "train": {"anneal_end": 0}})")), Error);
 }
 
-// ---- a2c.normalize_rewards ----
+// ---- loss.normalize_rewards ----
 
 TEST(RewardNormalizer, DividesEachStepByTheRunningStdOfTheDiscountedReturn) {
   const auto task = make_task("bandit");

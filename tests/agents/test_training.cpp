@@ -77,7 +77,7 @@ TEST(Training, SameSeedGivesIdenticalMetricsOtherSeedDoesNot) {
 // 0.005 against the configured 0.01 and 0.5.
 TEST(Training, EffectiveCoefficientsAreWrittenBesideTheConfig) {
   const RunConfig cfg = RunConfig::from_json(
-      json::parse(R"({"task": "tiger_s08", "a2c": {"entropy_coef": 0.01, "entropy_coef_final": 0.002,
+      json::parse(R"({"task": "tiger_s08", "loss": {"entropy_coef": 0.01, "entropy_coef_final": 0.002,
                      "value_coef": 0.5, "reward_scale": 0.01, "max_grad_norm": 0.5}})"),
       "test");
   const json e = effective_coefficients(cfg);
@@ -88,7 +88,7 @@ TEST(Training, EffectiveCoefficientsAreWrittenBesideTheConfig) {
   EXPECT_DOUBLE_EQ(e["entropy_coef"]["configured"].get<double>(), 0.01);
   // At s = 1 they are the configured ones.
   const RunConfig unscaled =
-      RunConfig::from_json(json::parse(R"({"a2c": {"reward_scale": 1, "entropy_coef": 0.3}})"), "t");
+      RunConfig::from_json(json::parse(R"({"loss": {"reward_scale": 1, "entropy_coef": 0.3}})"), "t");
   EXPECT_DOUBLE_EQ(effective_coefficients(unscaled)["entropy_coef"]["effective"].get<double>(), 0.3);
   // The run directory holds them beside config.json, which stays the resolved config.
   const fs::path run = fresh_dir("effective");
@@ -111,7 +111,7 @@ TEST(Training, LossMeanOverTheHorizonScalesTheGradientByTheValidFraction) {
   for (const char* mean : {"valid_steps", "horizon"}) {
     json user = json::parse(R"({"task": "tiger_s08", "agent": {"hidden_size": 16},
                                 "train": {"updates": 1, "num_envs": 8, "log_interval": 1, "checkpoint_interval": 0},
-                                "a2c": {"max_grad_norm": 0}})");
+                                "loss": {"max_grad_norm": 0}})");
     user["a2c"]["loss_mean"] = mean;
     const fs::path run = fresh_dir(std::string("loss_mean_") + mean);
     train(RunConfig::from_json(user, "test"), run);
@@ -201,11 +201,11 @@ TEST(Training, ResumedRunEqualsUninterruptedBitForBit) {
   expect_resumed_run_equals_uninterrupted(small_config(5), 23, false);
 }
 
-// a2c.normalize_rewards keeps running statistics across updates: they travel in the checkpoint.
+// loss.normalize_rewards keeps running statistics across updates: they travel in the checkpoint.
 TEST(Training, ResumedRunWithRewardNormalizationEqualsUninterrupted) {
   RunConfig cfg = small_config(8);
   json user = cfg.resolved;
-  user["a2c"]["normalize_rewards"] = true;
+  user["loss"]["normalize_rewards"] = true;
   expect_resumed_run_equals_uninterrupted(RunConfig::from_json(user, "test"), 23, false);
   user["agent"]["kind"] = "predictive";
   expect_resumed_run_equals_uninterrupted(RunConfig::from_json(user, "test"), 47, true);
@@ -285,7 +285,7 @@ TEST(Training, OnlyTheResumePointHoldsTheReplayBuffer) {
 TEST(Training, RunsWrittenBeforeTheNewAgentKeysLoadAsTheyWereTrained) {
   json old = small_config(3).resolved;
   for (const char* k : {"init", "embed_dim", "policy_obs"}) old["agent"].erase(k);
-  old["a2c"].erase("bootstrap_truncation");
+  old["loss"].erase("bootstrap_truncation");
   const fs::path dir = fresh_dir("old_config");
   fs::create_directories(dir);
   { std::ofstream(dir / "config.json") << old.dump(2); }
@@ -330,7 +330,7 @@ TEST(Training, DivergenceStopsTheRunAndKeepsTheLastCheckpointFinite) {
   const fs::path dir = fresh_dir("diverge");
   json user = json::parse(R"({"task": "tiger_s08", "agent": {"hidden_size": 16},
                               "train": {"updates": 60, "num_envs": 8, "lr": 1.0},
-                              "a2c": {"max_grad_norm": 0, "reward_scale": 1e300}})");
+                              "loss": {"max_grad_norm": 0, "reward_scale": 1e300}})");
   const RunConfig cfg = RunConfig::from_json(user, "test");
   try {
     train(cfg, dir);
@@ -808,7 +808,7 @@ TEST(Resume, AConfigEditedSinceTheCheckpointIsRefusedNamingTheKeysUnlessAllowed)
   stop.stop_after_update = 40;
   EXPECT_TRUE(train(saved_config(run), run, stop).interrupted);
   // Asked for, an edit is continued with, and the log names it.
-  edit_config(run, "a2c", "entropy_coef", 0.05);
+  edit_config(run, "loss", "entropy_coef", 0.05);
   TrainOptions allowed;
   allowed.resume = true;
   allowed.allow_config_change = true;
@@ -816,7 +816,7 @@ TEST(Resume, AConfigEditedSinceTheCheckpointIsRefusedNamingTheKeysUnlessAllowed)
   EXPECT_EQ(s.updates, 70);
   std::ifstream log(run / "train.log");
   const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
-  EXPECT_NE(text.find("a2c.entropy_coef: 0.01 -> 0.05"), std::string::npos);
+  EXPECT_NE(text.find("loss.entropy_coef: 0.01 -> 0.05"), std::string::npos);
   fs::remove_all(run);
 }
 
@@ -881,6 +881,68 @@ TEST(BeforeDigest, ACheckpointWithoutADigestResumesAsBefore) {
     EXPECT_FALSE(checkpoint_config(dir / "checkpoints/final.pt").second.empty());
     fs::remove_all(dir);
   }
+}
+
+}  // namespace metarl
+
+// ---- A run written before the shared coefficients were named loss.* (tests/data/before_loss_names) ----
+
+namespace metarl {
+
+TEST(BeforeLossNames, ARunWithTheFormerNamesResumesUnderTheNewOnes) {
+  const fs::path recorded = fs::path(METARL_SOURCE_DIR) / "tests/data/before_loss_names/rl2";
+  // Its checkpoint's digest is over the former names (a2c.entropy_coef, ...): it matches the
+  // config read under the current ones, though not their own digest.
+  const std::string digest = checkpoint_config(recorded / "checkpoints/update_20.pt").second;
+  const json canonical = canonical_config(load_saved_config((recorded / "config.json").string()), "recorded");
+  EXPECT_EQ(canonical["loss"]["entropy_coef_final"], 0);
+  EXPECT_FALSE(canonical["a2c"].contains("entropy_coef"));
+  ASSERT_FALSE(digest.empty());
+  EXPECT_NE(config_digest(canonical), digest);
+  EXPECT_TRUE(digest_matches(digest, canonical));
+  for (const bool edited : {false, true}) {
+    SCOPED_TRACE(edited ? "config.json edited" : "as written");
+    const fs::path dir = fresh_dir(std::string("before_loss_names_") + (edited ? "edited" : "plain"));
+    fs::create_directories(dir / "checkpoints");
+    for (const char* f : {"config.json", "metrics.csv", "checkpoints/update_20.pt"})
+      fs::copy_file(recorded / f, dir / f);
+    if (edited) {  // an edit under the former name is an edit of the key under its current one
+      edit_config(dir, "a2c", "entropy_coef", 0.02);
+      const std::string refused = resume_error(dir);
+      EXPECT_NE(refused.find("loss.entropy_coef: 0.01 -> 0.02"), std::string::npos) << refused;
+    } else {
+      TrainOptions resume;
+      resume.resume = true;
+      const TrainSummary s = train(saved_config(dir), dir, resume);
+      EXPECT_EQ(s.resumed_from, 20);
+      EXPECT_EQ(s.updates, 40);
+      expect_metrics_close(read_metrics(dir / "metrics.csv"), read_metrics(recorded / "metrics.csv"), 4);
+    }
+    fs::remove_all(dir);
+  }
+}
+
+// A user's config under the former names trains as under the current ones, and train.log says so.
+TEST(BeforeLossNames, AConfigWithTheFormerNamesTrainsWithADeprecationLine) {
+  json user = json::parse(R"({"task": "tiger_s08", "agent": {"hidden_size": 8},
+                              "train": {"updates": 3, "num_envs": 2, "checkpoint_interval": 0},
+                              "a2c": {"entropy_coef": 0.2, "loss_mean": "horizon"}})");
+  const RunConfig c = RunConfig::from_json(user, "old.json");
+  EXPECT_DOUBLE_EQ(c.entropy_coef, 0.2);
+  EXPECT_EQ(c.resolved["loss"]["entropy_coef"], 0.2);
+  EXPECT_EQ(c.resolved["a2c"], json({{"loss_mean", "horizon"}}));
+  const fs::path run = fresh_dir("former_names");
+  train(c, run);
+  std::ifstream log(run / "train.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("old.json: key 'a2c.entropy_coef' is deprecated, it is now 'loss.entropy_coef'"),
+            std::string::npos)
+      << text;
+  // The run directory holds the config under the current names.
+  EXPECT_EQ(load_json_file((run / "config.json").string())["loss"]["entropy_coef"], 0.2);
+  user["loss"]["entropy_coef"] = 0.1;
+  EXPECT_THROW(RunConfig::from_json(user, "both.json"), Error);
+  fs::remove_all(run);
 }
 
 }  // namespace metarl

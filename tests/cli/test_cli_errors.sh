@@ -27,8 +27,8 @@ expect_error "train.updatez" "$bin" train --config "$tmp/unknown.json" --out "$t
 expect_error "$tmp/unknown.json" "$bin" train --config "$tmp/unknown.json" --out "$tmp/r1"
 echo '{"train": {"updates": "ten"}}' > "$tmp/type.json"
 expect_error "train.updates" "$bin" train --config "$tmp/type.json" --out "$tmp/r2"
-echo '{"a2c": {"entropy_coef": -1}}' > "$tmp/range.json"
-expect_error "a2c.entropy_coef" "$bin" train --config "$tmp/range.json" --out "$tmp/r3"
+echo '{"loss": {"entropy_coef": -1}}' > "$tmp/range.json"
+expect_error "loss.entropy_coef" "$bin" train --config "$tmp/range.json" --out "$tmp/r3"
 echo '{"task": "tigr_s08"}' > "$tmp/task.json"
 expect_error "tigr_s08" "$bin" train --config "$tmp/task.json" --out "$tmp/r4"
 expect_error "key 'task'" "$bin" train --config "$tmp/task.json" --out "$tmp/r4"
@@ -82,7 +82,7 @@ expect_error "is in use by pid $live (metarl train" "$bin" train --resume "$tmp/
 kill -INT $live; wait $live
 # Divergence is an error naming the update; the run keeps a finite checkpoint.
 expect_error "training diverged at update 1" "$bin" train --config "$tmp/tiny.json" --set train.lr=1 \
-  --set a2c.max_grad_norm=0 --set a2c.reward_scale=1e300 --out "$tmp/nan"
+  --set loss.max_grad_norm=0 --set loss.reward_scale=1e300 --out "$tmp/nan"
 [ -e "$tmp/nan/checkpoints/untrained.pt" ] || { echo "FAIL: no checkpoint kept"; failures=$((failures + 1)); }
 
 # Ordinary mistakes end in the CLI's error format (exit 2), never "internal error" or a crash.

@@ -10,7 +10,7 @@ trap 'rm -rf "$tmp"' EXIT
 export OPENBLAS_NUM_THREADS=1
 
 for kind in rl2 predictive; do
-  const=(--set train.lr_final=-1 --set a2c.entropy_coef_final=-1 --set vae.lr_final=-1 --set train.log_interval=10
+  const=(--set train.lr_final=-1 --set loss.entropy_coef_final=-1 --set vae.lr_final=-1 --set train.log_interval=10
          --set train.checkpoint_interval=20)
   "$bin" train --config "$src/configs/tiger_s08/$kind.json" --out "$tmp/$kind-60" --set train.updates=60 "${const[@]}" \
     >/dev/null 2>&1

@@ -129,3 +129,85 @@ TEST(Config, MarkdownListsEveryKey) {
 }
 
 }  // namespace metarl
+
+// ---- Former key names (ConfigAlias) ----
+
+namespace metarl {
+namespace {
+
+ConfigSchema renamed_schema() {
+  ConfigField coef = number_field("loss.coef", 0.5, 0, 1, "a coefficient");
+  ConfigField mean = choice_field("a2c.mean", "steps", {"steps", "horizon"}, "an algorithm's own key");
+  return ConfigSchema({coef, mean, number_field("train.lr", 0.1, 0, 1, "lr", true)},
+                      {{"a2c.coef", "loss.coef"}, {"old.lr", "train.lr"}});
+}
+
+std::string resolve_error(const ConfigSchema& s, const json& user) {
+  try {
+    s.resolve(user, "cfg.json");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(ConfigAliases, AFormerNameResolvesUnderTheCurrentOneWithADeprecationLine) {
+  std::vector<std::string> notes;
+  const json r = renamed_schema().resolve(json::parse(R"({"a2c": {"coef": 0.25, "mean": "horizon"},
+                                                          "old": {"lr": 0.3}})"),
+                                          "cfg.json", &notes);
+  EXPECT_EQ(r["loss"]["coef"], 0.25);
+  EXPECT_EQ(r["a2c"], json({{"mean", "horizon"}}));  // the group's own key stays
+  EXPECT_EQ(r["train"]["lr"], 0.3);
+  EXPECT_FALSE(r.contains("old"));  // a section no key lives in any more goes with its last former name
+  ASSERT_EQ(notes.size(), 2u);
+  EXPECT_NE(notes[0].find("cfg.json: key 'a2c.coef' is deprecated, it is now 'loss.coef'"), std::string::npos)
+      << notes[0];
+  // Under the current names there is nothing to say.
+  notes.clear();
+  (void)renamed_schema().resolve(json::parse(R"({"loss": {"coef": 0.25}})"), "cfg.json", &notes);
+  EXPECT_TRUE(notes.empty());
+}
+
+TEST(ConfigAliases, BothNamesOrABadValueUnderTheFormerNameAreErrorsNamingIt) {
+  const ConfigSchema s = renamed_schema();
+  std::string e = resolve_error(s, json::parse(R"({"a2c": {"coef": 0.25}, "loss": {"coef": 0.5}})"));
+  EXPECT_NE(e.find("cfg.json: keys 'a2c.coef' and 'loss.coef' are one key"), std::string::npos) << e;
+  e = resolve_error(s, json::parse(R"({"a2c": {"coef": 2}})"));
+  EXPECT_NE(e.find("cfg.json: key 'a2c.coef' must be a number in [0, 1], got 2"), std::string::npos) << e;
+  e = resolve_error(s, json::parse(R"({"a2c": {"coeff": 0.1}})"));
+  EXPECT_NE(e.find("unknown key 'a2c.coeff'"), std::string::npos) << e;
+}
+
+TEST(ConfigAliases, AnOverrideUnderEitherNameReplacesTheValueUnderBoth) {
+  const ConfigSchema s = renamed_schema();
+  json user = json::parse(R"({"a2c": {"coef": 0.25}})");
+  s.apply_override(user, "loss.coef=0.75");  // a new-style --set over an old file
+  EXPECT_EQ(s.resolve(user, "cfg.json")["loss"]["coef"], 0.75);
+  user = json::parse(R"({"loss": {"coef": 0.25}})");
+  s.apply_override(user, "a2c.coef=0.125");  // an old sweep file's axis over a new config
+  std::vector<std::string> notes;
+  EXPECT_EQ(s.resolve(user, "cfg.json", &notes)["loss"]["coef"], 0.125);
+  EXPECT_EQ(notes.size(), 1u);
+  EXPECT_THROW(s.apply_override(user, "a2c.coef=3"), Error);  // checked against the key's range
+  EXPECT_NE(s.find_by_any_name("a2c.coef"), nullptr);
+  EXPECT_EQ(s.find("a2c.coef"), nullptr);
+}
+
+TEST(ConfigAliases, FormerNamesRoundTripAndAreListedInTheTable) {
+  const ConfigSchema s = renamed_schema();
+  const json current = s.resolve(json::object(), "defaults");
+  const json former = s.with_former_names(current);
+  EXPECT_EQ(former["a2c"]["coef"], 0.5);
+  EXPECT_EQ(former["old"]["lr"], 0.1);
+  EXPECT_FALSE(former.contains("loss"));
+  EXPECT_EQ(s.with_current_names(former, "former"), current);
+  EXPECT_NE(s.markdown().find("| `a2c.coef` | `loss.coef` |"), std::string::npos);
+  // A schema whose former name is a key, or names no key, is a programming error.
+  EXPECT_THROW(ConfigSchema({number_field("a.b", 0, 0, 1, "")}, {{"a.b", "a.b"}}), Error);
+  EXPECT_THROW(ConfigSchema({number_field("a.b", 0, 0, 1, "")}, {{"x.y", "a.z"}}), Error);
+}
+
+}  // namespace metarl

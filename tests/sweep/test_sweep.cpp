@@ -6,6 +6,7 @@
 #include <csignal>
 #include <fstream>
 
+#include "agents/trainer/run_config.h"
 #include "analysis/report/welch.h"
 #include "app/sweep/archive.h"
 #include "app/sweep/report.h"
@@ -113,7 +114,7 @@ TEST(Sweep, NamedOverrideSetsAreOneAxis) {
   const SweepSpec s = load_sweep_spec(write_spec(dir, R"J({"name": "one_at_a_time", "config": ")J" + kConfigs +
                                                           R"J(/tiger_s08/rl2.json",
       "axes": {"change": {"base": {}, "wide": {"agent.hidden_size": 128, "train.lr": 0.001},
-                          "paper_entropy": {"a2c.entropy_coef": 0.003, "a2c.entropy_coef_final": -1}},
+                          "paper_entropy": {"loss.entropy_coef": 0.003, "loss.entropy_coef_final": -1}},
                "seed": [1, 2]},
       "set": {"train.updates": 7, "train.lr": 0.002}})J"));
   ASSERT_EQ(s.runs.size(), 6u);
@@ -125,7 +126,7 @@ TEST(Sweep, NamedOverrideSetsAreOneAxis) {
   EXPECT_EQ(s.runs[2].config["agent"]["hidden_size"], 128);
   EXPECT_EQ(s.runs[2].config["train"]["lr"], 0.001);  // the set's value wins over "set"
   EXPECT_EQ(s.runs[2].config["train"]["updates"], 7);
-  EXPECT_EQ(s.runs[4].config["a2c"]["entropy_coef_final"], -1);
+  EXPECT_EQ(s.runs[4].config["loss"]["entropy_coef_final"], -1);
   EXPECT_EQ(s.runs[4].axes["change"], "paper_entropy");
   EXPECT_EQ(sweep_to_json(sweep_from_json(sweep_to_json(s), "test")), sweep_to_json(s));
   auto message = [&](const std::string& axes) {
@@ -186,6 +187,32 @@ TEST(Sweep, ChangedSpecIsRefusedForAnExistingSweepDirectory) {
   prepare_sweep_dir(a, dir / "out");
   const SweepSpec b = load_sweep_spec(write_spec(dir, head + R"J( "set": {"train.updates": 6}})J"));
   EXPECT_THROW(prepare_sweep_dir(b, dir / "out"), Error);
+  fs::remove_all(dir);
+}
+
+// A sweep directory written while the shared coefficients were a2c.* (its sweep.json's run
+// configs under those names) is the same sweep as its spec rewritten to loss.*; an axis under
+// the former name still expands, to the same run names.
+TEST(Sweep, ASweepWrittenUnderFormerKeyNamesIsTheSameSweep) {
+  const fs::path dir = fresh_dir("spec_former_names");
+  const std::string head = R"J({"name": "g", "config": ")J" + kConfigs + R"J(/tiger_s08/rl2.json", "axes": )J";
+  const SweepSpec now = load_sweep_spec(write_spec(dir, head + R"J({"loss.entropy_coef": [0.1, 0.2]}})J"));
+  const SweepSpec then = load_sweep_spec(write_spec(dir, head + R"J({"a2c.entropy_coef": [0.1, 0.2]}})J"));
+  ASSERT_EQ(then.runs.size(), 2u);
+  EXPECT_EQ(then.runs[1].name, now.runs[1].name);
+  EXPECT_EQ(then.runs[1].config["a2c"]["entropy_coef"], 0.2);  // as the file gave it; train maps it
+  EXPECT_FALSE(then.runs[1].config["loss"].contains("entropy_coef"));
+  // The directory as the old binary wrote it: the old spec, over base configs under the former names.
+  json old_dir = sweep_to_json(then);
+  for (json& run : old_dir["runs"]) run["config"] = run_config_schema().with_former_names(run["config"]);
+  EXPECT_TRUE(old_dir["runs"][0]["config"]["a2c"].contains("value_coef"));
+  fs::create_directories(dir / "out");
+  std::ofstream(dir / "out" / "sweep.json") << old_dir.dump(2);
+  EXPECT_NO_THROW(prepare_sweep_dir(now, dir / "out"));
+  std::ofstream(dir / "out" / "sweep.json") << old_dir.dump(2);
+  EXPECT_NO_THROW(prepare_sweep_dir(then, dir / "out"));
+  const SweepSpec other = load_sweep_spec(write_spec(dir, head + R"J({"loss.entropy_coef": [0.1, 0.3]}})J"));
+  EXPECT_THROW(prepare_sweep_dir(other, dir / "out"), Error);
   fs::remove_all(dir);
 }
 

@@ -1,0 +1,25 @@
+#pragma once
+// The keys of `metarl analyse` (analysis.*, the state machine simulation of method §4) and the
+// typed options they resolve to. Declared in this layer, below agents/ where the run config's
+// schema is assembled, so that the schema can take them; sms/ (above agents/) reads them.
+#include <vector>
+
+#include "core/config.h"
+
+namespace metarl {
+
+struct AnalysisOptions {
+  int train_episodes = 300, test_episodes = 200, picture_points = 3000, workers = 2;
+  int64_t seed = -1;               // analysis.seed; -1: the run's seed
+  bool bayes_steps_to_go = false;  // analysis.bayes_state "belief_and_steps_to_go"
+  std::vector<int> mapper_hidden;  // analysis.mapper_hidden, parsed
+  double lr = 1e-3;
+  int batch_size = 64, max_epochs = 500, patience = 10;
+  double validation_fraction = 0.2;
+  // From a resolved run config (its "analysis" section); `source` names it in errors.
+  static AnalysisOptions from(const json& resolved, const std::string& source);
+};
+
+std::vector<ConfigField> analysis_fields();
+
+}  // namespace metarl
