@@ -857,15 +857,21 @@ TEST(Resume, LostMetricsRowsAreRefusedAndRowsAfterTheCheckpointDropped) {
 // ---- A run written before checkpoints recorded a config digest (tests/data/before_digest) ----
 
 namespace metarl {
+namespace {
+// A fresh copy of a recorded run (tests/data/before_*): its config, metrics and the checkpoint at update 20.
+fs::path copy_of_recorded_run(const fs::path& recorded, const std::string& name) {
+  const fs::path dir = fresh_dir(name);
+  fs::create_directories(dir / "checkpoints");
+  for (const char* f : {"config.json", "metrics.csv", "checkpoints/update_20.pt"}) fs::copy_file(recorded / f, dir / f);
+  return dir;
+}
+}  // namespace
 
 TEST(BeforeDigest, ACheckpointWithoutADigestResumesAsBefore) {
   const fs::path recorded = fs::path(METARL_SOURCE_DIR) / "tests/data/before_digest/rl2";
   for (const bool edited : {false, true}) {
     SCOPED_TRACE(edited ? "config.json edited" : "as written");
-    const fs::path dir = fresh_dir(std::string("before_digest_") + (edited ? "edited" : "plain"));
-    fs::create_directories(dir / "checkpoints");
-    for (const char* f : {"config.json", "metrics.csv", "checkpoints/update_20.pt"})
-      fs::copy_file(recorded / f, dir / f);
+    const fs::path dir = copy_of_recorded_run(recorded, std::string("before_digest_") + (edited ? "edited" : "plain"));
     EXPECT_TRUE(checkpoint_config(dir / "checkpoints/update_20.pt").second.empty());  // no digest in it
     if (edited) edit_config(dir, "a2c", "entropy_coef", 0.02);  // not compared: nothing to compare with
     TrainOptions resume;
@@ -902,10 +908,8 @@ TEST(BeforeLossNames, ARunWithTheFormerNamesResumesUnderTheNewOnes) {
   EXPECT_TRUE(digest_matches(digest, canonical));
   for (const bool edited : {false, true}) {
     SCOPED_TRACE(edited ? "config.json edited" : "as written");
-    const fs::path dir = fresh_dir(std::string("before_loss_names_") + (edited ? "edited" : "plain"));
-    fs::create_directories(dir / "checkpoints");
-    for (const char* f : {"config.json", "metrics.csv", "checkpoints/update_20.pt"})
-      fs::copy_file(recorded / f, dir / f);
+    const fs::path dir =
+        copy_of_recorded_run(recorded, std::string("before_loss_names_") + (edited ? "edited" : "plain"));
     if (edited) {  // an edit under the former name is an edit of the key under its current one
       edit_config(dir, "a2c", "entropy_coef", 0.02);
       const std::string refused = resume_error(dir);
