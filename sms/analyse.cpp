@@ -29,22 +29,17 @@ using json = nlohmann::json;
 namespace {
 
 struct AnalysisSettings {
-  int train_episodes = 300, test_episodes = 200, picture_points = 3000, workers = 2;
-  uint64_t seed = 1;
-  bool bayes_steps_to_go = true;  // analysis.bayes_state: the Bayes machine's state holds them
+  AnalysisOptions options;  // analysis.*, as configured
+  uint64_t seed = 1;        // analysis.seed, or the run's when it is -1
   SimulationSettings simulation;
   json as_json;  // the resolved analysis section, the seed resolved
 };
 
 // The analysis's options (analysis/options) as the simulation takes them, the seed resolved.
 AnalysisSettings read_settings(const RunConfig& config) {
-  const AnalysisOptions o = AnalysisOptions::from(config.resolved, config.source);
   AnalysisSettings s;
-  s.train_episodes = o.train_episodes;
-  s.test_episodes = o.test_episodes;
-  s.picture_points = o.picture_points;
-  s.workers = o.workers;
-  s.bayes_steps_to_go = o.bayes_steps_to_go;
+  s.options = AnalysisOptions::from(config.resolved, config.source);
+  const AnalysisOptions& o = s.options;
   s.seed = o.seed < 0 ? config.seed : static_cast<uint64_t>(o.seed);
   MapperSettings& m = s.simulation.mapper;
   m.hidden = o.mapper_hidden;
@@ -211,7 +206,8 @@ void analyse_checkpoint(const std::string& which, const AnalysisContext& c, json
     }
   };
   std::vector<std::thread> pool;
-  for (int w = 0; w < std::min<int>(settings.workers, static_cast<int>(jobs.size())); ++w) pool.emplace_back(worker);
+  for (int w = 0; w < std::min<int>(settings.options.workers, static_cast<int>(jobs.size())); ++w)
+    pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   for (const std::string& f : failures)
     if (!f.empty()) throw Error("analyse " + req.run_dir.string() + ", checkpoint " + which + ": " + f);
@@ -222,7 +218,7 @@ void analyse_checkpoint(const std::string& which, const AnalysisContext& c, json
     const std::string file = "state_space_" + key + "_" + lname + ".svg";
     const fs::path pic = write_picture(
         out_dir, file, config.agent_kind + " " + lname + ", " + key + " (" + spec.id + ")", agent_test.layer(layer),
-        test, net->continuous() ? nullptr : &probabilities, own_actions, settings.picture_points);
+        test, net->continuous() ? nullptr : &probabilities, own_actions, settings.options.picture_points);
     sms["pictures"][key + "/" + lname] = fs::relative(pic, req.run_dir).string();
   }
 }
@@ -232,14 +228,14 @@ void analyse_checkpoint(const std::string& which, const AnalysisContext& c, json
 // data made of them (about as much again).
 ResourceEstimate analysis_memory(const AnalysisSettings& s, const RunConfig& config, const Task& task) {
   const TaskSpec& spec = task.spec();
-  const double steps = static_cast<double>(s.train_episodes + s.test_episodes) * spec.horizon;
+  const double steps = static_cast<double>(s.options.train_episodes + s.options.test_episodes) * spec.horizon;
   const double belief = static_cast<double>(task.make_filter()->belief().size()) + 2;
   const double inputs = spec.obs_dim + std::max(spec.action.n, spec.action.dim()) + 2.0;
   const double layers = 2.0 * (config.hidden_size + 2.0 * config.bottleneck);
   const double per_step = 2 * (8 * belief + 4 * inputs + 4 * layers);
   return {steps * per_step, 0,
-          "(" + std::to_string(s.train_episodes) + " + " + std::to_string(s.test_episodes) + " episodes) x " +
-              std::to_string(spec.horizon) + " steps x " + format_bytes(per_step) + " a step"};
+          "(" + std::to_string(s.options.train_episodes) + " + " + std::to_string(s.options.test_episodes) +
+              " episodes) x " + std::to_string(spec.horizon) + " steps x " + format_bytes(per_step) + " a step"};
 }
 
 }  // namespace
@@ -270,8 +266,9 @@ json run_analysis(const AnalyseRequest& req) {
   std::shared_ptr<BayesSolver> solver = std::move(solvers.front());
   check_resources(analysis_memory(settings, config, *task), "the analysis of " + req.run_dir.string());
   solve_within_limits(*solver, spec.id);
-  const ReferenceSet train = collect_reference(*task, solver, settings.train_episodes, settings.seed, "sms_train");
-  const ReferenceSet test = collect_reference(*task, solver, settings.test_episodes, settings.seed, "sms_test");
+  const ReferenceSet train =
+      collect_reference(*task, solver, settings.options.train_episodes, settings.seed, "sms_train");
+  const ReferenceSet test = collect_reference(*task, solver, settings.options.test_episodes, settings.seed, "sms_test");
   spdlog::info("analyse {}: Bayes reference ({}) {} training episodes ({} steps), {} test episodes ({} steps)",
                req.run_dir.string(), solver->name(), train.episodes(), train.steps(), test.episodes(), test.steps());
 
@@ -297,9 +294,9 @@ json run_analysis(const AnalyseRequest& req) {
   sms["agent"] = config.agent_kind;
   sms["bayes_solver"] = solver->name();
   sms["settings"] = settings.as_json;
-  sms["bayes_state"] = settings.bayes_steps_to_go ? "belief_and_steps_to_go" : "belief";
+  sms["bayes_state"] = settings.options.bayes_steps_to_go ? "belief_and_steps_to_go" : "belief";
   sms["bayes_state_columns"] = "belief (" + std::to_string(train.belief_dim()) + " entries)" +
-                               (settings.bayes_steps_to_go ? ", then steps-to-go / horizon" : " alone");
+                               (settings.options.bayes_steps_to_go ? ", then steps-to-go / horizon" : " alone");
   sms["box_action_tolerance"] = kBoxActionTolerance;
   sms["samples"] = {{"train_episodes", train.episodes()},
                     {"train_steps", train.steps()},
@@ -309,10 +306,10 @@ json run_analysis(const AnalyseRequest& req) {
   if (!sms.contains("checkpoint_info")) sms["checkpoint_info"] = json::object();
   if (!sms.contains("pictures")) sms["pictures"] = json::object();
 
-  const MachineView bayes = bayes_machine_view(*solver, train, test, settings.bayes_steps_to_go);
-  const fs::path bayes_picture =
-      write_picture(out_dir, "state_space_bayes.svg", "Bayes-optimal belief (" + spec.id + ")",
-                    test.bayes_states.cast<float>(), test, nullptr, test.bayes_actions, settings.picture_points);
+  const MachineView bayes = bayes_machine_view(*solver, train, test, settings.options.bayes_steps_to_go);
+  const fs::path bayes_picture = write_picture(
+      out_dir, "state_space_bayes.svg", "Bayes-optimal belief (" + spec.id + ")", test.bayes_states.cast<float>(), test,
+      nullptr, test.bayes_actions, settings.options.picture_points);
   sms["pictures"]["bayes"] = fs::relative(bayes_picture, req.run_dir).string();
 
   MapProgress progress;

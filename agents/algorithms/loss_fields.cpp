@@ -4,11 +4,6 @@
 
 namespace metarl {
 
-namespace {
-const char* const kShared[] = {"entropy_coef", "entropy_coef_final",   "value_coef",       "max_grad_norm",
-                               "reward_scale", "bootstrap_truncation", "normalize_rewards"};
-}  // namespace
-
 std::vector<ConfigField> loss_fields() {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   return {
@@ -36,8 +31,8 @@ std::vector<ConfigField> loss_fields() {
 }
 
 std::vector<ConfigAlias> loss_former_names() {
-  std::vector<ConfigAlias> out;
-  for (const char* key : kShared) out.push_back({std::string("a2c.") + key, std::string("loss.") + key});
+  std::vector<ConfigAlias> out;  // loss.X was a2c.X, for every X
+  for (const ConfigField& f : loss_fields()) out.push_back({"a2c." + f.path.substr(f.path.find('.') + 1), f.path});
   return out;
 }
 

@@ -1,7 +1,5 @@
 #include "agents/trainer/trainer.h"
 
-#include "agents/predictive/vae_options.h"
-
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
@@ -19,6 +17,7 @@
 #include "agents/algorithms/algorithm.h"
 #include "agents/kinds/agent_kind.h"
 #include "agents/policy/agent_policy.h"
+#include "agents/predictive/vae_options.h"
 #include "agents/trainer/checkpoint.h"
 #include "agents/trainer/metrics.h"
 #include "agents/trainer/reward_normalizer.h"
@@ -523,7 +522,8 @@ TrainSummary Trainer::run(const std::vector<fs::path>& candidates, std::vector<s
     if (update % config_.log_interval == 0 || update == config_.updates) write_row(update);
     if (config_.checkpoint_interval > 0 && update % config_.checkpoint_interval == 0 && update != config_.updates) {
       checkpoint("update_" + std::to_string(update) + ".pt");
-      if (config_.predictive() && VAEOptions::from(config_).buffer_episodes > 0) checkpoint("resume.pt");  // a killed replay run's
+      if (config_.predictive() && VAEOptions::from(config_).buffer_episodes > 0)
+        checkpoint("resume.pt");  // a killed replay run's
     }
     if (options_.kill_after_update > 0 && update == options_.kill_after_update) {
       summary_.interrupted = true;

@@ -8,14 +8,15 @@
 
 namespace metarl {
 
+// The defaults are the schema's (analysis_fields), applied when a config is resolved.
 struct AnalysisOptions {
-  int train_episodes = 300, test_episodes = 200, picture_points = 3000, workers = 2;
+  int train_episodes = 0, test_episodes = 0, picture_points = 0, workers = 1;
   int64_t seed = -1;               // analysis.seed; -1: the run's seed
   bool bayes_steps_to_go = false;  // analysis.bayes_state "belief_and_steps_to_go"
   std::vector<int> mapper_hidden;  // analysis.mapper_hidden, parsed
-  double lr = 1e-3;
-  int batch_size = 64, max_epochs = 500, patience = 10;
-  double validation_fraction = 0.2;
+  double lr = 0;
+  int batch_size = 0, max_epochs = 0, patience = 0;
+  double validation_fraction = 0;
   // From a resolved run config (its "analysis" section); `source` names it in errors.
   static AnalysisOptions from(const json& resolved, const std::string& source);
 };

@@ -108,8 +108,8 @@ TEST(GeneralPath, LstmRunsOfBothKindsTrainReproduciblyAndEvaluate) {
     const RunConfig config = RunConfig::from_json(user, "test");
     std::vector<std::string> metrics;
     for (int run = 0; run < 2; ++run) {
-      const fs::path dir = fs::temp_directory_path() / ("metarl_lstm_" + std::to_string(::getpid()) + kind +
-                                                        std::to_string(run));
+      const fs::path dir =
+          fs::temp_directory_path() / ("metarl_lstm_" + std::to_string(::getpid()) + kind + std::to_string(run));
       fs::remove_all(dir);
       train(config, dir);
       metrics.push_back(metrics_without_timing(dir));

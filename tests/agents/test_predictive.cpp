@@ -8,12 +8,12 @@
 #include <fstream>
 #include <sstream>
 
-#include "agents/predictive/vae_options.h"
 #include "agents/a2c/a2c.h"
 #include "agents/policy/agent_policy.h"
 #include "agents/predictive/episode_buffer.h"
 #include "agents/predictive/predictive.h"
 #include "agents/predictive/vae_loss.h"
+#include "agents/predictive/vae_options.h"
 #include "agents/trainer/checkpoint.h"
 #include "agents/trainer/trainer.h"
 #include "core/error.h"

@@ -6,8 +6,8 @@
 #include <map>
 #include <sstream>
 
-#include "agents/predictive/vae_options.h"
 #include "agents/a2c/a2c.h"
+#include "agents/predictive/vae_options.h"
 #include "agents/rl2/rl2.h"
 #include "agents/trainer/checkpoint.h"
 #include "agents/trainer/evaluation.h"

@@ -8,7 +8,6 @@
 #include <tuple>
 #include <vector>
 
-#include "agents/predictive/vae_options.h"
 #include "agents/blas/gemm.h"
 #include "agents/kinds/kind_registry.h"
 #include "agents/policy/policy_head_kernel.h"
@@ -16,6 +15,7 @@
 #include "agents/predictive/predictive.h"
 #include "agents/predictive/vae_kernel.h"
 #include "agents/predictive/vae_loss.h"
+#include "agents/predictive/vae_options.h"
 #include "agents/trainer/run_config.h"
 #include "envs/common/registry.h"
 
